@@ -1,0 +1,13 @@
+# common/: shared code. Two libraries so that pure cores never pull in DDS:
+#   shoal_common      scenario, codec, kinematics, allocator, recorder, logging (no DDS)
+#   shoal_common_dds  the Cyclone DDS wrapper, lockstep barrier and start gate
+# Sources are picked up per folder so that a new file needs no edit here.
+file(GLOB SHOAL_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(shoal_common STATIC ${SHOAL_COMMON_SOURCES})
+target_include_directories(shoal_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(shoal_common PUBLIC Eigen3::Eigen spdlog::spdlog yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+target_compile_definitions(shoal_common PUBLIC SHOAL_VERSION="${PROJECT_VERSION}")
+
+file(GLOB SHOAL_COMMON_DDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/dds/*.cpp)
+add_library(shoal_common_dds STATIC ${SHOAL_COMMON_DDS_SOURCES})
+target_link_libraries(shoal_common_dds PUBLIC shoal_common shoal_idl CycloneDDS::ddsc)

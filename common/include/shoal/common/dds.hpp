@@ -1,0 +1,228 @@
+#pragma once
+// A small C++ wrapper over the Cyclone DDS C API (STYLE.md: one error policy per layer, RAII
+// for every C handle). Every dds_return_t is checked once, here, and turned into a DdsError
+// naming the call and dds_strretcode. Entities are move-only owners that dds_delete on
+// destruction and never throw from a destructor.
+//
+// Samples are the idlc-generated C structs. A sample taken from a reader may own heap memory
+// (sequences), so readers hand out Owned<T>, which frees that memory; samples to be written
+// are filled by the caller, whose sequences may point into caller-owned buffers.
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "shoal/common/topics.hpp"
+
+namespace shoal::dds {
+
+// A failed DDS call: which call, its return code and Cyclone's text for it.
+class DdsError : public std::runtime_error {
+ public:
+  DdsError(const std::string& call, dds_return_t code);
+  dds_return_t code() const { return code_; }
+
+ private:
+  dds_return_t code_;
+};
+
+// Throws DdsError when rc is negative (a failed call or an invalid entity handle).
+dds_return_t check(dds_return_t rc, const char* call);
+
+inline dds_duration_t to_dds(std::chrono::nanoseconds d) { return static_cast<dds_duration_t>(d.count()); }
+
+// Move-only owner of one DDS entity; deleting it deletes its children too.
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t handle) : handle_(handle) {}
+  ~Entity();
+  Entity(Entity&& other) noexcept : handle_(std::exchange(other.handle_, 0)) {}
+  Entity& operator=(Entity&& other) noexcept;
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  dds_entity_t get() const { return handle_; }
+  explicit operator bool() const { return handle_ > 0; }
+
+ private:
+  dds_entity_t handle_ = 0;
+};
+
+// Owner of a dds_qos_t with the presets of DESIGN.md ("DDS rules").
+class Qos {
+ public:
+  Qos();
+  ~Qos();
+  Qos(Qos&& other) noexcept : qos_(std::exchange(other.qos_, nullptr)) {}
+  Qos& operator=(Qos&&) = delete;
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  const dds_qos_t* get() const { return qos_; }
+  dds_qos_t* get() { return qos_; }
+
+  // Lockstep traffic: reliable, keep-all, volatile, with a liveliness lease.
+  static Qos lockstep();
+  // The start gate: reliable, transient-local, keep-last 1 per process (Ready is keyed).
+  static Qos ready();
+  // ProcessExit: reliable, transient-local, keep-all, so an exit is never lost to a late match.
+  static Qos exits();
+  // The lease after which a silent writer counts as not alive (only ever logged).
+  static constexpr std::chrono::milliseconds liveliness_lease{1000};
+
+ private:
+  dds_qos_t* qos_;
+};
+
+class Participant {
+ public:
+  // Joins domain_id with the configuration CYCLONEDDS_URI names (deploy/cyclonedds-loopback.xml
+  // in tests and local runs).
+  explicit Participant(dds_domainid_t domain_id);
+  dds_entity_t get() const { return entity_.get(); }
+  dds_domainid_t domain_id() const { return domain_id_; }
+
+ private:
+  Entity entity_;
+  dds_domainid_t domain_id_;
+};
+
+template <class T>
+class Topic {
+ public:
+  explicit Topic(const Participant& participant)
+      : entity_(check(dds_create_topic(participant.get(), TopicTraits<T>::descriptor(),
+                                       TopicTraits<T>::name, nullptr, nullptr),
+                      "dds_create_topic")) {}
+  dds_entity_t get() const { return entity_.get(); }
+
+ private:
+  Entity entity_;
+};
+
+// A sample that owns whatever the reader allocated inside it.
+template <class T>
+class Owned {
+ public:
+  Owned() { std::memset(&value_, 0, sizeof(T)); }
+  ~Owned() { dds_sample_free(&value_, TopicTraits<T>::descriptor(), DDS_FREE_CONTENTS); }
+  Owned(Owned&& other) noexcept {
+    std::memcpy(&value_, &other.value_, sizeof(T));
+    std::memset(&other.value_, 0, sizeof(T));
+  }
+  Owned& operator=(Owned&& other) noexcept {
+    if (this != &other) {
+      dds_sample_free(&value_, TopicTraits<T>::descriptor(), DDS_FREE_CONTENTS);
+      std::memcpy(&value_, &other.value_, sizeof(T));
+      std::memset(&other.value_, 0, sizeof(T));
+    }
+    return *this;
+  }
+  Owned(const Owned&) = delete;
+  Owned& operator=(const Owned&) = delete;
+  T& operator*() { return value_; }
+  const T& operator*() const { return value_; }
+  T* operator->() { return &value_; }
+  const T* operator->() const { return &value_; }
+
+ private:
+  T value_;
+};
+
+uint32_t publication_matched(dds_entity_t writer);
+uint32_t subscription_matched(dds_entity_t reader);
+
+template <class T>
+class Writer {
+ public:
+  Writer(const Participant& participant, const Topic<T>& topic, const Qos& qos)
+      : entity_(check(dds_create_writer(participant.get(), topic.get(), qos.get(), nullptr),
+                      "dds_create_writer")) {}
+  void write(const T& sample) const { check(dds_write(entity_.get(), &sample), "dds_write"); }
+  // Readers matched with this writer, local ones included.
+  uint32_t matched() const { return publication_matched(entity_.get()); }
+  dds_entity_t get() const { return entity_.get(); }
+
+ private:
+  Entity entity_;
+};
+
+template <class T>
+class Reader {
+ public:
+  Reader(const Participant& participant, const Topic<T>& topic, const Qos& qos)
+      : entity_(check(dds_create_reader(participant.get(), topic.get(), qos.get(), nullptr),
+                      "dds_create_reader")),
+        condition_(check(dds_create_readcondition(entity_.get(), DDS_ANY_STATE),
+                         "dds_create_readcondition")) {}
+
+  // Takes every valid sample now in the reader, in reception order.
+  std::vector<Owned<T>> take() const {
+    std::vector<Owned<T>> out;
+    constexpr size_t batch = 64;
+    for (;;) {
+      std::vector<Owned<T>> samples(batch);
+      void* buffers[batch];
+      dds_sample_info_t infos[batch];
+      for (size_t i = 0; i < batch; ++i) buffers[i] = &*samples[i];
+      const dds_return_t n = check(dds_take(entity_.get(), buffers, infos, batch, batch), "dds_take");
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (infos[i].valid_data) out.push_back(std::move(samples[static_cast<size_t>(i)]));
+      }
+      if (static_cast<size_t>(n) < batch) return out;
+    }
+  }
+  // Writers matched with this reader, local ones included.
+  uint32_t matched() const { return subscription_matched(entity_.get()); }
+  dds_entity_t get() const { return entity_.get(); }
+  // Triggers while the reader holds any sample.
+  dds_entity_t condition() const { return condition_.get(); }
+
+ private:
+  Entity entity_;
+  Entity condition_;
+};
+
+// Waits on the conditions attached to it; the attach value says which one fired.
+class WaitSet {
+ public:
+  explicit WaitSet(const Participant& participant) : WaitSet(participant.get()) {}
+  explicit WaitSet(dds_entity_t participant);
+  void attach(dds_entity_t condition, dds_attach_t value);
+  // Returns the attach values of the triggered conditions; empty on timeout.
+  std::vector<dds_attach_t> wait(std::chrono::nanoseconds timeout);
+  // Wakes a wait() from another thread.
+  void wake();
+
+ private:
+  Entity entity_;
+};
+
+// Copies a bounded C string field from a std::string, truncating to the field size.
+template <size_t N>
+void set_string(char (&field)[N], const std::string& value) {
+  const size_t n = std::min(value.size(), N - 1);
+  std::memcpy(field, value.data(), n);
+  field[n] = '\0';
+}
+
+// Points a sequence at caller-owned storage (not released by DDS).
+template <class Seq, class V>
+void point_sequence(Seq& seq, std::span<V> values) {
+  seq._buffer = const_cast<std::remove_const_t<V>*>(values.data());
+  seq._length = static_cast<uint32_t>(values.size());
+  seq._maximum = static_cast<uint32_t>(values.size());
+  seq._release = false;
+}
+
+template <class Seq>
+auto sequence_view(const Seq& seq) {
+  return std::span(seq._buffer, seq._length);
+}
+
+}  // namespace shoal::dds

@@ -1,0 +1,109 @@
+#pragma once
+// The pure part of the lockstep protocol (DESIGN.md, "Time and the lockstep protocol"): the
+// interface every component core implements, the live set, and the bookkeeping of a barrier
+// (which (producer, tick) samples are in, which are missing). No DDS here: the processes wrap
+// this in lockstep_dds.hpp, and the in-process engine uses it directly.
+#include <algorithm>
+#include <cstdint>
+#include <initializer_list>
+#include <map>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace shoal::lockstep {
+
+using ProducerId = uint16_t;
+using TickIndex = uint32_t;
+
+// Every component core: inputs of tick k in, outputs of tick k out, no I/O of its own.
+template <class Inputs, class Outputs>
+class StepCore {
+ public:
+  virtual ~StepCore() = default;
+  virtual Outputs step(TickIndex k, const Inputs& inputs) = 0;
+};
+
+// The producers a tick waits for, kept sorted; physics announces it in every Tick.
+class LiveSet {
+ public:
+  LiveSet() = default;
+  LiveSet(std::initializer_list<ProducerId> ids) : ids_(ids) { normalise(); }
+  explicit LiveSet(std::span<const ProducerId> ids) : ids_(ids.begin(), ids.end()) { normalise(); }
+
+  bool contains(ProducerId id) const { return std::binary_search(ids_.begin(), ids_.end(), id); }
+  // Removes id; returns whether it was there.
+  bool erase(ProducerId id);
+  const std::vector<ProducerId>& ids() const { return ids_; }
+  size_t size() const { return ids_.size(); }
+  bool empty() const { return ids_.empty(); }
+  bool operator==(const LiveSet&) const = default;
+  std::string to_string() const;
+
+ private:
+  void normalise();
+  std::vector<ProducerId> ids_;
+};
+
+// What a barrier holds: samples keyed by (tick, producer). Samples of later ticks wait their
+// turn; samples of a tick already handed over, or a second sample for a key, are refused and
+// counted (they must never reach a core).
+template <class Sample>
+class SampleCollector {
+ public:
+  enum class Admission { accepted, duplicate, stale };
+
+  Admission add(ProducerId producer, TickIndex k, Sample sample) {
+    if (handed_over_any_ && k <= last_handed_over_) {
+      ++stale_;
+      return Admission::stale;
+    }
+    auto& slot = pending_[k];
+    if (slot.contains(producer)) {
+      ++duplicates_;
+      return Admission::duplicate;
+    }
+    slot.emplace(producer, std::move(sample));
+    return Admission::accepted;
+  }
+
+  std::vector<ProducerId> missing(TickIndex k, const LiveSet& expected) const {
+    std::vector<ProducerId> out;
+    const auto tick = pending_.find(k);
+    for (ProducerId id : expected.ids()) {
+      if (tick == pending_.end() || !tick->second.contains(id)) out.push_back(id);
+    }
+    return out;
+  }
+
+  bool complete(TickIndex k, const LiveSet& expected) const { return missing(k, expected).empty(); }
+
+  // Hands over tick k's samples of the expected producers, sorted by producer id, and forgets
+  // everything up to k (a sample of a producer that is no longer expected is dropped).
+  std::vector<std::pair<ProducerId, Sample>> take(TickIndex k, const LiveSet& expected) {
+    std::vector<std::pair<ProducerId, Sample>> out;
+    auto tick = pending_.find(k);
+    if (tick != pending_.end()) {
+      for (auto& [id, sample] : tick->second) {
+        if (expected.contains(id)) out.emplace_back(id, std::move(sample));
+      }
+    }
+    pending_.erase(pending_.begin(), pending_.upper_bound(k));
+    last_handed_over_ = k;
+    handed_over_any_ = true;
+    return out;
+  }
+
+  uint64_t duplicates() const { return duplicates_; }
+  uint64_t stale() const { return stale_; }
+
+ private:
+  std::map<TickIndex, std::map<ProducerId, Sample>> pending_;
+  TickIndex last_handed_over_ = 0;
+  bool handed_over_any_ = false;
+  uint64_t duplicates_ = 0;
+  uint64_t stale_ = 0;
+};
+
+}  // namespace shoal::lockstep

@@ -1,0 +1,98 @@
+#include "shoal/common/dds.hpp"
+
+#include <spdlog/spdlog.h>
+
+namespace shoal::dds {
+
+DdsError::DdsError(const std::string& call, dds_return_t code)
+    : std::runtime_error(call + " failed: " + dds_strretcode(code) + " (" + std::to_string(code) + ")"),
+      code_(code) {}
+
+dds_return_t check(dds_return_t rc, const char* call) {
+  if (rc < 0) throw DdsError(call, rc);
+  return rc;
+}
+
+Entity::~Entity() {
+  if (handle_ > 0) {
+    const dds_return_t rc = dds_delete(handle_);
+    // Deleting a child after its parent is gone is harmless; anything else is worth a line.
+    if (rc < 0 && rc != DDS_RETCODE_BAD_PARAMETER && rc != DDS_RETCODE_ALREADY_DELETED) {
+      spdlog::warn("dds_delete({}) failed: {}", handle_, dds_strretcode(rc));
+    }
+  }
+}
+
+Entity& Entity::operator=(Entity&& other) noexcept {
+  if (this != &other) {
+    Entity dying(handle_);
+    handle_ = std::exchange(other.handle_, 0);
+  }
+  return *this;
+}
+
+Qos::Qos() : qos_(dds_create_qos()) {
+  if (qos_ == nullptr) throw DdsError("dds_create_qos", DDS_RETCODE_OUT_OF_RESOURCES);
+}
+
+Qos::~Qos() {
+  if (qos_ != nullptr) dds_delete_qos(qos_);
+}
+
+Qos Qos::lockstep() {
+  Qos qos;
+  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
+  dds_qset_durability(qos.get(), DDS_DURABILITY_VOLATILE);
+  dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, to_dds(liveliness_lease));
+  return qos;
+}
+
+Qos Qos::ready() {
+  Qos qos;
+  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+  return qos;
+}
+
+Qos Qos::exits() {
+  Qos qos;
+  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
+  dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+  return qos;
+}
+
+Participant::Participant(dds_domainid_t domain_id)
+    : entity_(check(dds_create_participant(domain_id, nullptr, nullptr), "dds_create_participant")),
+      domain_id_(domain_id) {}
+
+uint32_t publication_matched(dds_entity_t writer) {
+  dds_publication_matched_status_t status;
+  check(dds_get_publication_matched_status(writer, &status), "dds_get_publication_matched_status");
+  return status.current_count;
+}
+
+uint32_t subscription_matched(dds_entity_t reader) {
+  dds_subscription_matched_status_t status;
+  check(dds_get_subscription_matched_status(reader, &status), "dds_get_subscription_matched_status");
+  return status.current_count;
+}
+
+WaitSet::WaitSet(dds_entity_t participant)
+    : entity_(check(dds_create_waitset(participant), "dds_create_waitset")) {}
+
+void WaitSet::attach(dds_entity_t condition, dds_attach_t value) {
+  check(dds_waitset_attach(entity_.get(), condition, value), "dds_waitset_attach");
+}
+
+std::vector<dds_attach_t> WaitSet::wait(std::chrono::nanoseconds timeout) {
+  dds_attach_t triggered[16];
+  const dds_return_t n = check(dds_waitset_wait(entity_.get(), triggered, 16, to_dds(timeout)), "dds_waitset_wait");
+  return {triggered, triggered + std::min<dds_return_t>(n, 16)};
+}
+
+void WaitSet::wake() { check(dds_waitset_set_trigger(entity_.get(), true), "dds_waitset_set_trigger"); }
+
+}  // namespace shoal::dds

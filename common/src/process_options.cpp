@@ -1,0 +1,34 @@
+#include "shoal/common/process_options.hpp"
+
+#include <cstdlib>
+
+#include "shoal/common/domain_allocator.hpp"
+
+namespace shoal {
+namespace {
+
+std::string env_or(const char* key, const std::string& fallback) {
+  const char* value = std::getenv(key);
+  return value != nullptr && *value != '\0' ? value : fallback;
+}
+
+}  // namespace
+
+void add_process_options(CLI::App& app, ProcessOptions& options, const std::string& default_name) {
+  options.domain_id = static_cast<uint32_t>(std::stoul(env_or("SHOAL_DOMAIN_ID", "0")));
+  options.run_dir = env_or("SHOAL_RUN_DIR", ".");
+  options.name = env_or("SHOAL_INSTANCE", default_name);
+  app.add_option("--domain", options.domain_id, "DDS domain id of the run (default: $SHOAL_DOMAIN_ID)")
+      ->check(CLI::Range(kFirstDomainId, kLastDomainId));
+  app.add_option("--run-dir", options.run_dir, "run folder for records and logs (default: $SHOAL_RUN_DIR)");
+  app.add_option("--name", options.name, "instance name (default: $SHOAL_INSTANCE)");
+  app.add_option("--watchdog-s", options.watchdog_s, "abort after this long without progress [s]")
+      ->check(CLI::PositiveNumber);
+  app.final_callback([&options] {
+    if (options.domain_id < kFirstDomainId || options.domain_id > kLastDomainId) {
+      throw CLI::ValidationError("--domain", "a DDS domain id from 1 to 232 is required (or SHOAL_DOMAIN_ID)");
+    }
+  });
+}
+
+}  // namespace shoal

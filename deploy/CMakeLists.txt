@@ -1,0 +1,10 @@
+# deploy/: the launcher `shoal` (set-up is the bash script deploy/shoal, which hands over to it).
+file(GLOB SHOAL_LAUNCHER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(SHOAL_LAUNCHER_SOURCES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+  add_library(shoal_deploy_lib STATIC ${SHOAL_LAUNCHER_SOURCES})
+  target_include_directories(shoal_deploy_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(shoal_deploy_lib PUBLIC shoal_common_dds CLI11::CLI11)
+
+  add_executable(shoal main.cpp)
+  target_link_libraries(shoal PRIVATE shoal_deploy_lib)
+endif()

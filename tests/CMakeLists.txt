@@ -1,0 +1,35 @@
+# Tests mirror the source tree: tests/unit/<component>/<name>_test.cpp is one executable,
+# labelled `unit`; integration tests are listed in tests/integration with label and timeout.
+include(GoogleTest)
+
+add_library(shoal_test_support STATIC support/test_support.cpp)
+target_include_directories(shoal_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(shoal_test_support PUBLIC shoal_common GTest::gtest)
+target_compile_definitions(shoal_test_support PUBLIC
+  SHOAL_SOURCE_DIR="${SHOAL_SOURCE_DIR}"
+  SHOAL_BINARY_DIR="${CMAKE_BINARY_DIR}"
+  SHOAL_DDS_CONFIG="${SHOAL_DDS_CONFIG}")
+
+# shoal_unit_tests(<component dir> <libraries...>): one ctest per *_test.cpp file.
+function(shoal_unit_tests component)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${component}/*_test.cpp)
+  foreach(source ${sources})
+    get_filename_component(name ${source} NAME_WE)
+    set(target ${component}_${name})
+    add_executable(${target} ${source})
+    target_link_libraries(${target} PRIVATE ${ARGN} shoal_test_support GTest::gtest_main)
+    add_test(NAME unit.${component}.${name} COMMAND ${target})
+    set_tests_properties(unit.${component}.${name} PROPERTIES LABELS unit TIMEOUT 120
+      ENVIRONMENT "CYCLONEDDS_URI=file://${SHOAL_DDS_CONFIG}")
+  endforeach()
+endfunction()
+
+shoal_unit_tests(common shoal_common_dds)
+foreach(component physics_server vehicle_agent rosv_agent comms_emulator ann_tuner deploy)
+  if(TARGET shoal_${component}_lib AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${component})
+    shoal_unit_tests(${component} shoal_${component}_lib)
+  endif()
+endforeach()
+
+add_subdirectory(integration)
+add_subdirectory(bench)
