@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# No DDS packet leaves through any interface but lo.
+# In a network namespace of its own with lo and a multicast-capable veth interface, the
+# lockstep probe runs twice while tcpdump watches the dummy interface for RTPS packets:
+#   1. with deploy/cyclonedds-loopback.xml: not one packet may appear;
+#   2. with Cyclone's default configuration (the control): packets must appear, which proves
+#      the capture would have seen a leak.
+# Needs root (ip netns) and tcpdump; exits 77 (skipped) without them.
+set -euo pipefail
+bin=$1      # build/bin
+config=$2   # deploy/cyclonedds-loopback.xml
+
+if [ "$(id -u)" -ne 0 ] || ! command -v tcpdump >/dev/null || ! command -v ip >/dev/null; then
+  echo "skipped: needs root, ip and tcpdump"; exit 77
+fi
+
+ns=shoal-leak-$$
+work=$(mktemp -d)
+cleanup() {
+  ip netns pids "$ns" 2>/dev/null | xargs -r kill -9 2>/dev/null || true
+  ip netns del "$ns" 2>/dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+ip netns add "$ns"
+ip -n "$ns" link set lo up
+# A veth pair with both ends inside the namespace: what is sent on net0 arrives on net1 and
+# stops there. TEST-NET-1 address: nothing answers, nothing leaves the namespace.
+ip -n "$ns" link add net0 type veth peer name net1
+ip -n "$ns" addr add 192.0.2.1/24 dev net0
+ip -n "$ns" link set net1 up
+ip -n "$ns" link set net0 up multicast on
+ip -n "$ns" route add 224.0.0.0/4 dev net0
+for _ in $(seq 100); do ip -n "$ns" link show net0 | grep -q LOWER_UP && break; sleep 0.05; done
+
+# run_probe <label> <CYCLONEDDS_URI or empty>: 7 processes, 50 ticks, domain 1 of this namespace.
+run_probe() {
+  local label=$1 uri=$2 dir=$work/$1
+  mkdir -p "$dir"
+  ip netns exec "$ns" tcpdump -i net0 -n -U -w "$dir/capture.pcap" 'udp[8:4] = 0x52545053' 2>"$dir/tcpdump.err" &
+  local dump=$!
+  for _ in $(seq 100); do grep -q "listening" "$dir/tcpdump.err" 2>/dev/null && break; sleep 0.05; done
+  local pids=()
+  for r in 0 1 2 3 4 5; do
+    ip netns exec "$ns" env CYCLONEDDS_URI="$uri" "$bin/shoal-test-follower" --replica "$r" --domain 1 \
+      --run-dir "$dir" --watchdog-s 20 >"$dir/f$r.log" 2>&1 &
+    pids+=($!)
+  done
+  ip netns exec "$ns" env CYCLONEDDS_URI="$uri" "$bin/shoal-test-leader" --domain 1 --ticks 50 \
+    --run-dir "$dir" --watchdog-s 20 >"$dir/leader.log" 2>&1 || { echo "$label: probe failed"; cat "$dir/leader.log"; exit 1; }
+  wait "${pids[@]}"
+  sleep 0.5
+  kill -INT "$dump"; wait "$dump" || true
+  tcpdump -r "$dir/capture.pcap" -n 2>/dev/null | wc -l
+}
+
+control=$(run_probe control "")
+pinned=$(run_probe pinned "file://$config")
+echo "RTPS packets on net0: pinned config $pinned, default config (control) $control"
+[ "$control" -gt 0 ] || { echo "FAIL: the control run sent nothing on net0, so the capture proves nothing"; exit 1; }
+[ "$pinned" -eq 0 ] || { echo "FAIL: DDS traffic left through net0 with the loopback config"; exit 1; }
+echo "ok: no DDS packet left through any interface but lo"
