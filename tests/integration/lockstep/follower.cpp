@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <optional>
 #include <vector>
 
 #include "probe.hpp"
@@ -24,7 +25,10 @@ int main(int argc, char** argv) {
   app.add_option("--replica", replica, "replica index (producer id = replica + 1)")->required();
   add_process_options(app, options, "");
   app.add_option("--followers", followers, "number of followers")->check(CLI::Range(1, 60));
+  bool independent = false;
   app.add_option("--seed", seed, "seed of the random stream");
+  app.add_flag("--independent", independent,
+               "answer each Tick at once without waiting for the others' outputs (the bare barrier round trip)");
   CLI11_PARSE(app, argc, argv);
   if (options.name.empty()) options.name = probe::follower_name(replica);
   init_logging(options.name, options.run_dir);
@@ -35,18 +39,21 @@ int main(int argc, char** argv) {
     dds::Topic<shoal_msg_Tick> tick_topic(participant);
     dds::Topic<shoal_msg_AgentOutput> output_topic(participant);
     dds::Reader<shoal_msg_Tick> ticks(participant, tick_topic, dds::Qos::lockstep());
-    dds::Reader<shoal_msg_AgentOutput> outputs(participant, output_topic, dds::Qos::lockstep());
+    // In the bare mode nobody reads the others' outputs: no reader, so no history to fill.
+    std::optional<dds::Reader<shoal_msg_AgentOutput>> outputs;
+    if (!independent) outputs.emplace(participant, output_topic, dds::Qos::lockstep());
     dds::Writer<shoal_msg_AgentOutput> output_writer(participant, output_topic, dds::Qos::lockstep());
     lockstep::ExitMonitor exits(participant);
     const auto watchdog = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(options.watchdog_s));
     lockstep::Barrier<shoal_msg_Tick> tick_barrier(participant, ticks, nullptr, {"Tick", watchdog});
-    lockstep::Barrier<shoal_msg_AgentOutput> output_barrier(participant, outputs, &exits, {"AgentOutput", watchdog});
+    std::optional<lockstep::Barrier<shoal_msg_AgentOutput>> output_barrier;
+    if (outputs) output_barrier.emplace(participant, *outputs, &exits, lockstep::BarrierOptions{"AgentOutput", watchdog});
 
     lockstep::StartGate gate(participant, options.name, id, "follower");
     const auto n = static_cast<uint32_t>(followers);
     gate.expect(ticks, 1);
-    gate.expect(outputs, n);             // every follower's writer, this one's included
-    gate.expect(output_writer, n + 1);   // every follower's reader and the leader's
+    if (outputs) gate.expect(*outputs, n);                // every follower's writer, this one's included
+    gate.expect(output_writer, outputs ? n + 1 : 1);      // the leader's reader (and every follower's)
     gate.announce_ready(watchdog);
 
     RunRecorder recorder(options.run_dir);
@@ -58,8 +65,8 @@ int main(int argc, char** argv) {
       const shoal_msg_Tick& tick = *tick_result.samples.front();
       const lockstep::LiveSet live(dds::sequence_view(tick.live));
       previous.clear();
-      if (k > 0) {
-        for (const auto& output : output_barrier.wait(k - 1, live).samples) {
+      if (k > 0 && output_barrier) {
+        for (const auto& output : output_barrier->wait(k - 1, live).samples) {
           const double value = output->thrust._buffer[0];
           records.row(k - 1, output->id, value);
           previous.push_back(value);
@@ -75,7 +82,7 @@ int main(int argc, char** argv) {
       if (tick.last) break;
     }
     recorder.flush();
-    return output_barrier.duplicates() == 0 ? 0 : 1;
+    return !output_barrier || output_barrier->duplicates() == 0 ? 0 : 1;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -105,21 +105,23 @@ class Topic {
   Entity entity_;
 };
 
-// A sample that owns whatever the reader allocated inside it.
+// A sample that owns whatever the reader allocated inside it. A sample the reader never
+// filled owns nothing, and its destruction costs nothing.
 template <class T>
 class Owned {
  public:
   Owned() { std::memset(&value_, 0, sizeof(T)); }
-  ~Owned() { dds_sample_free(&value_, TopicTraits<T>::descriptor(), DDS_FREE_CONTENTS); }
-  Owned(Owned&& other) noexcept {
+  ~Owned() { release(); }
+  Owned(Owned&& other) noexcept : filled_(std::exchange(other.filled_, false)) {
     std::memcpy(&value_, &other.value_, sizeof(T));
     std::memset(&other.value_, 0, sizeof(T));
   }
   Owned& operator=(Owned&& other) noexcept {
     if (this != &other) {
-      dds_sample_free(&value_, TopicTraits<T>::descriptor(), DDS_FREE_CONTENTS);
+      release();
       std::memcpy(&value_, &other.value_, sizeof(T));
       std::memset(&other.value_, 0, sizeof(T));
+      filled_ = std::exchange(other.filled_, false);
     }
     return *this;
   }
@@ -129,9 +131,16 @@ class Owned {
   const T& operator*() const { return value_; }
   T* operator->() { return &value_; }
   const T* operator->() const { return &value_; }
+  // For the reader: DDS has filled the value, which may own memory from now on.
+  void adopt() { filled_ = true; }
 
  private:
+  void release() {
+    if (filled_) dds_sample_free(&value_, TopicTraits<T>::descriptor(), DDS_FREE_CONTENTS);
+    filled_ = false;
+  }
   T value_;
+  bool filled_ = false;
 };
 
 uint32_t publication_matched(dds_entity_t writer);
@@ -164,17 +173,25 @@ class Reader {
   // Takes every valid sample now in the reader, in reception order.
   std::vector<Owned<T>> take() const {
     std::vector<Owned<T>> out;
-    constexpr size_t batch = 64;
+    constexpr size_t batch = 16;
     for (;;) {
-      std::vector<Owned<T>> samples(batch);
+      const size_t first = out.size();
+      out.resize(first + batch);
       void* buffers[batch];
       dds_sample_info_t infos[batch];
-      for (size_t i = 0; i < batch; ++i) buffers[i] = &*samples[i];
-      const dds_return_t n = check(dds_take(entity_.get(), buffers, infos, batch, batch), "dds_take");
-      for (dds_return_t i = 0; i < n; ++i) {
-        if (infos[i].valid_data) out.push_back(std::move(samples[static_cast<size_t>(i)]));
+      for (size_t i = 0; i < batch; ++i) buffers[i] = &*out[first + i];
+      const auto n = static_cast<size_t>(check(dds_take(entity_.get(), buffers, infos, batch, batch), "dds_take"));
+      for (size_t i = 0; i < n; ++i) out[first + i].adopt();
+      // Keep the valid samples in order; the rest (unfilled, or invalid-data) are released.
+      size_t kept = first;
+      for (size_t i = 0; i < n; ++i) {
+        if (infos[i].valid_data) {
+          if (kept != first + i) out[kept] = std::move(out[first + i]);
+          ++kept;
+        }
       }
-      if (static_cast<size_t>(n) < batch) return out;
+      out.resize(kept);
+      if (n < batch) return out;
     }
   }
   // Writers matched with this reader, local ones included.
