@@ -3,9 +3,14 @@
 // temporary folders, and inline files (scenarios, manifests) written from strings.
 #include <gtest/gtest.h>
 
+#include <sys/types.h>
+
+#include <chrono>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace shoal::test {
 
@@ -38,6 +43,33 @@ class TempDir {
 };
 
 std::string read_file(const std::filesystem::path& path);
+
+// A child process started by a test; ended (SIGTERM to its process group, SIGKILL after 15 s)
+// if still running when the object dies, so a failing test leaves nothing behind.
+class Child {
+ public:
+  // Runs argv[0] (a path) with argv in its own process group; stdout and stderr go to a pipe
+  // that read_line() reads, unless output is given (then both go to that file).
+  explicit Child(const std::vector<std::string>& argv, const std::filesystem::path& output = {});
+  ~Child();
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  pid_t pid() const { return pid_; }
+  // The next line of output, or nothing when none came within timeout (or at end of file).
+  std::optional<std::string> read_line(std::chrono::milliseconds timeout);
+  // The exit status as waitpid gives it, or nothing when still running after timeout.
+  std::optional<int> wait(std::chrono::milliseconds timeout);
+  void signal(int signo) const;
+
+ private:
+  pid_t pid_ = -1;
+  int out_fd_ = -1;
+  std::string buffer_;
+  bool reaped_ = false;
+};
+
+// Whether a process with this pid exists (zombies count as gone).
+bool process_alive(pid_t pid);
 
 // Paths of the source tree, the build tree and the loopback DDS config.
 std::filesystem::path source_dir();

@@ -17,13 +17,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
-
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
 #include <optional>
-#include <set>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -37,13 +36,13 @@ namespace shoal {
 class ConfigError : public std::runtime_error {
  public:
   struct Details {
-    std::string file;        // the input's name as given (a path or a label), never empty
-    int line = 0;            // 1-based line of the offending key; 0 when unknown
-    std::string key;         // dotted key, e.g. "potentials.k_s"; empty for whole-file errors
-    std::string value;       // the offending value as written; empty when there is none
-    std::string problem;     // what is wrong, as a predicate: "is out of range"
-    std::string allowed;     // what would be accepted: "> 0"; may be empty
-    std::string set_origin;  // the `key=value` override the value came from; empty for the file
+    std::string file{};        // the input's name as given (a path or a label), never empty
+    int line = 0;              // 1-based line of the offending key; 0 when unknown
+    std::string key{};         // dotted key, e.g. "potentials.k_s"; empty for whole-file errors
+    std::string value{};       // the offending value as written; empty when there is none
+    std::string problem{};     // what is wrong, as a predicate: "is out of range"
+    std::string allowed{};     // what would be accepted: "> 0"; may be empty
+    std::string set_origin{};  // the `key=value` override the value came from; empty for the file
   };
 
   explicit ConfigError(Details details);
@@ -162,9 +161,13 @@ class YamlReader {
   // The document's root: a map of sections, or empty (null). Anything else is refused.
   YamlReader(const YAML::Node& root, std::shared_ptr<const YamlSource> source);
   YamlReader(const YAML::Node& root, std::string file);
+  YamlReader(const YamlReader&) = default;
+  // Rebinds to the other position. (YAML::Node's own assignment would overwrite the node this
+  // reader points at, inside the document, so the defaulted one must not be used.)
+  YamlReader& operator=(const YamlReader& other);
 
-  const std::string& key() const { return key_; }                // dotted; "" at the root
-  const YamlSource& source() const { return *source_; }
+  const std::string& key() const { return key_; }  // dotted; "" at the root
+  const YamlSource& source() const;
   const YAML::Node& node() const { return node_; }
   bool present() const { return node_.IsDefined(); }               // the key is in the input
   bool has_value() const { return present() && !node_.IsNull(); }  // ... and not `~`
@@ -257,16 +260,15 @@ class YamlReader {
   }
 
  private:
-  YamlReader(YAML::Node node, std::string key, YAML::Mark mark,
-             std::shared_ptr<const YamlSource> source);
-  void check_root() const;
-  std::string child_key(std::string_view name) const;
+  struct Document;
+  YamlReader(YAML::Node node, std::string key, YAML::Mark mark, std::shared_ptr<Document> doc);
+  YamlReader lookup(std::string_view name, bool mark_known) const;
+  std::vector<std::string>& known_names() const;
 
-  YAML::Node node_;           // undefined when the key is absent
-  std::string key_;           // dotted key
-  YAML::Mark mark_;           // of the key itself, or of the nearest enclosing present key
-  std::shared_ptr<const YamlSource> source_;
-  std::shared_ptr<std::set<std::string, std::less<>>> known_;  // names read from this map
+  YAML::Node node_;                // undefined when the key is absent
+  std::string key_;                // dotted key
+  YAML::Mark mark_;                // of the key itself, or of the nearest enclosing present key
+  std::shared_ptr<Document> doc_;  // the source and, per map key, the names read from it
 };
 
 // ---- templates ----------------------------------------------------------------------------

@@ -1,0 +1,612 @@
+#pragma once
+// The scenario: every value a run depends on, as plain structs with defaults (DESIGN.md,
+// "Geometry and vehicle defaults", "Acoustic channel"; the paper's eq. 24 for the potentials).
+//
+// A scenario is written in YAML with the same names as the fields here, section by section
+// (`potentials.k_s`, `vehicles.arm.dh.0.d_m`), and loaded once, validated on load: a wrong
+// type, an unknown key, a value out of range or an inconsistent combination is refused with a
+// ConfigError naming the file, line, key, value and what is allowed. Everything the loader
+// returns has passed those checks, so the components trust it.
+//
+// Conventions: W is North-East-Down, body frames are SNAME (x forward, y starboard, z down).
+// SI units; a name carries its unit (`_m`, `_s`, `_deg`, `_hz`, `_bps`). Each field's comment
+// gives [unit], meaning and precondition; the initializer is the default. A comment naming the
+// physics issue marks a placeholder that issue is expected to calibrate.
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace shoal {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Vector7d = Eigen::Matrix<double, 7, 1>;
+
+// ---- run ----------------------------------------------------------------------------------
+
+enum class RunMode { kLockstep, kRealtime, kInprocess };
+
+struct RunConfig {
+  // [s] control period Δ, t_k = k·tick_s; > 0
+  double tick_s = 0.02;
+  // [s] physics step; > 0, tick_s is a whole number of substeps (physics convergence test picks it)
+  double substep_s = 0.002;
+  // [s] simulated time; >= tick_s; the last tick is round(duration_s / tick_s)
+  double duration_s = 500.0;
+  // lockstep | realtime | inprocess (DESIGN.md, "Modes")
+  RunMode mode = RunMode::kLockstep;
+  // [s] wall time without progress before the run aborts as failed; > 0
+  double watchdog_s = 60.0;
+  bool operator==(const RunConfig&) const = default;
+};
+
+// ---- shared pieces ------------------------------------------------------------------------
+
+// A pose X_AB: position of B in A and R_AB = Rz(yaw)·Ry(pitch)·Rx(roll) (Fossen's zyx).
+struct PoseConfig {
+  // [m] p_AB expressed in A
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  // [deg] roll, pitch, yaw; finite
+  Eigen::Vector3d rpy_deg = Eigen::Vector3d::Zero();
+  bool operator==(const PoseConfig&) const = default;
+};
+Eigen::Isometry3d to_isometry(const PoseConfig& pose);
+
+// Hydrodynamics of one rigid body in its own frame (Fossen, eq. 17); DOF order surge, sway,
+// heave, roll, pitch, yaw. Damping acts on the velocity relative to ocean.current_mps.
+struct HydrodynamicsConfig {
+  // [1] translational added mass / dry mass, folded isotropically into the Bullet mass; in [0, 5]
+  double added_mass_ratio = 0.5;
+  // [1] rotational added inertia / rigid-body inertia; in [0, 5]
+  double added_inertia_ratio = 0.5;
+  // [N·s/m | N·m·s/rad] each >= 0 (calibrated by the physics issue)
+  Vector6d linear_damping{20.0, 20.0, 20.0, 10.0, 10.0, 10.0};
+  // [N·s²/m² | N·m·s²/rad²] each >= 0 (Girona 500-like)
+  Vector6d quadratic_damping{150.0, 150.0, 150.0, 20.0, 20.0, 20.0};
+  bool operator==(const HydrodynamicsConfig&) const = default;
+};
+
+// ---- vehicles -----------------------------------------------------------------------------
+
+struct HullConfig {
+  // [m] box length (x), breadth (y), height (z); each > 0
+  Eigen::Vector3d size_m{0.8, 0.6, 0.4};
+  // [m³] hull displacement; > 0; unset (YAML `auto`) = trimmed at load: vehicle + arm neutral
+  std::optional<double> displaced_volume_m3;
+  // [N] buoyancy minus weight of vehicle + arm after the trim; only with an `auto` volume
+  double net_buoyancy_n = 0.0;
+  // [m] centre of buoyancy above the combined centre of gravity (BG), placed over it; >= 0
+  double cb_above_cg_m = 0.05;
+  bool operator==(const HullConfig&) const = default;
+};
+
+// One thruster: a column of H in τ = H·S, [direction; position × direction].
+struct ThrusterConfig {
+  // [m] in V; required in YAML
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  // [1] thrust direction in V (normalised by its users); non-zero; required in YAML
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
+  bool operator==(const ThrusterConfig&) const = default;
+};
+// Eight vectored thrusters (four horizontal at ±45° and four vertical, at the hull corners):
+// full 6-DOF authority.
+std::vector<ThrusterConfig> default_thruster_layout();
+
+struct ThrustersConfig {
+  // [N] saturation of each thruster, either way; > 0
+  double max_thrust_n = 150.0;
+  // [s] first-order lag from command to thrust; >= 0 (0 = none)
+  double time_constant_s = 0.2;
+  // H's columns; must give H rank 6 (full 6-DOF authority)
+  std::vector<ThrusterConfig> layout = default_thruster_layout();
+  bool operator==(const ThrustersConfig&) const = default;
+};
+
+// One row of a standard (distal) DH table: T_i = Rz(q_i + θ_offset)·Tz(d)·Tx(a)·Rx(α).
+struct DhRow {
+  // [deg] added to the joint angle q_i
+  double theta_offset_deg = 0.0;
+  // [m] offset along z_{i-1}
+  double d_m = 0.0;
+  // [m] length along x_i
+  double a_m = 0.0;
+  // [deg] twist about x_i
+  double alpha_deg = 0.0;
+  bool operator==(const DhRow&) const = default;
+};
+// The paper's Table 2 with link lengths d1, d3, d5, d7.
+std::vector<DhRow> table2_dh(double d1_m = 0.3, double d3_m = 0.3, double d5_m = 0.3,
+                             double d7_m = 0.3);
+
+struct ArmConfig {
+  // X_V_B: arm base on the bow, lower middle, z_B down
+  PoseConfig mount{Eigen::Vector3d(0.4, 0.0, 0.2), Eigen::Vector3d::Zero()};
+  // exactly 7 rows, one per joint (Table 2)
+  std::vector<DhRow> dh = table2_dh();
+  // [deg] lower joint limits; < joint_upper_deg
+  Vector7d joint_lower_deg = Vector7d::Constant(-160.0);
+  // [deg] upper joint limits
+  Vector7d joint_upper_deg = Vector7d::Constant(160.0);
+  // [kg] links 1,3,5,7 cylinders, 2,4,6 joint housings; each > 0
+  Vector7d link_masses_kg{10.0, 2.0, 10.0, 2.0, 10.0, 2.0, 10.0};
+  // [m] diameter of the link cylinders; > 0
+  double link_diameter_m = 0.2;
+  // [N·m/rad] joint PD stiffness towards the integrated reference; > 0 (physics issue)
+  double joint_stiffness_nm_per_rad = 2000.0;
+  // [N·m·s/rad] joint PD damping; >= 0 (physics issue)
+  double joint_damping_nms_per_rad = 100.0;
+  // [N·m] torque limit of each joint drive; > 0 (physics issue)
+  double max_joint_torque_nm = 300.0;
+  // [deg/s] commanded joint speeds are clipped to this; > 0
+  double max_joint_speed_dps = 60.0;
+  bool operator==(const ArmConfig&) const = default;
+};
+
+// Every vehicle of the swarm is built from these values (a homogeneous swarm).
+struct VehiclesConfig {
+  // [1] number of I-AUVs; in [1, 16]; vehicle i grasps object.connection_points[i]
+  int count = 4;
+  // [1] the vehicle whose world position the ROSV's USBL fixes (eq. 13); in [0, count)
+  int reference = 0;
+  // [kg] dry mass of the hull without the arm; > 0
+  double mass_kg = 150.0;
+  HullConfig hull;
+  HydrodynamicsConfig hydrodynamics;
+  ThrustersConfig thrusters;
+  ArmConfig arm;
+  // [m] WS_min, the arm's minimum extension |p_B − p_EE|; > 0, < potentials.ws_max
+  double ws_min_m = 0.3;
+  bool operator==(const VehiclesConfig&) const = default;
+};
+
+// ---- object, obstacles, track -------------------------------------------------------------
+
+struct ObjectConfig {
+  // [m] box length along x_obj (the track), width w_obj, height; each > 0
+  Eigen::Vector3d size_m{3.0, 2.0, 0.3};
+  // [kg] dry mass; > 0
+  double mass_kg = 200.0;
+  // [N] weight minus buoyancy in water ("slightly heavy"); < mass_kg·gravity
+  double net_weight_n = 50.0;
+  // a flat plate: large heave damping (calibrated by the physics issue)
+  HydrodynamicsConfig hydrodynamics{0.5, 0.5, Vector6d{50.0, 50.0, 100.0, 20.0, 20.0, 20.0},
+                                    Vector6d{400.0, 600.0, 3500.0, 100.0, 300.0, 300.0}};
+  // [m] p_W_obj at t = 0 (NED); x_obj along the track's first leg, level
+  Eigen::Vector3d initial_position_m{0.0, 0.0, 11.0};
+  // X_obj_CP_i, one per vehicle, on or in the box; empty = the four top corners (4 vehicles only)
+  std::vector<PoseConfig> connection_points;
+  // X_CP_EE: the gripper frame in the connection point frame, the same for every vehicle
+  PoseConfig grasp;
+  bool operator==(const ObjectConfig&) const = default;
+};
+// The four top corners (z_obj = −height/2) in the order (+,+), (+,−), (−,−), (−,+) of (x, y).
+std::vector<PoseConfig> default_connection_points(const Eigen::Vector3d& object_size_m);
+
+struct Obstacle {
+  // [m] sphere centre in W (NED); required in YAML
+  Eigen::Vector3d center_m{40.0, 1.0, 11.0};
+  // [m] d_obs; > 0; YAML may give radius_m instead
+  double diameter_m = 2.0;
+  bool operator==(const Obstacle&) const = default;
+};
+
+struct TrackConfig {
+  // [m] the ROSV's surface track, (north, east) in W; >= 2, consecutive ones distinct
+  std::vector<Eigen::Vector2d> waypoints_m{Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(80.0, 0.0)};
+  // [m/s] along-track speed of the ROSV, hence of G_d; > 0
+  double speed_mps = 0.15;
+  bool operator==(const TrackConfig&) const = default;
+};
+
+// ---- potentials (eq. 19, in order; defaults eq. 24) ---------------------------------------
+
+struct PotentialParams {
+  // [m] swarm sphere radius; > 0
+  double R = 5.0;
+  // [N/m²] swarm (formation) gain; > 0 (the only term that moves the swarm)
+  double k_s = 10.0;
+  // [N·m²] polygon gain; >= 0
+  double k_p = 0.1;
+  // [m] vehicle-vehicle collision zone; > 0
+  double d_c = 2.0;
+  // [N·m²] collision gain; >= 0
+  double k_c = 1.5;
+  // [m] WS_max, the arm's maximum extension; > vehicles.ws_min_m
+  double ws_max = 0.8;
+  // [N/m²] workspace gain; >= 0
+  double k_ws = 99.5;
+  // [N·m²] arm-collision gain; >= 0
+  double k_ra = 100.5;
+  // [m] obstacle zone d_O; > 0, <= sensors.obstacle.range_m
+  double d_o = 16.0;
+  // [N·m²] obstacle gain; >= 0 (0 = no avoidance)
+  double k_o = 10.0;
+  bool operator==(const PotentialParams&) const = default;
+};
+
+// ---- sensors ------------------------------------------------------------------------------
+// Every sensor has its own random stream (from the seed). rate_hz is at most 1 / run.tick_s;
+// dropout is the probability that a sample is missing, in [0, 1]; a bias is added to every
+// axis, in the unit of its sigma.
+
+struct ImuConfig {
+  // [Hz] > 0
+  double rate_hz = 50.0;
+  // [1] in [0, 1]
+  double dropout = 0.0;
+  // [deg] per axis; >= 0
+  double orientation_sigma_deg = 0.05;
+  // [deg]
+  double orientation_bias_deg = 0.0;
+  // [deg/s] per axis; >= 0
+  double angular_rate_sigma_dps = 0.05;
+  // [deg/s]
+  double angular_rate_bias_dps = 0.0;
+  bool operator==(const ImuConfig&) const = default;
+};
+
+struct DvlConfig {  // bottom lock: velocity over ground in V
+  // [Hz] > 0
+  double rate_hz = 5.0;
+  // [1] in [0, 1]
+  double dropout = 0.0;
+  // [m/s] per axis; >= 0
+  double sigma_mps = 0.005;
+  // [m/s]
+  double bias_mps = 0.0;
+  bool operator==(const DvlConfig&) const = default;
+};
+
+struct DepthConfig {
+  // [Hz] > 0
+  double rate_hz = 10.0;
+  // [1] in [0, 1]
+  double dropout = 0.0;
+  // [m] >= 0
+  double sigma_m = 0.02;
+  // [m]
+  double bias_m = 0.0;
+  bool operator==(const DepthConfig&) const = default;
+};
+
+struct JointEncoderConfig {
+  // [Hz] > 0
+  double rate_hz = 50.0;
+  // [1] in [0, 1]
+  double dropout = 0.0;
+  // [deg] per joint; >= 0
+  double sigma_deg = 0.01;
+  // [deg]
+  double bias_deg = 0.0;
+  bool operator==(const JointEncoderConfig&) const = default;
+};
+
+enum class ObstacleSensing { kNearestSurface, kCenter };
+
+struct ObstacleSensorConfig {  // a sonar ring: the vector to each obstacle in V
+  // [Hz] > 0
+  double rate_hz = 10.0;
+  // [1] in [0, 1]
+  double dropout = 0.0;
+  // [m] per axis; >= 0
+  double sigma_m = 0.05;
+  // [m]
+  double bias_m = 0.0;
+  // [m] detection range; >= potentials.d_o, so d_O and not the sensor is the cutoff
+  double range_m = 20.0;
+  // [deg] horizontal field of view centred on x_V; in (0, 360]
+  double fov_deg = 360.0;
+  // nearest_surface | center: which point is reported
+  ObstacleSensing mode = ObstacleSensing::kNearestSurface;
+  bool operator==(const ObstacleSensorConfig&) const = default;
+};
+
+struct GpsConfig {  // on the ROSV
+  // [Hz] > 0
+  double rate_hz = 1.0;
+  // [1] in [0, 1]
+  double dropout = 0.0;
+  // [m] horizontal, per axis; >= 0 (enters G_d, eq. 14)
+  double sigma_m = 0.1;
+  // [m]
+  double bias_m = 0.0;
+  bool operator==(const GpsConfig&) const = default;
+};
+
+struct HeadingConfig {  // on the ROSV
+  // [Hz] > 0
+  double rate_hz = 10.0;
+  // [1] in [0, 1]
+  double dropout = 0.0;
+  // [deg] >= 0
+  double sigma_deg = 0.2;
+  // [deg]
+  double bias_deg = 0.0;
+  bool operator==(const HeadingConfig&) const = default;
+};
+
+struct UsblConfig {  // on the ROSV: fix of the reference vehicle in the ROSV frame
+  // [Hz] > 0
+  double rate_hz = 1.0;
+  // [1] in [0, 1]
+  double dropout = 0.0;
+  // [m] per axis at zero range; >= 0
+  double sigma_m = 0.05;
+  // [1] sigma grows by this fraction of the slant range; >= 0
+  double sigma_per_range = 0.002;
+  // [m]
+  double bias_m = 0.0;
+  bool operator==(const UsblConfig&) const = default;
+};
+
+struct SensorsConfig {
+  ImuConfig imu;
+  DvlConfig dvl;
+  DepthConfig depth;
+  JointEncoderConfig joints;
+  ObstacleSensorConfig obstacle;
+  GpsConfig gps;
+  HeadingConfig heading;
+  UsblConfig usbl;
+  bool operator==(const SensorsConfig&) const = default;
+};
+
+// ---- acoustic channel ---------------------------------------------------------------------
+
+enum class ModemProfile { kWhoiFsk80, kWhoiPsk490, kWhoiPsk5000, kNanomodem640, kIdeal };
+
+// A modem's figures (DESIGN.md, "Acoustic channel"). A profile gives all of them; the
+// scenario may override any one under comms.modem.
+struct ModemConfig {
+  // [bit/s] > 0
+  double bitrate_bps = 490.0;
+  // [s] probe + preamble before the data; >= 0
+  double preamble_s = 0.3;
+  // [byte] frame size; >= 1
+  int frame_bytes = 32;
+  // [1] frames per packet; >= 1
+  int max_frames = 6;
+  // packets padded to whole frames (WHOI) or not (Nanomodem)
+  bool fixed_frames = true;
+  // [byte] largest message; >= 1; <= frame_bytes·max_frames with fixed frames
+  int max_message_bytes = 192;
+  bool operator==(const ModemConfig&) const = default;
+};
+// The figures of a named profile. Provisional numbers from DESIGN.md and the WHOI rate table;
+// TODO(comms issue): pin each with its public source in docs/comms.md.
+ModemConfig modem_profile(ModemProfile profile);
+// preamble + 8·(fixed frames ? ⌈bytes/frame_bytes⌉·frame_bytes : bytes)/bitrate (DESIGN.md).
+double air_time_s(const ModemConfig& modem, int bytes);
+
+enum class LossModel { kBernoulli, kGilbertElliott, kSnr };
+
+struct GilbertElliottConfig {  // two-state burst loss, stepped once per frame
+  // [1] in [0, 1]
+  double p_good_to_bad = 0.05;
+  // [1] in [0, 1]
+  double p_bad_to_good = 0.5;
+  // [1] loss probability in the good state; in [0, 1]
+  double loss_good = 0.0;
+  // [1] loss probability in the bad state; in [0, 1]
+  double loss_bad = 1.0;
+  bool operator==(const GilbertElliottConfig&) const = default;
+};
+
+// SNR = SL − TL(spreading + Thorp) − (NL + 10·log10 B); the packet-error curve is the modem's,
+// with its exponent in bits.
+struct SnrLossConfig {
+  // [dB re 1 µPa @ 1 m]
+  double source_level_db = 185.0;
+  // [dB re 1 µPa²/Hz] ambient noise spectral level
+  double noise_level_db = 50.0;
+  // [Hz] carrier, for Thorp absorption; > 0
+  double frequency_hz = 25000.0;
+  // [Hz] > 0
+  double bandwidth_hz = 5000.0;
+  // [1] 1 cylindrical … 2 spherical; in [1, 2]
+  double spreading_exponent = 1.5;
+  bool operator==(const SnrLossConfig&) const = default;
+};
+
+// Node names on the channel: the ROSV is "rosv", vehicle i is "v<i>".
+inline constexpr std::string_view kRosvNode = "rosv";
+std::string vehicle_node(int index);
+std::optional<int> vehicle_index(std::string_view node);  // "v2" → 2; anything else → nullopt
+std::vector<std::string> node_names(int vehicle_count);   // rosv, v0, v1, ...
+
+struct TdmaSlot {
+  // who transmits: a node name
+  std::string node;
+  // [s] from the start of the cycle; >= 0
+  double start_s = 0.0;
+  // [s] >= air time of message_bytes + max_range_m / sound speed + guard_s
+  double length_s = 1.0;
+  bool operator==(const TdmaSlot&) const = default;
+};
+
+struct TdmaSchedule {
+  // [s] cycle length, >= the end of every slot; 0 = the end of the last slot
+  double cycle_s = 0.0;
+  // [s] guard time every slot keeps free; >= 0
+  double guard_s = 0.1;
+  // [byte] the longest message a node sends in one slot; in [1, modem.max_message_bytes]
+  int message_bytes = 32;
+  // [m] largest node separation the slots allow for; > 0
+  double max_range_m = 100.0;
+  // non-overlapping, every node at least once; empty = one slot per node (rosv first) back to
+  // back, each the shortest allowed length rounded up to whole ticks
+  std::vector<TdmaSlot> slots;
+  bool operator==(const TdmaSchedule&) const = default;
+};
+
+// Overrides the global impairments on one directed link (both, with both_ways).
+struct LinkOverride {
+  // node name
+  std::string src;
+  // node name, != src
+  std::string dst;
+  // also dst → src
+  bool both_ways = false;
+  // [s] >= 0; unset = comms.extra_latency_s
+  std::optional<double> extra_latency_s;
+  // [1] in [0, 1]; unset = comms.loss
+  std::optional<double> loss;
+  bool operator==(const LinkOverride&) const = default;
+};
+
+struct CommsConfig {
+  // whoi_fsk_80 | whoi_psk_490 | whoi_psk_5000 | nanomodem_640 | ideal
+  ModemProfile profile = ModemProfile::kWhoiPsk490;
+  // the profile's figures unless overridden key by key
+  ModemConfig modem = modem_profile(ModemProfile::kWhoiPsk490);
+  // [s] added one-way latency on every link; >= 0
+  double extra_latency_s = 0.0;
+  // [1] random (Bernoulli) loss probability on every link, on top of loss_model; in [0, 1]
+  double loss = 0.0;
+  // [m/s] speed of sound in water; in [1300, 1800] (not air's 343)
+  double sound_speed_mps = 1500.0;
+  // [m] frames beyond this range are lost to range; > 0
+  double range_limit_m = 1000.0;
+  // bernoulli (loss alone) | gilbert_elliott | snr
+  LossModel loss_model = LossModel::kBernoulli;
+  // used with loss_model gilbert_elliott
+  GilbertElliottConfig gilbert_elliott;
+  // used with loss_model snr
+  SnrLossConfig snr;
+  // [1] transmit queue capacity per node; beyond it frames are dropped; >= 1
+  int tx_queue_messages = 4;
+  TdmaSchedule schedule;
+  std::vector<LinkOverride> links;
+  bool operator==(const CommsConfig&) const = default;
+};
+
+// ---- ROSV, faults, ocean, metrics ---------------------------------------------------------
+
+struct RosvConfig {
+  // [m] G_d−ROSV: G_d lies this far below the ROSV (eq. 14); > 0
+  double depth_offset_m = 10.0;
+  // [1/s] P gain on the ROSV's GPS error from the track; >= 0
+  double p_gain_per_s = 0.5;
+  // [m/s] speed limit of the ROSV; >= track.speed_mps
+  double max_speed_mps = 1.0;
+  bool operator==(const RosvConfig&) const = default;
+};
+
+enum class FaultKind { kCutLink, kSilenceNode, kSetLoss, kSetLatency, kPartition };
+
+// A scheduled channel fault. Which fields a kind takes (others are refused at load):
+//   cut_link: src, dst, both_ways   silence_node: node   partition: groups
+//   set_loss: loss [, src, dst, both_ways]   set_latency: extra_latency_s [, src, dst, both_ways]
+// (set_* without src/dst act on every link).
+struct Fault {
+  // required in YAML
+  FaultKind kind = FaultKind::kCutLink;
+  // [s] start, simulated time; in [0, run.duration_s]; required in YAML
+  double at_s = 0.0;
+  // [s] > 0; unset = until the end of the run
+  std::optional<double> duration_s;
+  // node name
+  std::optional<std::string> src;
+  // node name, != src
+  std::optional<std::string> dst;
+  // also dst → src
+  bool both_ways = true;
+  // node name (silence_node)
+  std::optional<std::string> node;
+  // [1] in [0, 1] (set_loss)
+  std::optional<double> loss;
+  // [s] >= 0 (set_latency)
+  std::optional<double> extra_latency_s;
+  // partition: >= 2 disjoint non-empty groups of node names
+  std::vector<std::vector<std::string>> groups;
+  bool operator==(const Fault&) const = default;
+};
+
+struct OceanConfig {
+  // [m/s] uniform current in W (NED)
+  Eigen::Vector3d current_mps = Eigen::Vector3d::Zero();
+  // [kg/m³] sea water; > 0
+  double density_kg_m3 = 1025.0;
+  // [m/s²] > 0
+  double gravity_mps2 = 9.81;
+  bool operator==(const OceanConfig&) const = default;
+};
+
+struct MetricsConfig {
+  // [m] ε of eq. 22: l_opt = (d_obs + w_obj)/2 + ε; >= 0
+  double epsilon_m = 0.6;
+  // [m] |lateral error| that counts as back on track; > 0
+  double back_on_track_error_m = 0.2;
+  // [s] allowed time after passing the obstacle; > 0
+  double back_on_track_within_s = 60.0;
+  bool operator==(const MetricsConfig&) const = default;
+};
+
+// ---- the scenario -------------------------------------------------------------------------
+
+struct Scenario {
+  // letters, digits, '_', '-', '.'; names run folders
+  std::string name = "scenario";
+  // every random stream derives from (seed, component, sensor)
+  std::uint64_t seed = 1;
+  RunConfig run;
+  VehiclesConfig vehicles;
+  ObjectConfig object;
+  // spheres; the default one lies where the undeflected object would hit it
+  std::vector<Obstacle> obstacles{Obstacle{}};
+  TrackConfig track;
+  PotentialParams potentials;
+  SensorsConfig sensors;
+  CommsConfig comms;
+  RosvConfig rosv;
+  std::vector<Fault> faults;
+  OceanConfig ocean;
+  MetricsConfig metrics;
+  bool operator==(const Scenario&) const = default;
+};
+
+// Loads, resolves and validates a scenario file. `overrides` are `dotted.key=value` strings
+// (the launcher's --set) applied to the YAML before it is read: they create keys in sections,
+// address list elements by index (`obstacles.0.diameter_m=1.5`, one past the end appends) and
+// parse the value as YAML (`[1, 2, 3]` works). An unknown or bad key from an override is
+// refused like one in the file, naming the override. Throws ConfigError.
+Scenario load_scenario(const std::filesystem::path& path,
+                       const std::vector<std::string>& overrides = {});
+// The same from YAML text; `name` stands for the file in messages.
+Scenario load_scenario_from_string(const std::string& text, const std::string& name,
+                                   const std::vector<std::string>& overrides = {});
+// Resolves and validates a scenario built in code (through the same checks as a file, by
+// writing it out and reading it back; messages then name `name` and the dump's lines).
+Scenario validated_scenario(const Scenario& scenario, const std::string& name = "<scenario>");
+
+// The scenario with every value spelled out, as the run folder stores it; loading it gives an
+// equal Scenario.
+YAML::Node resolved_scenario(const Scenario& scenario);
+std::string dump_scenario(const Scenario& scenario);
+
+// The YAML names of the enums.
+std::string_view to_string(RunMode mode);
+std::string_view to_string(ObstacleSensing mode);
+std::string_view to_string(ModemProfile profile);
+std::string_view to_string(LossModel model);
+std::string_view to_string(FaultKind kind);
+
+// ---- values derived from the scenario -----------------------------------------------------
+
+// Heading of the track's first leg, atan2(east, north) [rad]: the attitude reference.
+double initial_heading_rad(const TrackConfig& track);
+// G_d(0) = ROSV at the first waypoint + depth offset (eq. 14) [m, W].
+Eigen::Vector3d initial_G_d(const Scenario& scenario);
+// l_opt = (d_obs + w_obj)/2 + ε (eq. 22) for obstacle `index` [m]; 2.6 m for the paper's case.
+double l_opt_m(const Scenario& scenario, std::size_t index = 0);
+// Shortest TDMA slot the scenario's modem and geometry allow [s] (DESIGN.md, "Acoustic channel").
+double min_slot_length_s(const CommsConfig& comms);
+
+}  // namespace shoal
