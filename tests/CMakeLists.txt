@@ -31,5 +31,10 @@ foreach(component physics_server vehicle_agent rosv_agent comms_emulator ann_tun
   endif()
 endforeach()
 
+# The launcher's CLI tests exec the built `shoal`.
+if(TARGET deploy_launcher_cli_test)
+  add_dependencies(deploy_launcher_cli_test shoal)
+endif()
+
 add_subdirectory(integration)
 add_subdirectory(bench)

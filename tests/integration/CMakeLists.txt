@@ -17,3 +17,10 @@ endfunction()
 
 shoal_integration_test(dds_loopback_only 120
   bash ${CMAKE_CURRENT_SOURCE_DIR}/dds_loopback_only.sh ${CMAKE_BINARY_DIR}/bin ${SHOAL_DDS_CONFIG})
+
+# `shoal up` + the lockstep probe: 1 leader, 6 followers, over DDS on loopback.
+add_executable(integration_lockstep_launch_test lockstep_launch_test.cpp)
+target_link_libraries(integration_lockstep_launch_test PRIVATE shoal_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(integration_lockstep_launch_test PRIVATE lockstep)
+add_dependencies(integration_lockstep_launch_test shoal shoal-test-leader shoal-test-follower)
+shoal_integration_test(lockstep_launch 600 integration_lockstep_launch_test)

@@ -165,14 +165,19 @@ std::optional<int> Child::wait(std::chrono::milliseconds timeout) {
 
 void Child::signal(int signo) const { ::kill(pid_, signo); }
 
-bool process_alive(pid_t pid) {
-  if (::kill(pid, 0) != 0) return false;
-  // A zombie (exited, not yet reaped by its parent) is gone for our purposes.
+char process_state(pid_t pid) {
   std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
   std::string text;
   std::getline(stat, text);
   const auto close = text.rfind(')');
-  return close == std::string::npos || close + 2 >= text.size() || text[close + 2] != 'Z';
+  return close == std::string::npos || close + 2 >= text.size() ? 0 : text[close + 2];
+}
+
+bool process_alive(pid_t pid) {
+  if (::kill(pid, 0) != 0) return false;
+  // A zombie (exited, not yet reaped by its parent) is gone for our purposes.
+  const char state = process_state(pid);
+  return state != 0 && state != 'Z';
 }
 
 std::filesystem::path source_dir() { return SHOAL_SOURCE_DIR; }

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace shoal::test {
@@ -68,8 +69,22 @@ class Child {
   bool reaped_ = false;
 };
 
+// The state letter of /proc/<pid>/stat ('R', 'S', 'T', 'Z', ...), or 0 when there is none.
+char process_state(pid_t pid);
+
 // Whether a process with this pid exists (zombies count as gone).
 bool process_alive(pid_t pid);
+
+// Polls `done` every 10 ms until it holds (true) or `timeout` passes (false).
+template <class Done>
+bool eventually(Done done, std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
 
 // Paths of the source tree, the build tree and the loopback DDS config.
 std::filesystem::path source_dir();

@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
   std::string timing_file;
   app.add_option("--followers", followers, "number of followers")->check(CLI::Range(1, 60));
   app.add_option("--ticks", ticks, "ticks to run")->check(CLI::PositiveNumber);
-  app.add_option("--timing", timing_file, "write per-tick barrier round trips [ns] to this file");
+  app.add_option("--timing", timing_file,
+                 "per-tick barrier round trips [ns, wall clock] (default: <run-dir>/barrier_roundtrip_ns.txt)");
   CLI11_PARSE(app, argc, argv);
   init_logging(options.name, options.run_dir);
 
@@ -78,10 +79,9 @@ int main(int argc, char** argv) {
       recorder.on_time(tick.t);
     }
     recorder.flush();
-    if (!timing_file.empty()) {
-      std::ofstream out(timing_file);
-      for (int64_t ns : round_trips_ns) out << ns << "\n";
-    }
+    // Wall-clock figures: kept apart from the deterministic records.
+    std::ofstream timing(timing_file.empty() ? options.run_dir / "barrier_roundtrip_ns.txt" : std::filesystem::path(timing_file));
+    for (int64_t ns : round_trips_ns) timing << ns << "\n";
     spdlog::info("ran {} ticks; {} duplicates, {} stale samples refused", ticks, barrier.duplicates(), barrier.stale());
     return barrier.duplicates() == 0 ? 0 : 1;
   } catch (const std::exception& e) {

@@ -1,0 +1,153 @@
+#pragma once
+// The launcher's subcommands. Each add_*_command() registers one subcommand and its options
+// on the CLI11 app and returns what runs it; main() collects them and hands over to run_cli().
+// A new subcommand is one more add_*_command() and one more line in main().
+//
+//   shoal up -f MANIFEST [--run-dir DIR] [--domain N] [--seed N] [--var K=V]... [-d]
+//            [--grace-period S] [--bin-dir DIR]
+//   shoal down [--run-dir DIR] [--timeout S]
+//   shoal ps [--run-dir DIR]
+//   shoal logs [--run-dir DIR] [-f] [INSTANCE|SERVICE...]
+//   shoal compose -f MANIFEST [-o FILE] [--image IMAGE] [--run-dir DIR] [--domain N] ...
+//   shoal validate SCENARIO [--set KEY=VALUE]... [-q]
+//
+// The run dir defaults to .shoal/ in the current directory.
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "shoal/deploy/instances.hpp"
+#include "shoal/deploy/supervisor.hpp"
+
+namespace shoal::deploy {
+
+// A bad command line found after parsing (e.g. a malformed --var): exit code 2, like a
+// CLI11 parse error or a bad manifest.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One registered subcommand: its CLI11 app, and what runs it (returning the exit code) once
+// the command line has been parsed.
+struct Subcommand {
+  CLI::App* cli = nullptr;
+  std::function<int()> run;
+};
+
+// Parses argv and runs the chosen subcommand. Exit codes: the subcommand's; 2 for an unknown
+// option, a bad value, a bad manifest or a UsageError; 1 for any other error.
+int run_cli(CLI::App& app, const std::vector<Subcommand>& subcommands, int argc, char** argv);
+
+// --- options shared by the commands that expand a manifest (up, compose) ----------------------
+
+struct ManifestOptions {
+  std::filesystem::path manifest;              // -f
+  std::filesystem::path run_dir = ".shoal";    // ${RUN_DIR}, made absolute
+  std::optional<int> domain_id;                // ${DOMAIN_ID}; see each command for the default
+  std::uint64_t seed = 0;                      // ${SEED}
+  std::vector<std::string> vars;               // KEY=VALUE
+  std::filesystem::path bin_dir;               // empty: the manifest's bin_dir, else shoal's dir
+  std::filesystem::path source_dir;            // empty: default_source_dir()
+};
+
+// Adds -f, --run-dir, --domain, --seed, --var, --bin-dir, --source-dir; `domain_default` says
+// in --help what happens without --domain.
+void add_manifest_options(CLI::App& command, ManifestOptions& options,
+                          const std::string& domain_default);
+
+// The context for expand_instances(); throws UsageError for a malformed or reserved --var.
+ExpansionContext make_expansion_context(const ManifestOptions& options, int domain_id);
+
+struct ExpandedManifest {
+  Manifest manifest;
+  ExpansionContext context;
+  std::vector<Instance> instances;
+};
+
+// Loads the manifest (--bin-dir beating its bin_dir) and expands it: the one path from a
+// command line to instances, for up and compose alike. Throws ConfigError or UsageError.
+ExpandedManifest load_and_expand(const ManifestOptions& options, int domain_id,
+                                 bool require_binaries);
+
+// --- up -------------------------------------------------------------------------------------
+
+struct UpOptions {
+  ManifestOptions manifest;  // without --domain a free domain id is allocated (and held)
+  bool detach = false;         // -d: supervise in the background, return once all started
+  double grace_period_s = 5;   // [s] SIGTERM → SIGKILL at teardown
+};
+
+// What an observer factory gets to know about the run.
+struct UpSession {
+  int domain_id = 0;
+  std::filesystem::path run_dir;
+  const std::vector<Instance>* instances = nullptr;
+};
+
+// Makes an exit observer for a run (e.g. a DDS publisher of ProcessExit). Called in the
+// supervising process, after the fork of --detach, so DDS entities are created there.
+using ExitObserverFactory = std::function<std::unique_ptr<ExitObserver>(const UpSession&)>;
+
+int run_up(const UpOptions& options, const std::vector<ExitObserverFactory>& observers = {});
+Subcommand add_up_command(CLI::App& app, std::vector<ExitObserverFactory> observers = {});
+
+// --- down -----------------------------------------------------------------------------------
+
+struct DownOptions {
+  std::filesystem::path run_dir = ".shoal";
+  // [s] how long to wait for the supervisor beyond its grace period before killing it and the
+  // recorded process groups directly.
+  double timeout_s = 10;
+};
+
+int run_down(const DownOptions& options);
+Subcommand add_down_command(CLI::App& app);
+
+// --- ps -------------------------------------------------------------------------------------
+
+struct PsOptions {
+  std::filesystem::path run_dir = ".shoal";
+};
+
+// The table: INSTANCE PID STATE RESTARTS UPTIME, after one line about the supervisor.
+int run_ps(const PsOptions& options, std::ostream& out);
+Subcommand add_ps_command(CLI::App& app);
+
+// --- logs -----------------------------------------------------------------------------------
+
+struct LogsOptions {
+  std::filesystem::path run_dir = ".shoal";
+  std::vector<std::string> names;  // instances or services; empty = all
+  bool follow = false;             // -f: keep printing until the supervisor has ended
+};
+
+int run_logs(const LogsOptions& options, std::ostream& out);
+Subcommand add_logs_command(CLI::App& app);
+
+// --- compose --------------------------------------------------------------------------------
+
+struct ComposeCommandOptions {
+  ManifestOptions manifest;  // without --domain, DOMAIN_ID is 1
+  std::filesystem::path output = "docker-compose.yml";  // "-" for stdout
+  std::string image = "shoal:latest";
+};
+
+int run_compose(const ComposeCommandOptions& options);
+Subcommand add_compose_command(CLI::App& app);
+
+// --- validate -------------------------------------------------------------------------------
+
+// `shoal validate SCENARIO [--set k=v]... [-q]`: exit 0 and the resolved scenario, or exit 2
+// naming file, line and key.
+Subcommand add_validate_command(CLI::App& app);
+
+}  // namespace shoal::deploy

@@ -1,0 +1,86 @@
+#pragma once
+// The state file <run-dir>/launcher.json: what the supervisor of `shoal up` is running, so
+// that `shoal down`, `ps` and `logs` (other processes) can find it. The supervisor rewrites it
+// atomically (temp file + rename) on every change. Layout (version 1):
+//
+//   { "version": 1,
+//     "supervisor": {"pid": 4242, "start_ticks": 123456},   // start_ticks: /proc/<pid>/stat
+//     "phase": "running",             // starting | running | stopping | finished
+//     "manifest": "/abs/run.yaml", "run_dir": "/abs/.shoal", "domain_id": 7,
+//     "grace_period_s": 5.0,
+//     "started_at": 1718000000.25, "updated_at": 1718000003.5,   // Unix time [s]
+//     "exit_code": null,              // the supervisor's exit code once finished
+//     "instances": [
+//       { "name": "follower-3", "service": "follower", "replica": 3,
+//         "status": "running",        // pending | running | restarting | exited | killed | failed
+//         "pid": 4250, "pgid": 4250, "pgids": [4250],   // pgids: one per start, for clean-up
+//         "start_ticks": 123470,
+//         "exit_code": null, "signal": null, "restarts": 0,
+//         "started_at": 1718000000.5, "ended_at": null,
+//         "log": "/abs/.shoal/logs/follower-3.log",
+//         "command": ["/abs/bin/shoal-vehicle", "--id", "3"] } ] }
+#include <sys/types.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace shoal::deploy {
+
+enum class InstanceStatus { pending, running, restarting, exited, killed, failed };
+
+const char* instance_status_name(InstanceStatus status);
+
+struct InstanceRecord {
+  std::string name;
+  std::string service;
+  int replica = 0;
+  InstanceStatus status = InstanceStatus::pending;
+  pid_t pid = 0;   // the latest start's pid (kept after it ended)
+  pid_t pgid = 0;  // the latest start's process group
+  std::uint64_t start_ticks = 0;  // the latest start's /proc start time (tells a reused pid apart)
+  std::vector<pid_t> pgids;  // every process group this instance had in the run
+  std::optional<int> exit_code;  // set when it exited
+  std::optional<int> signal;     // set when a signal killed it
+  int restarts = 0;
+  std::optional<double> started_at;  // Unix time [s] of the latest start
+  std::optional<double> ended_at;    // Unix time [s] of the latest end
+  std::filesystem::path log;
+  std::vector<std::string> command;
+};
+
+struct LauncherState {
+  pid_t supervisor_pid = 0;
+  std::uint64_t supervisor_start_ticks = 0;
+  std::string phase = "starting";
+  std::filesystem::path manifest;
+  std::filesystem::path run_dir;
+  int domain_id = 0;
+  double grace_period_s = 5;  // [s]
+  double started_at = 0;      // Unix time [s]
+  double updated_at = 0;      // Unix time [s]
+  std::optional<int> exit_code;
+  std::vector<InstanceRecord> instances;
+};
+
+// <run_dir>/launcher.json
+std::filesystem::path launcher_state_path(const std::filesystem::path& run_dir);
+
+// Writes the state atomically; throws std::runtime_error naming the file when it cannot.
+void write_launcher_state(const std::filesystem::path& file, const LauncherState& state);
+
+// Reads a state file; throws std::runtime_error naming the file when it is missing or bad.
+LauncherState read_launcher_state(const std::filesystem::path& file);
+
+// What `ps` shows: "pending", "running", "restarting", "exited 3", "killed SIGKILL", "failed".
+std::string status_text(const InstanceRecord& record);
+
+// True when the recorded supervisor is still the living process that wrote the file.
+bool supervisor_alive(const LauncherState& state);
+
+// Unix time now [s].
+double unix_time_now();
+
+}  // namespace shoal::deploy

@@ -1,0 +1,30 @@
+#include "shoal/deploy/process_exit_publisher.hpp"
+
+#include <chrono>
+
+namespace shoal::deploy {
+
+ProcessExitPublisher::ProcessExitPublisher(int domain_id)
+    : participant_(static_cast<dds_domainid_t>(domain_id)),
+      topic_(participant_),
+      writer_(participant_, topic_, dds::Qos::exits()) {}
+
+void ProcessExitPublisher::on_exit(const InstanceExit& exit) {
+  // A restarting instance is not gone: only a final end leaves the live set.
+  if (exit.will_restart) return;
+  shoal_msg_ProcessExit sample{};
+  dds::set_string(sample.process, exit.instance);
+  sample.pid = exit.pid;
+  sample.exit_code = exit.exit_code.value_or(-1);
+  sample.signal = exit.signal.value_or(0);
+  sample.wall_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(exit.wall_time.time_since_epoch()).count();
+  writer_.write(sample);
+}
+
+ExitObserverFactory process_exit_publisher_factory() {
+  return [](const UpSession& session) -> std::unique_ptr<ExitObserver> {
+    return std::make_unique<ProcessExitPublisher>(session.domain_id);
+  };
+}
+
+}  // namespace shoal::deploy

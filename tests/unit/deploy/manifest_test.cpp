@@ -1,0 +1,215 @@
+// Deployment manifests: what loads, and every refusal naming file, line and key.
+#include "shoal/deploy/manifest.hpp"
+
+#include <gtest/gtest.h>
+
+#include "test_support.hpp"
+
+namespace shoal::deploy {
+namespace {
+
+using shoal::test::ShoalTest;
+using shoal::test::TempDir;
+
+class ManifestTest : public ShoalTest {
+ protected:
+  // Expects `text` to be refused at `line` and `key`, with `words` in the message.
+  void expect_refused(const std::string& text, int line, const std::string& key,
+                      const std::vector<std::string>& words) {
+    try {
+      parse_manifest(text, "run.yaml");
+      ADD_FAILURE() << "accepted:\n" << text;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.file(), "run.yaml") << e.what();
+      EXPECT_EQ(e.line(), line) << e.what();
+      EXPECT_EQ(e.key(), key) << e.what();
+      const std::string message = e.what();
+      EXPECT_NE(message.find("run.yaml:" + std::to_string(line)), std::string::npos) << message;
+      EXPECT_NE(message.find(key), std::string::npos) << message;
+      for (const auto& word : words) EXPECT_NE(message.find(word), std::string::npos) << message;
+    }
+  }
+};
+
+TEST_F(ManifestTest, ReadsEveryField) {
+  const auto manifest = parse_manifest(R"(
+bin_dir: bin
+services:
+  - name: leader
+    binary: /bin/sleep
+    args: ["1"]
+  - name: follower
+    binary: shoal-vehicle
+    args: [--id, "${REPLICA}"]
+    env: {SHOAL_LOG: debug, COUNT: 3}
+    replicas: 6
+    restart: on-failure
+    max_restarts: 2
+    order: 1
+    start_delay_s: 0.5
+)",
+                                       "/srv/deploy/run.yaml");
+  ASSERT_EQ(manifest.services.size(), 2u);
+  ASSERT_TRUE(manifest.bin_dir);
+  EXPECT_EQ(*manifest.bin_dir, "/srv/deploy/bin");
+
+  const auto& leader = manifest.services[0];
+  EXPECT_EQ(leader.name, "leader");
+  EXPECT_EQ(leader.binary.text, "/bin/sleep");
+  EXPECT_EQ(leader.replicas, 1);
+  EXPECT_EQ(leader.restart.mode, RestartMode::no);
+  EXPECT_EQ(leader.order, 0);
+  EXPECT_EQ(leader.start_delay_s, 0);
+
+  const auto& follower = manifest.services[1];
+  EXPECT_EQ(follower.replicas, 6);
+  EXPECT_EQ(follower.restart.mode, RestartMode::on_failure);
+  EXPECT_EQ(follower.restart.max_restarts, 2);
+  EXPECT_EQ(follower.order, 1);
+  EXPECT_DOUBLE_EQ(follower.start_delay_s, 0.5);
+  ASSERT_EQ(follower.args.size(), 2u);
+  EXPECT_EQ(follower.args[1].text, "${REPLICA}");
+  EXPECT_EQ(follower.args[1].line, 9);
+  EXPECT_EQ(follower.args[1].key, "services.1.args.1");
+  ASSERT_EQ(follower.env.size(), 2u);
+  EXPECT_EQ(follower.env[0].first, "SHOAL_LOG");
+  EXPECT_EQ(follower.env[1].second.text, "3");
+}
+
+TEST_F(ManifestTest, RestartNoIsTheWordNotABoolean) {
+  const auto manifest = parse_manifest("services:\n  - {name: a, binary: /bin/true, restart: no}\n",
+                                       "run.yaml");
+  EXPECT_EQ(manifest.services[0].restart.mode, RestartMode::no);
+  EXPECT_STREQ(restart_mode_name(RestartMode::on_failure), "on-failure");
+}
+
+TEST_F(ManifestTest, UnknownKeyIsRefusedWithTheClosestName) {
+  expect_refused(R"(services:
+  - name: a
+    binary: /bin/true
+    replica: 3
+)",
+                 4, "services.0.replica", {"is not known", "replicas"});
+}
+
+TEST_F(ManifestTest, UnknownTopLevelKeyIsRefused) {
+  expect_refused("services:\n  - {name: a, binary: /bin/true}\nservice: {}\n", 3, "service",
+                 {"is not known"});
+}
+
+TEST_F(ManifestTest, WrongTypeIsRefused) {
+  expect_refused(R"(services:
+  - name: a
+    binary: /bin/true
+    replicas: two
+)",
+                 4, "services.0.replicas", {"'two'", "an integer"});
+}
+
+TEST_F(ManifestTest, OutOfRangeIsRefusedWithTheRange) {
+  expect_refused(R"(services:
+  - name: a
+    binary: /bin/true
+    replicas: 0
+)",
+                 4, "services.0.replicas", {"'0'", "out of range", "[1, 1000]"});
+  expect_refused(R"(services:
+  - name: a
+    binary: /bin/true
+    start_delay_s: -1
+)",
+                 4, "services.0.start_delay_s", {"'-1'", "out of range"});
+}
+
+TEST_F(ManifestTest, BadRestartModeIsRefusedWithTheChoices) {
+  expect_refused(R"(services:
+  - name: a
+    binary: /bin/true
+    restart: sometimes
+)",
+                 4, "services.0.restart", {"'sometimes'", "no, on-failure, always"});
+}
+
+TEST_F(ManifestTest, MaxRestartsNeedsARestartPolicy) {
+  expect_refused(R"(services:
+  - name: a
+    binary: /bin/true
+    max_restarts: 2
+)",
+                 4, "services.0.max_restarts", {"only allowed with restart"});
+}
+
+TEST_F(ManifestTest, ArgsMustBeAList) {
+  expect_refused(R"(services:
+  - name: a
+    binary: /bin/true
+    args: --fast
+)",
+                 4, "services.0.args", {"is not a list"});
+}
+
+TEST_F(ManifestTest, MissingBinaryIsRefused) {
+  expect_refused("services:\n  - name: a\n    args: []\n", 2, "services.0.binary", {"is missing"});
+}
+
+TEST_F(ManifestTest, BadServiceNameIsRefused) {
+  expect_refused("services:\n  - name: my service\n    binary: /bin/true\n", 2, "services.0.name",
+                 {"'my service'", "letters, digits"});
+}
+
+TEST_F(ManifestTest, BadEnvironmentNameIsRefused) {
+  expect_refused("services:\n  - name: a\n    binary: /bin/true\n    env: {1X: y}\n", 4,
+                 "services.0.env.1X", {"environment variable name"});
+}
+
+TEST_F(ManifestTest, InstanceNamesMustStayUniqueAfterExpansion) {
+  expect_refused(R"(services:
+  - name: follower
+    binary: /bin/true
+    replicas: 2
+  - name: follower-1
+    binary: /bin/true
+)",
+                 5, "services.1.name", {"follower-1", "services.0"});
+}
+
+TEST_F(ManifestTest, EmptyOrMissingServicesAreRefused) {
+  expect_refused("services: []\n", 1, "services", {"is empty"});
+  // A missing top-level key has no line of its own: the message names file and key.
+  try {
+    parse_manifest("bin_dir: /opt\n", "run.yaml");
+    FAIL() << "accepted a manifest without services";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), "run.yaml");
+    EXPECT_EQ(e.key(), "services");
+    EXPECT_NE(std::string(e.what()).find("is missing"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(ManifestTest, SyntaxErrorNamesTheLine) {
+  try {
+    parse_manifest("services:\n  - name: a\n    binary: [unclosed\n", "run.yaml");
+    FAIL() << "accepted bad YAML";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), "run.yaml");
+    EXPECT_GT(e.line(), 0) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not valid YAML"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(ManifestTest, LoadsFromAFileAndNamesIt) {
+  TempDir dir;
+  const auto file = dir.write("bad.yaml", "services:\n  - name: a\n    binary: /bin/true\n    order: x\n");
+  try {
+    load_manifest(file);
+    FAIL() << "accepted a bad order";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), file.string());
+    EXPECT_EQ(e.line(), 4);
+    EXPECT_EQ(e.key(), "services.0.order");
+  }
+  EXPECT_THROW(load_manifest(dir.path() / "missing.yaml"), ConfigError);
+}
+
+}  // namespace
+}  // namespace shoal::deploy
