@@ -1,6 +1,5 @@
 #include "shoal/common/scenario.hpp"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -8,6 +7,7 @@
 #include <numbers>
 #include <utility>
 
+#include "shoal/common/thruster_allocation.hpp"
 #include "shoal/common/yaml_reader.hpp"
 
 namespace shoal {
@@ -663,24 +663,15 @@ class Checks {
       }
     }
 
-    // Thrust matrix H (τ = H·S): one column [direction; position × direction] per thruster.
+    // 6-DOF authority: the thrust matrix H (τ = H·S) must have rank 6.
     const std::vector<ThrusterConfig>& layout = v.thrusters.layout;
-    Eigen::MatrixXd H(6, static_cast<Eigen::Index>(layout.size()));
     for (std::size_t i = 0; i < layout.size(); ++i) {
-      const Eigen::Vector3d& d = layout[i].direction;
-      if (!(d.norm() > 1e-9)) {
+      if (!(layout[i].direction.norm() > 1e-9)) {
         at("vehicles.thrusters.layout." + std::to_string(i) + ".direction")
             .fail("is a zero vector", "a non-zero thrust direction");
       }
-      H.col(static_cast<Eigen::Index>(i)) << d.normalized(),
-          layout[i].position_m.cross(d.normalized());
     }
-    int rank = 0;
-    if (!layout.empty()) {
-      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(H);
-      const Eigen::VectorXd sigma = svd.singularValues();
-      for (Eigen::Index i = 0; i < sigma.size(); ++i) rank += sigma[i] > 1e-6 * sigma[0] ? 1 : 0;
-    }
+    const int rank = layout.empty() ? 0 : thruster_matrix_rank(thruster_matrix(layout));
     if (rank < 6) {
       at("vehicles.thrusters.layout")
           .fail("has no full 6-DOF authority (" + std::to_string(layout.size()) +
