@@ -38,7 +38,7 @@ def main(run_dir: Path) -> int:
     ax_t.set_ylabel("barrier round trip [µs]")
     ax_t.set_title("leader Tick → every live follower answered")
     ax_t.set_yscale("log")
-    ax_h.hist(steady, bins=60)
+    ax_h.hist(steady, bins=60, range=(0, percentile(steady, 0.995)))  # the tail is in the left plot
     ax_h.set_xlabel("barrier round trip [µs]")
     ax_h.set_ylabel("ticks")
     ax_h.set_title(f"after warm-up: p50 {percentile(steady, 0.5):.0f} µs, p99 {percentile(steady, 0.99):.0f} µs")

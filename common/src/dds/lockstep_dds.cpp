@@ -13,6 +13,8 @@ ExitMonitor::ExitMonitor(const dds::Participant& participant)
       ready_(participant, ready_topic_, dds::Qos::ready()) {}
 
 std::vector<ProducerId> ExitMonitor::poll() {
+  // Called on every barrier wake-up: look before taking, most wake-ups bring neither.
+  if (!ready_.has_samples() && !exits_.has_samples()) return {};
   for (auto& ready : ready_.take()) {
     if (ready->producer != shoal_msg_NO_PRODUCER) producers_[ready->process] = ready->producer;
   }

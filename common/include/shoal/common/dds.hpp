@@ -199,6 +199,8 @@ class Reader {
   dds_entity_t get() const { return entity_.get(); }
   // Triggers while the reader holds any sample.
   dds_entity_t condition() const { return condition_.get(); }
+  // Whether the reader holds any sample now (cheaper than a take that finds nothing).
+  bool has_samples() const { return check(dds_triggered(condition_.get()), "dds_triggered") > 0; }
 
  private:
   Entity entity_;
