@@ -3,7 +3,8 @@
 file(GLOB SHOAL_VEHICLE_AGENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(shoal_vehicle_agent_lib STATIC ${SHOAL_VEHICLE_AGENT_SOURCES})
 target_include_directories(shoal_vehicle_agent_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(shoal_vehicle_agent_lib PUBLIC shoal_common)
+# The channel library brings the TDMA schedule and the modem frame types the agent shares.
+target_link_libraries(shoal_vehicle_agent_lib PUBLIC shoal_common shoal_comms_emulator_lib)
 
 add_executable(shoal-vehicle main.cpp)
 target_link_libraries(shoal-vehicle PRIVATE shoal_vehicle_agent_lib)

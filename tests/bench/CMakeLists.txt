@@ -12,3 +12,11 @@ if(TARGET shoal_comms_emulator_lib)
   add_test(NAME bench.comms_channel COMMAND comms_channel_bench --benchmark_min_time=0.5)
   set_tests_properties(bench.comms_channel PROPERTIES LABELS bench TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
+
+# Vehicle agent controller step per tick (issue 4; target < 20 µs per vehicle per tick).
+if(TARGET shoal_vehicle_agent_lib)
+  add_executable(vehicle_step_bench vehicle_step_bench.cpp)
+  target_link_libraries(vehicle_step_bench PRIVATE shoal_vehicle_agent_lib benchmark::benchmark)
+  add_test(NAME bench.vehicle_step COMMAND vehicle_step_bench --benchmark_min_time=0.5)
+  set_tests_properties(bench.vehicle_step PROPERTIES LABELS bench TIMEOUT 120 RUN_SERIAL TRUE)
+endif()

@@ -1,0 +1,134 @@
+#pragma once
+// One I-AUV's brain as a lockstep core (DESIGN.md, "Processes"): the tick's sensors and
+// acoustic deliveries in; thrusts, arm joint velocities, acoustic frames and diagnostics out.
+// No DDS: shoal-vehicle moves samples to and from step(), and the in-process engine calls it
+// directly.
+//
+// Per tick k (t_k = k·tick_s):
+//   1. decoded deliveries → the distance estimator (VehicleState of peers, RosvBroadcast);
+//      malformed frames are rejected and counted;
+//   2. sensors → the estimator's update (eqs. 10–16);
+//   3. the potential field's total force on the vehicle (eqs. 1–9), from the estimates, in W,
+//      turned into V with the IMU attitude; attitude held by a PID on roll, pitch and yaw
+//      towards the reference of DESIGN.md (roll = pitch = 0, the initial track heading);
+//   4. the wrench [f_V; m_V] → thrusts by the shared allocator (τ = H·S, one-factor scaling);
+//   5. arm: q̇ = J⁺ v_e + null-space joint-limit term (DESIGN.md, "The arm"), v_e the twist of
+//      the grasp relative to the arm base in B, from the own DVL/IMU and the object's estimated
+//      velocity (≈ G_d's velocity for a rigid swarm);
+//   6. VehicleState{p_obj_V, seq, t} in the vehicle's TDMA slot (once per slot).
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "shoal/comms/acoustic_channel.hpp"
+#include "shoal/common/acoustic_codec.hpp"
+#include "shoal/common/arm_kinematics.hpp"
+#include "shoal/common/lockstep.hpp"
+#include "shoal/common/scenario.hpp"
+#include "shoal/common/thruster_allocation.hpp"
+#include "shoal/vehicle/localisation.hpp"
+#include "shoal/vehicle/potentials.hpp"
+
+namespace shoal::vehicle {
+
+// One SensorFrame, plain. *_fresh: a new measurement this tick (else the last one is held).
+struct VehicleSensors {
+  bool imu_fresh = false;
+  Eigen::Vector3d rpy_W_V = Eigen::Vector3d::Zero();  // [rad] roll, pitch, yaw of V in W
+  Eigen::Vector3d w_V = Eigen::Vector3d::Zero();      // [rad/s] angular rate in V
+  bool dvl_fresh = false;
+  Eigen::Vector3d v_V = Eigen::Vector3d::Zero();      // [m/s] velocity over ground in V
+  bool joints_fresh = false;
+  Vector7d q = Vector7d::Zero();                      // [rad] joint encoders
+  bool obstacle_fresh = false;
+  std::vector<Eigen::Vector3d> p_V_obs;               // [m] sensed obstacle points in V
+};
+
+struct VehicleInputs {
+  VehicleSensors sensors;
+  std::vector<comms::Delivery> deliveries;  // every frame the channel delivered by t_k
+};
+
+// What the arm's task follows (DESIGN.md: v_e = 0 turns every arm into a spring that fights
+// the welds; kept selectable so a test can show it is worse).
+enum class ArmTask { kObjectTwist, kZero };
+
+// Controller settings the scenario does not carry yet (placeholders for the closed-loop
+// calibration with the physics).
+struct VehicleAgentOptions {
+  double attitude_kp = 400.0;  // [N·m/rad] per axis
+  double attitude_ki = 10.0;   // [N·m/(rad·s)]
+  double attitude_kd = 200.0;  // [N·m·s/rad]
+  double attitude_integral_limit_rad_s = 0.5;  // [rad·s] anti-windup bound per axis
+  double null_space_gain = 1.0;                // [rad²/s] k_0 of the joint-limit task
+  ArmTask arm_task = ArmTask::kObjectTwist;
+};
+
+struct VehicleDiagnostics {
+  LocalisationEstimate estimate;
+  PotentialForces forces;                 // [N] in W
+  Vector6d wrench_V = Vector6d::Zero();   // [N, N·m] asked of the thrusters, in V
+  double thrust_scale = 1.0;              // the allocator's one factor (1 = within limits)
+  bool thrust_saturated = false;
+  Vector6d v_e_B = Vector6d::Zero();      // [m/s, rad/s] the arm's task twist in B
+  bool joints_limited = false;          // a joint limit scaled q̇ down
+  bool arm_near_singular = false;       // J⁺ was damped: J·q̇ = v_e only approximately
+  std::uint64_t frames_rejected = 0;      // malformed acoustic frames so far
+  std::uint64_t frames_sent = 0;
+};
+
+struct VehicleOutputs {
+  Eigen::VectorXd thrusts_n;                       // [N] one per thruster
+  Vector7d joint_velocity_radps = Vector7d::Zero();
+  std::vector<comms::ModemFrame> frames;           // leave at t_{k+1}
+  VehicleDiagnostics diag;
+};
+
+class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutputs> {
+ public:
+  // @pre scenario validated; index in [0, vehicles.count); codec shared by every node.
+  VehicleAgent(const Scenario& scenario, int index, VehicleAgentOptions options = {}, CodecConfig codec = {});
+
+  // Tick k. @throws std::logic_error when k is not after the previous call's k.
+  VehicleOutputs step(lockstep::TickIndex k, const VehicleInputs& inputs) override;
+
+  int index() const { return index_; }
+  comms::NodeId node_id() const { return static_cast<comms::NodeId>(index_ + 1); }
+
+ private:
+  void hear(const std::vector<comms::Delivery>& deliveries);
+  void hold(double t_s, const VehicleSensors& sensors);
+  Eigen::Vector3d attitude_moment(double dt_s);
+  Vector6d arm_task_twist(const LocalisationEstimate& estimate) const;
+  void send_state(double t_s, const LocalisationEstimate& estimate, VehicleOutputs& out);
+
+  int index_;
+  int vehicle_count_;
+  double tick_s_;
+  VehicleAgentOptions options_;
+  CodecConfig codec_;
+  CommsConfig comms_;
+  std::string node_name_;
+  double state_air_time_s_;
+  Eigen::Isometry3d X_V_B_;
+  double yaw_ref_rad_;
+  ArmKinematics arm_;
+  ThrusterAllocator allocator_;
+  PotentialField field_;
+  DistanceEstimator estimator_;
+
+  std::optional<lockstep::TickIndex> last_k_;
+  // held sensor samples and their times
+  VehicleSensors held_;
+  double imu_t_s_ = 0, dvl_t_s_ = 0, joints_t_s_ = 0, obstacle_t_s_ = 0;
+  Eigen::Vector3d attitude_integral_ = Eigen::Vector3d::Zero();
+  double last_t_s_ = 0;
+  std::optional<double> last_slot_start_s_;
+  std::uint32_t seq_ = 0;
+  std::uint64_t frames_rejected_ = 0;
+  std::uint64_t frames_sent_ = 0;
+};
+
+}  // namespace shoal::vehicle

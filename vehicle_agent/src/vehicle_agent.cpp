@@ -1,0 +1,200 @@
+#include "shoal/vehicle/vehicle_agent.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "shoal/comms/nodes.hpp"
+#include "shoal/comms/tdma.hpp"
+
+namespace shoal::vehicle {
+namespace {
+
+// Slots are compared by their start time; two starts closer than this are the same slot.
+constexpr double kSlotTolerance_s = 1e-9;
+
+double wrap_pi(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
+
+// R_W_V = Rz(yaw)·Ry(pitch)·Rx(roll) (Fossen's zyx, as the scenario's poses).
+Eigen::Matrix3d rotation(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+}  // namespace
+
+VehicleAgent::VehicleAgent(const Scenario& scenario, int index, VehicleAgentOptions options, CodecConfig codec)
+    : index_(index),
+      vehicle_count_(scenario.vehicles.count),
+      tick_s_(scenario.run.tick_s),
+      options_(options),
+      codec_(codec),
+      comms_(scenario.comms),
+      node_name_(comms::node_name(static_cast<comms::NodeId>(index + 1))),
+      state_air_time_s_(air_time_s(scenario.comms.modem, static_cast<int>(kVehicleStateFrameBytes))),
+      X_V_B_(to_isometry(scenario.vehicles.arm.mount)),
+      yaw_ref_rad_(initial_heading_rad(scenario.track)),
+      arm_(scenario.vehicles.arm),
+      allocator_(scenario.vehicles.thrusters),
+      field_(scenario.potentials, scenario.vehicles.ws_min_m),
+      estimator_(scenario, index) {}
+
+VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& inputs) {
+  if (last_k_ && k <= *last_k_) throw std::logic_error("vehicle agent: tick " + std::to_string(k) + " after " + std::to_string(*last_k_));
+  const double t_s = k * tick_s_;
+  const double dt_s = last_k_ ? t_s - last_t_s_ : 0.0;
+  last_k_ = k;
+  last_t_s_ = t_s;
+  VehicleOutputs out;
+
+  // 1–2. What the channel brought, then the own sensors (eqs. 10–16).
+  hear(inputs.deliveries);
+  hold(t_s, inputs.sensors);
+  OwnSensors own;
+  own.t_s = t_s;
+  own.R_W_V = rotation(held_.rpy_W_V);
+  own.imu_t_s = imu_t_s_;
+  own.v_V = held_.v_V;
+  own.dvl_t_s = dvl_t_s_;
+  own.q = held_.q;
+  own.joints_t_s = joints_t_s_;
+  own.p_V_obs = held_.p_V_obs;
+  own.obstacle_t_s = obstacle_t_s_;
+  const LocalisationEstimate estimate = estimator_.update(own);
+
+  // 3. The potential field from the estimates (eqs. 1–9), all in W.
+  std::vector<Eigen::Vector3d> p_W_peers;
+  p_W_peers.reserve(estimate.peers.size());
+  for (const auto& peer : estimate.peers) p_W_peers.push_back(peer.p_W_V.value);
+  std::vector<Eigen::Vector3d> p_W_obstacles;
+  p_W_obstacles.reserve(estimate.d_obs_W.size());
+  for (const auto& d : estimate.d_obs_W) p_W_obstacles.push_back(estimate.p_W_V.value - d.value);  // eq. 16
+  const Eigen::Vector3d p_W_B = estimate.p_W_V.value + own.R_W_V * X_V_B_.translation();
+  PotentialInputs field_inputs;
+  field_inputs.p_W_V = estimate.p_W_V.value;
+  field_inputs.p_W_Gd = estimate.p_W_Gd.value;
+  field_inputs.p_W_peers = p_W_peers;
+  field_inputs.p_W_B = p_W_B;
+  field_inputs.p_W_EE = p_W_B - estimate.d_B_EE_W.value;  // eq. 15: d = p_B − p_EE
+  field_inputs.p_W_obstacles = p_W_obstacles;
+  out.diag.forces = field_.forces(field_inputs);
+
+  // 4. The wrench in V, allocated to the thrusters (τ = H·S).
+  out.diag.wrench_V << own.R_W_V.transpose() * out.diag.forces.total, attitude_moment(dt_s);
+  const ThrustAllocation thrust = allocator_.allocate(out.diag.wrench_V);
+  out.thrusts_n = thrust.thrusts_n;
+  out.diag.thrust_scale = thrust.scale;
+  out.diag.thrust_saturated = thrust.scale < 1.0;
+
+  // 5. The arm follows the object (DESIGN.md, "The arm").
+  out.diag.v_e_B = arm_task_twist(estimate);
+  JointVelocityOptions arm_options;
+  arm_options.dt_s = tick_s_;
+  arm_options.null_space_gain = options_.null_space_gain;
+  const JointVelocityCommand arm = arm_.joint_velocities(held_.q, out.diag.v_e_B, arm_options);
+  out.joint_velocity_radps = arm.qdot;
+  out.diag.joints_limited = arm.limited;
+  out.diag.arm_near_singular = arm.damped;
+
+  // 6. The own state, in the own TDMA slot.
+  send_state(t_s, estimate, out);
+  out.diag.estimate = estimate;
+  out.diag.frames_rejected = frames_rejected_;
+  out.diag.frames_sent = frames_sent_;
+  return out;
+}
+
+void VehicleAgent::hear(const std::vector<comms::Delivery>& deliveries) {
+  for (const comms::Delivery& delivery : deliveries) {
+    const DecodeResult decoded = decode(delivery.frame.payload, codec_);
+    if (!decoded.ok()) {
+      if (frames_rejected_++ == 0) {
+        spdlog::warn("{}: a malformed acoustic frame from node {} was rejected ({}); further ones are only counted",
+                     node_name_, delivery.frame.src, to_string(decoded.status));
+      }
+      continue;
+    }
+    if (const auto* state = std::get_if<VehicleState>(&*decoded.message)) {
+      const int peer = static_cast<int>(state->sender_id) - 1;  // producer id i + 1 → index i
+      if (peer < 0 || peer >= vehicle_count_ || peer == index_) {
+        ++frames_rejected_;
+        continue;
+      }
+      estimator_.receive(peer, *state);
+    } else if (const auto* broadcast = std::get_if<RosvBroadcast>(&*decoded.message)) {
+      estimator_.receive(*broadcast);
+    }
+  }
+}
+
+void VehicleAgent::hold(double t_s, const VehicleSensors& sensors) {
+  // A non-finite sample is a dropout: the last good one is held and ages.
+  if (sensors.imu_fresh && sensors.rpy_W_V.allFinite() && sensors.w_V.allFinite()) {
+    held_.rpy_W_V = sensors.rpy_W_V;
+    held_.w_V = sensors.w_V;
+    imu_t_s_ = t_s;
+  }
+  if (sensors.dvl_fresh && sensors.v_V.allFinite()) {
+    held_.v_V = sensors.v_V;
+    dvl_t_s_ = t_s;
+  }
+  if (sensors.joints_fresh && sensors.q.allFinite()) {
+    held_.q = sensors.q;
+    joints_t_s_ = t_s;
+  }
+  if (sensors.obstacle_fresh) {
+    held_.p_V_obs.clear();
+    for (const auto& p : sensors.p_V_obs) {
+      if (p.allFinite()) held_.p_V_obs.push_back(p);
+    }
+    obstacle_t_s_ = t_s;
+  }
+}
+
+// PID on roll, pitch, yaw towards (0, 0, initial heading); the rate term uses the gyro.
+Eigen::Vector3d VehicleAgent::attitude_moment(double dt_s) {
+  const Eigen::Vector3d error(-held_.rpy_W_V.x(), -held_.rpy_W_V.y(), wrap_pi(yaw_ref_rad_ - held_.rpy_W_V.z()));
+  const double limit = options_.attitude_integral_limit_rad_s;
+  attitude_integral_ = (attitude_integral_ + error * dt_s).cwiseMax(-limit).cwiseMin(limit);
+  // Small angles: the Euler-angle errors act as moments about the body axes.
+  return options_.attitude_kp * error + options_.attitude_ki * attitude_integral_ - options_.attitude_kd * held_.w_V;
+}
+
+// v_e: the grasp moves with the object. Relative to the arm base, in B:
+//   v = R_B_V (R_V_W v_W_obj − v_V − ω_V × p_V_EE),   ω = R_B_V (R_V_W ω_W_obj − ω_V),
+// with the object's velocity ≈ G_d's (a rigid swarm) and its rotation ≈ 0.
+Vector6d VehicleAgent::arm_task_twist(const LocalisationEstimate& estimate) const {
+  Vector6d v_e = Vector6d::Zero();
+  if (options_.arm_task == ArmTask::kZero) return v_e;
+  const Eigen::Matrix3d R_V_W = rotation(held_.rpy_W_V).transpose();
+  const Eigen::Matrix3d R_B_V = X_V_B_.linear().transpose();
+  const Eigen::Vector3d p_V_EE = X_V_B_ * arm_.end_effector(held_.q).translation();
+  v_e.head<3>() = R_B_V * (R_V_W * estimate.v_W_Gd - held_.v_V - held_.w_V.cross(p_V_EE));
+  v_e.tail<3>() = R_B_V * (-held_.w_V);
+  return v_e;
+}
+
+void VehicleAgent::send_state(double t_s, const LocalisationEstimate& estimate, VehicleOutputs& out) {
+  const double t_tx_s = t_s + tick_s_;  // frames of tick k leave at t_{k+1}
+  if (!comms::may_transmit(comms_, node_name_, t_tx_s, state_air_time_s_)) return;
+  const std::optional<double> slot = comms::slot_start_s(comms_.schedule, node_name_, t_tx_s);
+  if (!slot || (last_slot_start_s_ && std::abs(*slot - *last_slot_start_s_) < kSlotTolerance_s)) return;
+  last_slot_start_s_ = *slot;
+  VehicleState state;
+  state.sender_id = node_id();
+  state.p_obj_V = estimate.X_obj_V.value.translation();
+  state.seq = static_cast<std::uint16_t>(seq_);  // wraps at 2^16 (codec)
+  state.t_s = t_s;
+  comms::ModemFrame frame;
+  frame.src = node_id();
+  frame.dst = comms::kBroadcast;
+  frame.seq = seq_++;
+  frame.payload = encode(state, codec_);
+  out.frames.push_back(std::move(frame));
+  ++frames_sent_;
+}
+
+}  // namespace shoal::vehicle
