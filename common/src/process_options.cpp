@@ -24,7 +24,9 @@ void add_process_options(CLI::App& app, ProcessOptions& options, const std::stri
   app.add_option("--name", options.name, "instance name (default: $SHOAL_INSTANCE)");
   app.add_option("--watchdog-s", options.watchdog_s, "abort after this long without progress [s]")
       ->check(CLI::PositiveNumber);
-  app.final_callback([&options] {
+  // A subcommand (a diagnostic of the same binary) runs without a swarm: no domain needed.
+  app.final_callback([&options, &app] {
+    if (!app.get_subcommands().empty()) return;
     if (options.domain_id < kFirstDomainId || options.domain_id > kLastDomainId) {
       throw CLI::ValidationError("--domain", "a DDS domain id from 1 to 232 is required (or SHOAL_DOMAIN_ID)");
     }

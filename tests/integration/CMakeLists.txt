@@ -24,3 +24,11 @@ target_link_libraries(integration_lockstep_launch_test PRIVATE shoal_test_suppor
 target_include_directories(integration_lockstep_launch_test PRIVATE lockstep)
 add_dependencies(integration_lockstep_launch_test shoal shoal-test-leader shoal-test-follower)
 shoal_integration_test(lockstep_launch 600 integration_lockstep_launch_test)
+
+# shoal-vehicle's run mode against a test playing physics and the channel.
+if(TARGET shoal_vehicle_agent_process)
+  add_executable(integration_vehicle_process_test vehicle_process_test.cpp)
+  target_link_libraries(integration_vehicle_process_test PRIVATE shoal_vehicle_agent_process shoal_test_support GTest::gtest_main)
+  add_dependencies(integration_vehicle_process_test shoal-vehicle)
+  shoal_integration_test(vehicle_process 300 integration_vehicle_process_test)
+endif()

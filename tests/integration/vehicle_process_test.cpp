@@ -1,0 +1,131 @@
+// shoal-vehicle in its run mode over DDS: the test plays physics (Tick, SensorFrame) and the
+// channel (ModemDeliveries) and reads AgentOutput. The process must answer every tick once,
+// in order, with exactly what the same core computes in-process from the same inputs, send
+// its state in its TDMA slot, and exit 0 after the last tick.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include "shoal/common/domain_allocator.hpp"
+#include "shoal/common/lockstep_dds.hpp"
+#include "shoal/vehicle/agent_messages.hpp"
+#include "shoal/vehicle/vehicle_agent.hpp"
+#include "test_support.hpp"
+
+namespace shoal {
+namespace {
+
+using namespace std::chrono_literals;
+
+class VehicleProcessTest : public test::ShoalTest {};
+
+TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
+  test::TempDir dir;
+  const auto scenario_file = dir.write("scenario.yaml", "name: vehicle-process\n");
+  const Scenario scenario = load_scenario(scenario_file);
+  const int id = 2;  // vehicle index 1, node v1
+  const auto ticks = static_cast<lockstep::TickIndex>(scenario.comms.schedule.cycle_s / scenario.run.tick_s) + 50;
+  DomainLease domain = allocate_domain();
+
+  dds::Participant physics(domain.id()), channel(domain.id());
+  dds::Topic<shoal_msg_Tick> tick_topic(physics);
+  dds::Topic<shoal_msg_SensorFrame> sensor_topic(physics);
+  dds::Topic<shoal_msg_AgentOutput> output_topic(physics), output_topic_c(channel);
+  dds::Topic<shoal_msg_ModemDeliveries> delivery_topic(channel);
+  dds::Writer<shoal_msg_Tick> tick_writer(physics, tick_topic, dds::Qos::lockstep());
+  dds::Writer<shoal_msg_SensorFrame> sensor_writer(physics, sensor_topic, dds::Qos::lockstep());
+  dds::Reader<shoal_msg_AgentOutput> outputs(physics, output_topic, dds::Qos::lockstep());
+  dds::Reader<shoal_msg_AgentOutput> channel_outputs(channel, output_topic_c, dds::Qos::lockstep());
+  dds::Writer<shoal_msg_ModemDeliveries> delivery_writer(channel, delivery_topic, dds::Qos::lockstep());
+  lockstep::Barrier<shoal_msg_AgentOutput> barrier(physics, outputs, nullptr, {"AgentOutput", 30s});
+
+  test::Child vehicle({(test::binary_dir() / "bin/shoal-vehicle").string(), "--id", std::to_string(id), "--scenario",
+                       scenario_file.string(), "--domain", std::to_string(domain.id()), "--run-dir", dir.path().string(),
+                       "--watchdog-s", "30"},
+                      dir.path() / "vehicle.out");
+  lockstep::StartGate gate(physics, "physics", 0, "physics");
+  gate.expect(tick_writer, 1);
+  gate.expect(sensor_writer, 1);
+  gate.expect(outputs, 1);
+  gate.announce_ready(30s);
+  gate.wait_for({"physics", "vehicle-2"}, 30s);
+
+  vehicle::VehicleAgent reference(scenario, id - 1);
+  const Vector7d q = (Vector7d() << 0.3, 0.8, -0.2, -1.2, 0.4, 0.9, 0.1).finished();
+  const std::vector<uint16_t> live{static_cast<uint16_t>(id)};
+  int frames_sent = 0;
+  for (lockstep::TickIndex k = 0; k < ticks; ++k) {
+    shoal_msg_Tick tick{};
+    tick.k = k;
+    tick.t = k * scenario.run.tick_s;
+    tick.last = k + 1 == ticks;
+    dds::point_sequence(tick.live, std::span<const uint16_t>(live));
+    tick_writer.write(tick);
+
+    shoal_msg_SensorFrame sensors{};
+    sensors.vehicle = id;
+    sensors.k = k;
+    sensors.t = tick.t;
+    sensors.imu_fresh = sensors.dvl_fresh = sensors.joints_fresh = true;
+    sensors.rpy_W_V[0] = 0.01 * std::sin(0.1 * k);
+    sensors.rpy_W_V[2] = initial_heading_rad(scenario.track);
+    sensors.v_V[0] = 0.15;
+    for (int j = 0; j < 7; ++j) sensors.q[j] = q(j) + 1e-4 * k;
+    sensor_writer.write(sensors);
+
+    // A peer's state arrives at tick 20.
+    shoal_msg_ModemDeliveries deliveries{};
+    deliveries.dst = id;
+    deliveries.k = k;
+    std::vector<uint8_t> payload;
+    shoal_msg_Delivery delivery{};
+    if (k == 20) {
+      VehicleState peer;
+      peer.sender_id = 3;
+      peer.p_obj_V = Eigen::Vector3d(1.0, -1.5, -0.9);
+      peer.t_s = 0.3;
+      payload = encode(peer, CodecConfig{});
+      delivery.frame.src = 3;
+      delivery.frame.dst = comms::kBroadcast;
+      dds::point_sequence(delivery.frame.payload, std::span<uint8_t>(payload));
+      delivery.t_tx = 0.3;
+      delivery.t_rx = 0.4;
+      dds::point_sequence(deliveries.deliveries, std::span<shoal_msg_Delivery>(&delivery, 1));
+    }
+    delivery_writer.write(deliveries);
+
+    auto result = barrier.wait(k, lockstep::LiveSet{static_cast<uint16_t>(id)});
+    ASSERT_EQ(result.samples.size(), 1u);
+    const shoal_msg_AgentOutput& got = *result.samples.front();
+    ASSERT_EQ(got.k, k);
+    ASSERT_EQ(got.id, id);
+
+    // The same inputs through the core in this process: the same numbers, bit for bit.
+    vehicle::VehicleInputs inputs;
+    inputs.sensors = vehicle::to_sensors(sensors);
+    inputs.deliveries = vehicle::to_deliveries(deliveries);
+    const auto expected = reference.step(k, inputs);
+    ASSERT_EQ(got.thrust._length, static_cast<uint32_t>(expected.thrusts_n.size()));
+    for (uint32_t j = 0; j < got.thrust._length; ++j) ASSERT_EQ(got.thrust._buffer[j], expected.thrusts_n(j)) << "tick " << k;
+    ASSERT_EQ(got.joint_velocity._length, 7u);
+    for (uint32_t j = 0; j < 7; ++j) ASSERT_EQ(got.joint_velocity._buffer[j], expected.joint_velocity_radps(j));
+    ASSERT_EQ(got.frames._length, expected.frames.size()) << "tick " << k;
+    for (uint32_t f = 0; f < got.frames._length; ++f) {
+      const auto& frame = got.frames._buffer[f];
+      EXPECT_EQ(std::vector<uint8_t>(frame.payload._buffer, frame.payload._buffer + frame.payload._length),
+                expected.frames[f].payload);
+      ++frames_sent;
+    }
+    EXPECT_EQ(got.diag.f_total_W[0], expected.diag.forces.total.x());
+    if (k > 20) {
+      EXPECT_EQ(got.diag.peers._buffer[1].id, 3);  // the peer heard at tick 20
+    }
+  }
+  EXPECT_EQ(frames_sent, 1) << "one VehicleState in one TDMA cycle";
+  EXPECT_EQ(barrier.duplicates(), 0u);
+  const auto status = vehicle.wait(15s);
+  ASSERT_TRUE(status.has_value()) << "shoal-vehicle did not exit after the last tick";
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << test::read_file(dir.path() / "vehicle.out");
+}
+
+}  // namespace
+}  // namespace shoal

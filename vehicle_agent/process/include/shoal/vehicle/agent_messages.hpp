@@ -1,0 +1,33 @@
+#pragma once
+// The vehicle agent's DDS samples ↔ its core's plain structs: SensorFrame and ModemDeliveries
+// in, AgentOutput out. Only the types generated from idl/shoal.idl; no DDS entity is touched.
+#include <cstdint>
+#include <vector>
+
+#include "shoal/common/dds.hpp"
+#include "shoal/vehicle/vehicle_agent.hpp"
+
+namespace shoal::vehicle {
+
+VehicleSensors to_sensors(const shoal_msg_SensorFrame& frame);
+std::vector<comms::Delivery> to_deliveries(const shoal_msg_ModemDeliveries& message);
+
+// An AgentOutput sample whose sequences point into storage this object owns: keep it alive
+// until the sample is written.
+class AgentOutputMessage {
+ public:
+  AgentOutputMessage(uint16_t id, lockstep::TickIndex k, const VehicleOutputs& out);
+  AgentOutputMessage(const AgentOutputMessage&) = delete;
+  AgentOutputMessage& operator=(const AgentOutputMessage&) = delete;
+  const shoal_msg_AgentOutput& sample() const { return sample_; }
+
+ private:
+  shoal_msg_AgentOutput sample_{};
+  std::vector<double> thrusts_;
+  std::vector<double> joints_;
+  std::vector<std::vector<uint8_t>> payloads_;
+  std::vector<shoal_msg_ModemFrame> frames_;
+  std::vector<shoal_msg_PeerEstimate> peers_;
+};
+
+}  // namespace shoal::vehicle

@@ -1,0 +1,100 @@
+#include "shoal/vehicle/agent_messages.hpp"
+
+#include <algorithm>
+
+namespace shoal::vehicle {
+namespace {
+
+Eigen::Vector3d vec3(const double (&a)[3]) { return {a[0], a[1], a[2]}; }
+void put3(double (&a)[3], const Eigen::Vector3d& v) {
+  a[0] = v.x();
+  a[1] = v.y();
+  a[2] = v.z();
+}
+
+}  // namespace
+
+VehicleSensors to_sensors(const shoal_msg_SensorFrame& frame) {
+  VehicleSensors s;
+  s.imu_fresh = frame.imu_fresh;
+  s.rpy_W_V = vec3(frame.rpy_W_V);
+  s.w_V = vec3(frame.w_V);
+  s.dvl_fresh = frame.dvl_fresh;
+  s.v_V = vec3(frame.v_V);
+  s.joints_fresh = frame.joints_fresh;
+  for (int i = 0; i < 7; ++i) s.q(i) = frame.q[i];
+  s.obstacle_fresh = frame.obstacle_fresh;
+  for (uint32_t i = 0; i + 2 < frame.p_V_obs._length; i += 3) {
+    s.p_V_obs.emplace_back(frame.p_V_obs._buffer[i], frame.p_V_obs._buffer[i + 1], frame.p_V_obs._buffer[i + 2]);
+  }
+  return s;
+}
+
+std::vector<comms::Delivery> to_deliveries(const shoal_msg_ModemDeliveries& message) {
+  std::vector<comms::Delivery> out;
+  out.reserve(message.deliveries._length);
+  for (uint32_t i = 0; i < message.deliveries._length; ++i) {
+    const shoal_msg_Delivery& d = message.deliveries._buffer[i];
+    comms::Delivery delivery;
+    delivery.frame.src = d.frame.src;
+    delivery.frame.dst = d.frame.dst;
+    delivery.frame.seq = d.frame.seq;
+    delivery.frame.payload.assign(d.frame.payload._buffer, d.frame.payload._buffer + d.frame.payload._length);
+    delivery.t_tx_s = d.t_tx;
+    delivery.t_rx_s = d.t_rx;
+    out.push_back(std::move(delivery));
+  }
+  return out;
+}
+
+AgentOutputMessage::AgentOutputMessage(uint16_t id, lockstep::TickIndex k, const VehicleOutputs& out)
+    : thrusts_(out.thrusts_n.data(), out.thrusts_n.data() + out.thrusts_n.size()),
+      joints_(out.joint_velocity_radps.data(), out.joint_velocity_radps.data() + 7) {
+  sample_.id = id;
+  sample_.k = k;
+  dds::point_sequence(sample_.thrust, std::span<double>(thrusts_));
+  dds::point_sequence(sample_.joint_velocity, std::span<double>(joints_));
+  frames_.resize(out.frames.size());
+  payloads_.resize(out.frames.size());
+  for (size_t i = 0; i < out.frames.size(); ++i) {
+    payloads_[i] = out.frames[i].payload;
+    frames_[i].src = out.frames[i].src;
+    frames_[i].dst = out.frames[i].dst;
+    frames_[i].seq = out.frames[i].seq;
+    dds::point_sequence(frames_[i].payload, std::span<uint8_t>(payloads_[i]));
+  }
+  dds::point_sequence(sample_.frames, std::span<shoal_msg_ModemFrame>(frames_));
+
+  // Diagnostics: what the agent knew and did (DESIGN.md, "Run records").
+  const LocalisationEstimate& e = out.diag.estimate;
+  shoal_msg_Diagnostics& d = sample_.diag;
+  put3(d.p_W_V_est, e.p_W_V.value);
+  d.p_W_V_age = e.p_W_V.age_s;
+  put3(d.G_d_est, e.p_W_Gd.value);
+  d.G_d_age = e.p_W_Gd.age_s;
+  put3(d.p_obj_V, e.X_obj_V.value.translation());
+  peers_.resize(e.peers.size());
+  for (size_t i = 0; i < e.peers.size(); ++i) {
+    peers_[i].id = static_cast<uint16_t>(e.peers[i].index + 1);
+    put3(peers_[i].p_obj, e.peers[i].p_obj_V.value);
+    put3(peers_[i].d_W, e.peers[i].d_W.value);
+    peers_[i].age = std::max(e.peers[i].p_obj_V.age_s, e.peers[i].d_W.age_s);
+  }
+  dds::point_sequence(d.peers, std::span<shoal_msg_PeerEstimate>(peers_));
+  put3(d.d_B_EE, e.d_B_EE_W.value);
+  d.obstacle_seen = !e.d_obs_W.empty();
+  if (d.obstacle_seen) put3(d.d_obs_W, e.d_obs_W.front().value);
+  const PotentialForces& f = out.diag.forces;
+  put3(d.f_swarm_W, f.swarm);
+  put3(d.f_polygon_W, f.polygon);
+  put3(d.f_collision_W, f.collision);
+  put3(d.f_workspace_W, f.workspace);
+  put3(d.f_arm_collision_W, f.arm_collision);
+  put3(d.f_obstacle_W, f.obstacle);
+  put3(d.f_total_W, f.total);
+  d.thrust_saturated = out.diag.thrust_saturated;
+  d.thrust_scale = out.diag.thrust_scale;
+  d.frames_rejected = static_cast<uint32_t>(out.diag.frames_rejected);
+}
+
+}  // namespace shoal::vehicle
