@@ -1,6 +1,7 @@
 #include "shoal/common/process_options.hpp"
 
 #include <cstdlib>
+#include <exception>
 
 #include "shoal/common/domain_allocator.hpp"
 
@@ -15,7 +16,12 @@ std::string env_or(const char* key, const std::string& fallback) {
 }  // namespace
 
 void add_process_options(CLI::App& app, ProcessOptions& options, const std::string& default_name) {
-  options.domain_id = static_cast<uint32_t>(std::stoul(env_or("SHOAL_DOMAIN_ID", "0")));
+  // A SHOAL_DOMAIN_ID that is not a number leaves 0, which the check below refuses by name.
+  try {
+    options.domain_id = static_cast<uint32_t>(std::stoul(env_or("SHOAL_DOMAIN_ID", "0")));
+  } catch (const std::exception&) {
+    options.domain_id = 0;
+  }
   options.run_dir = env_or("SHOAL_RUN_DIR", ".");
   options.name = env_or("SHOAL_INSTANCE", default_name);
   app.add_option("--domain", options.domain_id, "DDS domain id of the run (default: $SHOAL_DOMAIN_ID)")
