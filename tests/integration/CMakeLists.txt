@@ -25,6 +25,12 @@ target_include_directories(integration_lockstep_launch_test PRIVATE lockstep)
 add_dependencies(integration_lockstep_launch_test shoal shoal-test-leader shoal-test-follower)
 shoal_integration_test(lockstep_launch 600 integration_lockstep_launch_test)
 
+# shoal-comms over DDS: the test plays physics and the agents against the real process.
+add_executable(integration_comms_process_test comms_process_test.cpp)
+target_link_libraries(integration_comms_process_test PRIVATE shoal_test_support shoal_common_dds GTest::gtest_main)
+add_dependencies(integration_comms_process_test shoal-comms)
+shoal_integration_test(comms_process 300 integration_comms_process_test)
+
 # shoal-vehicle's run mode against a test playing physics and the channel.
 if(TARGET shoal_vehicle_agent_process)
   add_executable(integration_vehicle_process_test vehicle_process_test.cpp)
