@@ -1,0 +1,70 @@
+#pragma once
+// The vehicle's actuators, pure Eigen: thrusters (τ = H·S with per-thruster saturation and a
+// first-order lag) and the arm's joint drives (joint impedance: commanded joint velocities
+// integrated to a reference, PD towards it with a torque limit).
+#include <Eigen/Core>
+
+#include "shoal/common/scenario.hpp"
+#include "shoal/common/thruster_allocation.hpp"
+
+namespace shoal::physics {
+
+// The thrusters of one vehicle.
+class ThrusterBank {
+ public:
+  explicit ThrusterBank(const ThrustersConfig& thrusters);
+
+  // [N] the commanded thrusts S_cmd (one per thruster), saturated at ±max_thrust_n here.
+  // Throws std::invalid_argument on a wrong size or a non-finite value.
+  void command(const Eigen::VectorXd& thrusts_n);
+  // Advances the lag by h [s] > 0: S += (S_cmd − S)·(1 − e^(−h/T)), exact for a constant command.
+  void advance(double h_s);
+  // [N] the thrusts produced now.
+  const Eigen::VectorXd& thrusts_n() const { return thrusts_; }
+  // τ_V = H·S: [X Y Z K M N] about V's origin, in V.
+  Vector6d wrench_V() const { return H_ * thrusts_; }
+  int count() const { return static_cast<int>(H_.cols()); }
+
+ private:
+  Matrix6Xd H_;
+  double max_thrust_n_;
+  double time_constant_s_;
+  Eigen::VectorXd command_;
+  Eigen::VectorXd thrusts_;
+};
+
+// The seven joint drives of one arm.
+class JointImpedance {
+ public:
+  // From the arm's gains, torque and speed limits and joint limits; q_ref starts at q0 [rad].
+  JointImpedance(const ArmConfig& arm, const Vector7d& q0_rad);
+
+  // [rad/s] the commanded joint velocities, clipped at ±max_joint_speed here. Throws
+  // std::invalid_argument on a non-finite value.
+  void command(const Vector7d& qdot_radps);
+  // Integrates the reference over h [s]: q_ref += q̇_cmd·h, held inside the joint limits.
+  void advance(double h_s);
+  // [N·m] the drive torques τ = K(q_ref − q) + D(q̇_ref − q̇), limited to ±max torque,
+  // evaluated implicitly over the coming step h (one joint at a time: inertia I [kg·m²] about
+  // its axis, the known external joint load τ_ext [N·m] — weight, buoyancy and drag of the
+  // distal links — acting alongside), so that a stiff drive on a light link stays stable at the
+  // physics substep while its static stiffness stays K:
+  //   τ = [K(q_ref − q − h·q̇) + D(q̇_ref − q̇) − c/I·τ_ext] / (1 + c/I),  c = K·h² + D·h.
+  // An I below the true effective inertia damps more than the continuous PD would.
+  Vector7d torques(const Vector7d& q, const Vector7d& qdot, const Vector7d& inertia,
+                   const Vector7d& external_load, double h_s) const;
+  const Vector7d& reference() const { return q_ref_; }
+  const Vector7d& reference_rate() const { return qdot_ref_; }
+
+ private:
+  double stiffness_;
+  double damping_;
+  double max_torque_;
+  double max_speed_;
+  Vector7d lower_;
+  Vector7d upper_;
+  Vector7d q_ref_;
+  Vector7d qdot_ref_ = Vector7d::Zero();
+};
+
+}  // namespace shoal::physics
