@@ -20,3 +20,11 @@ if(TARGET shoal_vehicle_agent_lib)
   add_test(NAME bench.vehicle_step COMMAND vehicle_step_bench --benchmark_min_time=0.5)
   set_tests_properties(bench.vehicle_step PROPERTIES LABELS bench TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
+
+# Physics alone: wall time per simulated second, default 4-vehicle scene (issue 3; target >= 50x).
+if(TARGET shoal_physics_server_lib)
+  add_executable(physics_step_bench physics_step_bench.cpp)
+  target_link_libraries(physics_step_bench PRIVATE shoal_physics_server_lib benchmark::benchmark)
+  add_test(NAME bench.physics_step COMMAND physics_step_bench)
+  set_tests_properties(bench.physics_step PROPERTIES LABELS bench TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
