@@ -6,3 +6,4 @@ target_include_directories(shoal_physics_server_lib PUBLIC ${CMAKE_CURRENT_SOURC
 # Bullet's headers are system headers: their warnings are not ours.
 target_include_directories(shoal_physics_server_lib SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 target_link_libraries(shoal_physics_server_lib PUBLIC shoal_common PkgConfig::BULLET)
+target_link_libraries(shoal_physics_server_lib PUBLIC shoal_comms_emulator_lib)

@@ -1,0 +1,183 @@
+#pragma once
+// The physics server's sensor models (issue 3, "Sensors"; DESIGN.md, "Geometry and vehicle
+// defaults" for the obstacle sensor): a pure core that turns truth into the measurements of
+// one tick, SensorFrame for an I-AUV and RosvSensors for the ROSV (idl/shoal.idl), with each
+// sensor's rate, Gaussian noise, constant bias and dropout from scenario.sensors.
+//
+// Randomness: every sensor of every vehicle has its own stream, derived once from
+// (scenario seed, "physics", "<sensor>/<node>"), e.g. "imu/v0", "usbl/rosv" (DESIGN.md, "Time
+// and the lockstep protocol"), and drawn from in tick order, never re-seeded per sample. So the
+// same scenario and seed give the same measurements, bit for bit, on the same build.
+//
+// Timing: tick k is at t_k = k·run.tick_s. A sensor samples at tick 0 and then on the first tick
+// where 1/rate_hz has elapsed since its last sample time (a 10 Hz sensor at 50 Hz ticks: every
+// 5th tick). At a sample time one draw decides dropout; a dropped sample is missing (not fresh),
+// and the next sample time is still one period later. Not fresh: the measurement fields keep the
+// last fresh values (zeros before the first).
+//
+// Frames: W is NED, V (and the ROSV frame R) SNAME; rpy is Fossen's zyx, R = Rz(yaw)·Ry(pitch)·
+// Rx(roll). Angles are reported in rad, wrapped to [−π, π); the scenario gives their noise in deg.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "shoal/common/scenario.hpp"
+#include "shoal/comms/random_stream.hpp"
+
+namespace shoal::physics {
+
+// The obstacle sensor reports at most this many points (SensorFrame.p_V_obs holds 24 doubles).
+inline constexpr std::size_t kMaxObstaclePoints = 8;
+
+// ---- truth in, measurements out -----------------------------------------------------------
+
+// What an I-AUV's sensors measure, true values at t_k.
+struct VehicleTruth {
+  // R_W_V: orientation of the hull frame V in W
+  Eigen::Matrix3d R_W_V = Eigen::Matrix3d::Identity();
+  // [m] p_W_V: position of V's origin in W
+  Eigen::Vector3d p_W_V = Eigen::Vector3d::Zero();
+  // [m/s] velocity over ground of V's origin, expressed in V (the DVL's bottom lock)
+  Eigen::Vector3d v_V = Eigen::Vector3d::Zero();
+  // [rad/s] angular velocity of V in W, expressed in V
+  Eigen::Vector3d w_V = Eigen::Vector3d::Zero();
+  // [m] depth of the depth sensor, positive down (z_W of V's origin with the surface at z = 0)
+  double depth_m = 0.0;
+  // [rad] arm joint angles
+  Vector7d q = Vector7d::Zero();
+};
+
+// The fields of one SensorFrame (idl/shoal.idl) apart from vehicle, k and t.
+struct VehicleMeasurements {
+  bool imu_fresh = false;
+  // [rad] roll, pitch, yaw of V in W
+  Eigen::Vector3d rpy_W_V = Eigen::Vector3d::Zero();
+  // [rad/s] angular rate in V
+  Eigen::Vector3d w_V = Eigen::Vector3d::Zero();
+  bool dvl_fresh = false;
+  // [m/s] velocity over ground in V
+  Eigen::Vector3d v_V = Eigen::Vector3d::Zero();
+  bool depth_fresh = false;
+  // [m] positive down
+  double depth_m = 0.0;
+  bool joints_fresh = false;
+  // [rad] joint encoders
+  Vector7d q = Vector7d::Zero();
+  bool obstacle_fresh = false;
+  // [m] sensed obstacle points in V, nearest first, at most kMaxObstaclePoints
+  std::vector<Eigen::Vector3d> p_V_obs;
+};
+
+// What the ROSV's sensors measure, true values at t_k.
+struct RosvTruth {
+  // R_W_R: orientation of the ROSV frame R in W; its heading is the yaw of R_W_R
+  Eigen::Matrix3d R_W_R = Eigen::Matrix3d::Identity();
+  // [m] p_W_R: the ROSV's position in W (its GPS antenna and USBL head are at R's origin)
+  Eigen::Vector3d p_W_R = Eigen::Vector3d::Zero();
+  // [m] the true position of the reference vehicle (vehicles.reference) in W
+  Eigen::Vector3d p_W_ref = Eigen::Vector3d::Zero();
+};
+
+// The fields of one RosvSensors (idl/shoal.idl) apart from k, t and usbl_target.
+struct RosvMeasurements {
+  bool gps_fresh = false;
+  // [m] noise and bias on north and east only (gps.sigma_m is horizontal); down is passed true
+  Eigen::Vector3d p_W_gps = Eigen::Vector3d::Zero();
+  bool heading_fresh = false;
+  // [rad] yaw of R in W
+  double heading_rad = 0.0;
+  bool usbl_fresh = false;
+  // [m] the reference vehicle in R
+  Eigen::Vector3d p_R_ref = Eigen::Vector3d::Zero();
+};
+
+// ---- pieces -------------------------------------------------------------------------------
+
+// Roll, pitch, yaw of R = Rz(yaw)·Ry(pitch)·Rx(roll) [rad]; pitch in [−π/2, π/2].
+Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R);
+// The angle wrapped to [−π, π) [rad].
+double wrap_angle_rad(double angle_rad);
+
+// The true points an obstacle sensor at X_W_V reports (no noise): for every obstacle, the
+// vector in V to its nearest surface point (mode nearest_surface) or its centre (center),
+// kept when within range_m of V (the surface distance for nearest_surface, the centre distance
+// for center) and when its bearing atan2(y_V, x_V) lies within ±fov_deg/2 of x_V; nearest
+// first, at most kMaxObstaclePoints.
+std::vector<Eigen::Vector3d> visible_obstacle_points(const ObstacleSensorConfig& config,
+                                                     const Eigen::Matrix3d& R_W_V,
+                                                     const Eigen::Vector3d& p_W_V,
+                                                     std::span<const Obstacle> obstacles);
+
+// One sensor's sampling clock, dropout and random stream.
+class SampledSensor {
+ public:
+  // @pre rate_hz > 0, tick_s > 0, dropout in [0, 1]
+  SampledSensor(double rate_hz, double dropout, double tick_s, std::uint64_t stream_seed);
+
+  // Whether the sensor delivers a measurement at tick k: k is a sample time (see the file's
+  // comment) and the sample survives dropout. Call with increasing k, once per tick.
+  bool fresh_at(std::uint64_t k);
+  // A standard normal draw (Box–Muller on two uniforms of the stream).
+  double standard_normal();
+  // σ·N(0, 1) + bias on every component of `truth`.
+  template <typename Vector>
+  Vector noisy(const Vector& truth, double sigma, double bias) {
+    Vector out = truth;
+    for (Eigen::Index i = 0; i < out.size(); ++i) out[i] += sigma * standard_normal() + bias;
+    return out;
+  }
+  double noisy(double truth, double sigma, double bias) {
+    return truth + sigma * standard_normal() + bias;
+  }
+
+ private:
+  double period_ticks_;
+  double dropout_;
+  comms::RandomStream stream_;
+  bool sampled_ = false;
+  std::uint64_t last_sample_k_ = 0;
+};
+
+// The stream seed of one sensor on one node: derive_seed(seed, "physics", "<sensor>/<node>").
+std::uint64_t sensor_stream_seed(std::uint64_t scenario_seed, std::string_view sensor,
+                                 std::string_view node);
+
+// ---- the sensor suites --------------------------------------------------------------------
+
+// The sensors of I-AUV `vehicle`: IMU, DVL, depth, joint encoders, obstacle sensor.
+class VehicleSensorModel {
+ public:
+  // @pre scenario validated; vehicle in [0, scenario.vehicles.count)
+  VehicleSensorModel(const Scenario& scenario, int vehicle);
+
+  // The measurements at tick k from the truth at t_k; call once per tick with increasing k.
+  const VehicleMeasurements& sample(std::uint64_t k, const VehicleTruth& truth,
+                                    std::span<const Obstacle> obstacles);
+  const VehicleMeasurements& last() const { return out_; }
+
+ private:
+  SensorsConfig config_;
+  SampledSensor imu_, dvl_, depth_, joints_, obstacle_;
+  VehicleMeasurements out_;
+};
+
+// The ROSV's sensors: GPS, heading, and the USBL fix of the reference vehicle.
+class RosvSensorModel {
+ public:
+  // @pre scenario validated
+  explicit RosvSensorModel(const Scenario& scenario);
+
+  // The measurements at tick k from the truth at t_k; call once per tick with increasing k.
+  const RosvMeasurements& sample(std::uint64_t k, const RosvTruth& truth);
+  const RosvMeasurements& last() const { return out_; }
+
+ private:
+  SensorsConfig config_;
+  SampledSensor gps_, heading_, usbl_;
+  RosvMeasurements out_;
+};
+
+}  // namespace shoal::physics

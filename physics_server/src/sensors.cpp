@@ -1,0 +1,196 @@
+#include "shoal/physics_server/sensors.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+namespace shoal::physics {
+
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+// A tick counts as a sample time when the elapsed ticks reach the period up to this slack, so
+// rounding in 1/(rate·tick) does not push a sample one tick late.
+constexpr double kTickSlack = 1e-9;
+
+}  // namespace
+
+Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R) {
+  // R = Rz(ψ)·Ry(θ)·Rx(φ): R(2,0) = −sin θ, R(2,1) = cos θ sin φ, R(1,0) = cos θ sin ψ.
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  return {roll, pitch, yaw};
+}
+
+double wrap_angle_rad(double angle_rad) {
+  const double two_pi = 2.0 * std::numbers::pi;
+  double wrapped = std::fmod(angle_rad + std::numbers::pi, two_pi);
+  if (wrapped < 0.0) wrapped += two_pi;
+  return wrapped - std::numbers::pi;
+}
+
+std::vector<Eigen::Vector3d> visible_obstacle_points(const ObstacleSensorConfig& config,
+                                                     const Eigen::Matrix3d& R_W_V,
+                                                     const Eigen::Vector3d& p_W_V,
+                                                     std::span<const Obstacle> obstacles) {
+  struct Seen {
+    double distance_m;
+    Eigen::Vector3d p_V;
+  };
+  std::vector<Seen> seen;
+  const double half_fov_rad = 0.5 * config.fov_deg * kDegToRad;
+  for (const Obstacle& obstacle : obstacles) {
+    const Eigen::Vector3d p_V_center = R_W_V.transpose() * (obstacle.center_m - p_W_V);
+    const double center_distance_m = p_V_center.norm();
+    Eigen::Vector3d p_V = p_V_center;
+    double distance_m = center_distance_m;
+    if (config.mode == ObstacleSensing::kNearestSurface && center_distance_m > 0.0) {
+      // The surface point on the line from the centre to the vehicle (inside: the same line).
+      const double radius_m = 0.5 * obstacle.diameter_m;
+      p_V = p_V_center * (1.0 - radius_m / center_distance_m);
+      distance_m = center_distance_m - radius_m;
+    }
+    if (distance_m > config.range_m) continue;
+    // Horizontal bearing in V; a point straight above or below has bearing 0 and is seen.
+    const double bearing_rad = std::atan2(p_V.y(), p_V.x());
+    if (config.fov_deg < 360.0 && std::abs(bearing_rad) > half_fov_rad) continue;
+    seen.push_back({distance_m, p_V});
+  }
+  std::stable_sort(seen.begin(), seen.end(),
+                   [](const Seen& a, const Seen& b) { return a.distance_m < b.distance_m; });
+  if (seen.size() > kMaxObstaclePoints) seen.resize(kMaxObstaclePoints);
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(seen.size());
+  for (const Seen& s : seen) points.push_back(s.p_V);
+  return points;
+}
+
+SampledSensor::SampledSensor(double rate_hz, double dropout, double tick_s,
+                             std::uint64_t stream_seed)
+    : period_ticks_(1.0 / (rate_hz * tick_s)), dropout_(dropout), stream_(stream_seed) {}
+
+bool SampledSensor::fresh_at(std::uint64_t k) {
+  const bool due =
+      !sampled_ || static_cast<double>(k - last_sample_k_) >= period_ticks_ - kTickSlack;
+  if (!due) return false;
+  sampled_ = true;
+  last_sample_k_ = k;
+  return !stream_.bernoulli(dropout_);  // one draw per sample time, dropped or not
+}
+
+double SampledSensor::standard_normal() {
+  // Box–Muller, the cosine branch only: two draws per normal, no cached state.
+  const double u1 = 1.0 - stream_.uniform();  // (0, 1]: log stays finite
+  const double u2 = stream_.uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+std::uint64_t sensor_stream_seed(std::uint64_t scenario_seed, std::string_view sensor,
+                                 std::string_view node) {
+  std::string purpose(sensor);
+  purpose += '/';
+  purpose += node;
+  return comms::derive_seed(scenario_seed, "physics", purpose);
+}
+
+// ---- I-AUV --------------------------------------------------------------------------------
+
+namespace {
+
+SampledSensor make_sensor(const Scenario& scenario, double rate_hz, double dropout,
+                          std::string_view sensor, std::string_view node) {
+  return SampledSensor(rate_hz, dropout, scenario.run.tick_s,
+                       sensor_stream_seed(scenario.seed, sensor, node));
+}
+
+}  // namespace
+
+VehicleSensorModel::VehicleSensorModel(const Scenario& scenario, int vehicle)
+    : config_(scenario.sensors),
+      imu_(make_sensor(scenario, config_.imu.rate_hz, config_.imu.dropout, "imu",
+                       vehicle_node(vehicle))),
+      dvl_(make_sensor(scenario, config_.dvl.rate_hz, config_.dvl.dropout, "dvl",
+                       vehicle_node(vehicle))),
+      depth_(make_sensor(scenario, config_.depth.rate_hz, config_.depth.dropout, "depth",
+                         vehicle_node(vehicle))),
+      joints_(make_sensor(scenario, config_.joints.rate_hz, config_.joints.dropout, "joints",
+                          vehicle_node(vehicle))),
+      obstacle_(make_sensor(scenario, config_.obstacle.rate_hz, config_.obstacle.dropout,
+                            "obstacle", vehicle_node(vehicle))) {}
+
+const VehicleMeasurements& VehicleSensorModel::sample(std::uint64_t k, const VehicleTruth& truth,
+                                                      std::span<const Obstacle> obstacles) {
+  const ImuConfig& imu = config_.imu;
+  out_.imu_fresh = imu_.fresh_at(k);
+  if (out_.imu_fresh) {
+    const Eigen::Vector3d rpy =
+        imu_.noisy(rpy_from_rotation(truth.R_W_V), imu.orientation_sigma_deg * kDegToRad,
+                   imu.orientation_bias_deg * kDegToRad);
+    for (int i = 0; i < 3; ++i) out_.rpy_W_V[i] = wrap_angle_rad(rpy[i]);
+    out_.w_V = imu_.noisy(truth.w_V, imu.angular_rate_sigma_dps * kDegToRad,
+                          imu.angular_rate_bias_dps * kDegToRad);
+  }
+
+  out_.dvl_fresh = dvl_.fresh_at(k);
+  if (out_.dvl_fresh) out_.v_V = dvl_.noisy(truth.v_V, config_.dvl.sigma_mps, config_.dvl.bias_mps);
+
+  out_.depth_fresh = depth_.fresh_at(k);
+  if (out_.depth_fresh) {
+    out_.depth_m = depth_.noisy(truth.depth_m, config_.depth.sigma_m, config_.depth.bias_m);
+  }
+
+  out_.joints_fresh = joints_.fresh_at(k);
+  if (out_.joints_fresh) {
+    out_.q = joints_.noisy(truth.q, config_.joints.sigma_deg * kDegToRad,
+                           config_.joints.bias_deg * kDegToRad);
+  }
+
+  const ObstacleSensorConfig& sonar = config_.obstacle;
+  out_.obstacle_fresh = obstacle_.fresh_at(k);
+  if (out_.obstacle_fresh) {
+    // Visibility and order come from the true points; the noise goes on what is reported.
+    out_.p_V_obs = visible_obstacle_points(sonar, truth.R_W_V, truth.p_W_V, obstacles);
+    for (Eigen::Vector3d& p_V : out_.p_V_obs)
+      p_V = obstacle_.noisy(p_V, sonar.sigma_m, sonar.bias_m);
+  }
+  return out_;
+}
+
+// ---- ROSV ---------------------------------------------------------------------------------
+
+RosvSensorModel::RosvSensorModel(const Scenario& scenario)
+    : config_(scenario.sensors),
+      gps_(make_sensor(scenario, config_.gps.rate_hz, config_.gps.dropout, "gps", kRosvNode)),
+      heading_(make_sensor(scenario, config_.heading.rate_hz, config_.heading.dropout, "heading",
+                           kRosvNode)),
+      usbl_(make_sensor(scenario, config_.usbl.rate_hz, config_.usbl.dropout, "usbl", kRosvNode)) {}
+
+const RosvMeasurements& RosvSensorModel::sample(std::uint64_t k, const RosvTruth& truth) {
+  out_.gps_fresh = gps_.fresh_at(k);
+  if (out_.gps_fresh) {
+    const Eigen::Vector2d p_NE =
+        gps_.noisy(Eigen::Vector2d(truth.p_W_R.head<2>()), config_.gps.sigma_m, config_.gps.bias_m);
+    out_.p_W_gps = Eigen::Vector3d(p_NE.x(), p_NE.y(), truth.p_W_R.z());
+  }
+
+  out_.heading_fresh = heading_.fresh_at(k);
+  if (out_.heading_fresh) {
+    out_.heading_rad = wrap_angle_rad(heading_.noisy(rpy_from_rotation(truth.R_W_R).z(),
+                                                     config_.heading.sigma_deg * kDegToRad,
+                                                     config_.heading.bias_deg * kDegToRad));
+  }
+
+  const UsblConfig& usbl = config_.usbl;
+  out_.usbl_fresh = usbl_.fresh_at(k);
+  if (out_.usbl_fresh) {
+    const Eigen::Vector3d p_R_ref = truth.R_W_R.transpose() * (truth.p_W_ref - truth.p_W_R);
+    const double sigma_m = usbl.sigma_m + usbl.sigma_per_range * p_R_ref.norm();
+    out_.p_R_ref = usbl_.noisy(p_R_ref, sigma_m, usbl.bias_m);
+  }
+  return out_;
+}
+
+}  // namespace shoal::physics
