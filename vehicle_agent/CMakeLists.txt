@@ -13,7 +13,8 @@ target_link_libraries(shoal_vehicle_agent_lib PUBLIC shoal_common shoal_comms_em
 file(GLOB SHOAL_VEHICLE_PROCESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/process/src/*.cpp)
 add_library(shoal_vehicle_agent_process STATIC ${SHOAL_VEHICLE_PROCESS_SOURCES})
 target_include_directories(shoal_vehicle_agent_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/process/include)
-target_link_libraries(shoal_vehicle_agent_process PUBLIC shoal_vehicle_agent_lib shoal_common_dds)
+# The channel's process library brings the modem-frame conversions both agents share.
+target_link_libraries(shoal_vehicle_agent_process PUBLIC shoal_vehicle_agent_lib shoal_comms_emulator_process shoal_common_dds)
 
 add_executable(shoal-vehicle main.cpp)
 target_link_libraries(shoal-vehicle PRIVATE shoal_vehicle_agent_process)

@@ -38,3 +38,11 @@ if(TARGET shoal_vehicle_agent_process)
   add_dependencies(integration_vehicle_process_test shoal-vehicle)
   shoal_integration_test(vehicle_process 300 integration_vehicle_process_test)
 endif()
+
+# shoal-rosv against a test playing physics and the channel.
+if(TARGET shoal_rosv_agent_process)
+  add_executable(integration_rosv_process_test rosv_process_test.cpp)
+  target_link_libraries(integration_rosv_process_test PRIVATE shoal_rosv_agent_process shoal_test_support GTest::gtest_main)
+  add_dependencies(integration_rosv_process_test shoal-rosv)
+  shoal_integration_test(rosv_process 300 integration_rosv_process_test)
+endif()

@@ -30,40 +30,15 @@ VehicleSensors to_sensors(const shoal_msg_SensorFrame& frame) {
   return s;
 }
 
-std::vector<comms::Delivery> to_deliveries(const shoal_msg_ModemDeliveries& message) {
-  std::vector<comms::Delivery> out;
-  out.reserve(message.deliveries._length);
-  for (uint32_t i = 0; i < message.deliveries._length; ++i) {
-    const shoal_msg_Delivery& d = message.deliveries._buffer[i];
-    comms::Delivery delivery;
-    delivery.frame.src = d.frame.src;
-    delivery.frame.dst = d.frame.dst;
-    delivery.frame.seq = d.frame.seq;
-    delivery.frame.payload.assign(d.frame.payload._buffer, d.frame.payload._buffer + d.frame.payload._length);
-    delivery.t_tx_s = d.t_tx;
-    delivery.t_rx_s = d.t_rx;
-    out.push_back(std::move(delivery));
-  }
-  return out;
-}
-
 AgentOutputMessage::AgentOutputMessage(uint16_t id, lockstep::TickIndex k, const VehicleOutputs& out)
     : thrusts_(out.thrusts_n.data(), out.thrusts_n.data() + out.thrusts_n.size()),
-      joints_(out.joint_velocity_radps.data(), out.joint_velocity_radps.data() + 7) {
+      joints_(out.joint_velocity_radps.data(), out.joint_velocity_radps.data() + 7),
+      frames_(out.frames) {
   sample_.id = id;
   sample_.k = k;
   dds::point_sequence(sample_.thrust, std::span<double>(thrusts_));
   dds::point_sequence(sample_.joint_velocity, std::span<double>(joints_));
-  frames_.resize(out.frames.size());
-  payloads_.resize(out.frames.size());
-  for (size_t i = 0; i < out.frames.size(); ++i) {
-    payloads_[i] = out.frames[i].payload;
-    frames_[i].src = out.frames[i].src;
-    frames_[i].dst = out.frames[i].dst;
-    frames_[i].seq = out.frames[i].seq;
-    dds::point_sequence(frames_[i].payload, std::span<uint8_t>(payloads_[i]));
-  }
-  dds::point_sequence(sample_.frames, std::span<shoal_msg_ModemFrame>(frames_));
+  frames_.point(sample_);
 
   // Diagnostics: what the agent knew and did (DESIGN.md, "Run records").
   const LocalisationEstimate& e = out.diag.estimate;

@@ -5,12 +5,14 @@
 #include <vector>
 
 #include "shoal/common/dds.hpp"
+#include "shoal/comms/modem_messages.hpp"
 #include "shoal/vehicle/vehicle_agent.hpp"
 
 namespace shoal::vehicle {
 
 VehicleSensors to_sensors(const shoal_msg_SensorFrame& frame);
-std::vector<comms::Delivery> to_deliveries(const shoal_msg_ModemDeliveries& message);
+// ModemDeliveries in: the conversion every agent shares.
+using comms::to_deliveries;
 
 // An AgentOutput sample whose sequences point into storage this object owns: keep it alive
 // until the sample is written.
@@ -25,8 +27,7 @@ class AgentOutputMessage {
   shoal_msg_AgentOutput sample_{};
   std::vector<double> thrusts_;
   std::vector<double> joints_;
-  std::vector<std::vector<uint8_t>> payloads_;
-  std::vector<shoal_msg_ModemFrame> frames_;
+  comms::OutgoingFrames frames_;
   std::vector<shoal_msg_PeerEstimate> peers_;
 };
 
