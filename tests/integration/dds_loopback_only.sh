@@ -32,7 +32,8 @@ ip -n "$ns" addr add 192.0.2.1/24 dev net0
 ip -n "$ns" link set net1 up
 ip -n "$ns" link set net0 up multicast on
 ip -n "$ns" route add 224.0.0.0/4 dev net0
-for _ in $(seq 100); do ip -n "$ns" link show net0 | grep -q LOWER_UP && break; sleep 0.05; done
+# Wait until the kernel calls net0 operational, or Cyclone's defaults may pass it over.
+for _ in $(seq 100); do ip -n "$ns" link show net0 | grep -q "state UP" && break; sleep 0.05; done
 
 # run_probe <label> <CYCLONEDDS_URI or empty>: 7 processes, 50 ticks, domain 1 of this namespace.
 run_probe() {
@@ -47,15 +48,25 @@ run_probe() {
       --run-dir "$dir" --watchdog-s 20 >"$dir/f$r.log" 2>&1 &
     pids+=($!)
   done
-  ip netns exec "$ns" env CYCLONEDDS_URI="$uri" "$bin/shoal-test-leader" --domain 1 --ticks 50 \
-    --run-dir "$dir" --watchdog-s 20 >"$dir/leader.log" 2>&1 || { echo "$label: probe failed"; cat "$dir/leader.log"; exit 1; }
+  # The leader also traces Cyclone's configuration: which interfaces it selected.
+  local leader_uri="${uri:+$uri,}<Tracing><Verbosity>config</Verbosity><OutputFile>$dir/cyclone-leader.log</OutputFile></Tracing>"
+  ip netns exec "$ns" env CYCLONEDDS_URI="$leader_uri" "$bin/shoal-test-leader" --domain 1 --ticks 50 \
+    --run-dir "$dir" --watchdog-s 20 >"$dir/leader.log" 2>&1 || { echo "$label: probe failed" >&2; cat "$dir/leader.log" >&2; exit 1; }
+  echo "$label: $(grep -m1 'selected interfaces' "$dir/cyclone-leader.log" 2>/dev/null | sed 's/.*selected/selected/')" >&2
   wait "${pids[@]}"
   sleep 0.5
   kill -INT "$dump"; wait "$dump" || true
   tcpdump -r "$dir/capture.pcap" -n 2>/dev/null | wc -l
 }
 
-control=$(run_probe control "")
+# The control may be retried: it only has to show once that the capture sees Cyclone's
+# default traffic (a just-created veth can be passed over while it settles). The pinned run
+# is never retried.
+control=0
+for attempt in 1 2 3; do
+  control=$(run_probe "control-$attempt" "")
+  [ "$control" -gt 0 ] && break
+done
 pinned=$(run_probe pinned "file://$config")
 echo "RTPS packets on net0: pinned config $pinned, default config (control) $control"
 [ "$control" -gt 0 ] || { echo "FAIL: the control run sent nothing on net0, so the capture proves nothing"; exit 1; }
