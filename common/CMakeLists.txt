@@ -11,3 +11,10 @@ target_compile_definitions(shoal_common PUBLIC SHOAL_VERSION="${PROJECT_VERSION}
 file(GLOB SHOAL_COMMON_DDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/dds/*.cpp)
 add_library(shoal_common_dds STATIC ${SHOAL_COMMON_DDS_SOURCES})
 target_link_libraries(shoal_common_dds PUBLIC shoal_common shoal_idl CycloneDDS::ddsc)
+
+# The loopback DDS configuration, compiled in: a shoal process started without
+# CYCLONEDDS_URI still stays on loopback (DESIGN.md, "DDS rules").
+file(READ ${CMAKE_SOURCE_DIR}/deploy/cyclonedds-loopback.xml SHOAL_LOOPBACK_XML)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/loopback_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/shoal/common/loopback_config.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/deploy/cyclonedds-loopback.xml)
+target_include_directories(shoal_common_dds PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # No DDS packet leaves through any interface but lo.
 # In a network namespace of its own with lo and a multicast-capable veth interface, the
-# lockstep probe runs twice while tcpdump watches the dummy interface for RTPS packets:
-#   1. with deploy/cyclonedds-loopback.xml: not one packet may appear;
-#   2. with Cyclone's default configuration (the control): packets must appear, which proves
-#      the capture would have seen a leak.
+# lockstep probe runs while tcpdump watches the veth for RTPS packets:
+#   1. with Cyclone's default configuration (the control): packets must appear, which proves
+#      the capture would have seen a leak;
+#   2. with deploy/cyclonedds-loopback.xml through CYCLONEDDS_URI: not one packet may appear;
+#   3. with CYCLONEDDS_URI unset (shoal's processes then use the loopback config compiled
+#      into them): not one packet may appear.
 # Needs root (ip netns) and tcpdump; exits 77 (skipped) without them.
 set -euo pipefail
 bin=$1      # build/bin
@@ -35,22 +37,26 @@ ip -n "$ns" route add 224.0.0.0/4 dev net0
 # Wait until the kernel calls net0 operational, or Cyclone's defaults may pass it over.
 for _ in $(seq 100); do ip -n "$ns" link show net0 | grep -q "state UP" && break; sleep 0.05; done
 
-# run_probe <label> <CYCLONEDDS_URI or empty>: 7 processes, 50 ticks, domain 1 of this namespace.
+# run_probe <label> <CYCLONEDDS_URI, or "unset">: 7 processes, 50 ticks, domain 1 of this namespace.
 run_probe() {
   local label=$1 uri=$2 dir=$work/$1
+  local envs=(env CYCLONEDDS_URI="$uri")
+  [ "$uri" = unset ] && envs=(env -u CYCLONEDDS_URI)
   mkdir -p "$dir"
   ip netns exec "$ns" tcpdump -i net0 -n -U -w "$dir/capture.pcap" 'udp[8:4] = 0x52545053' 2>"$dir/tcpdump.err" &
   local dump=$!
   for _ in $(seq 100); do grep -q "listening" "$dir/tcpdump.err" 2>/dev/null && break; sleep 0.05; done
   local pids=()
   for r in 0 1 2 3 4 5; do
-    ip netns exec "$ns" env CYCLONEDDS_URI="$uri" "$bin/shoal-test-follower" --replica "$r" --domain 1 \
+    ip netns exec "$ns" "${envs[@]}" "$bin/shoal-test-follower" --replica "$r" --domain 1 \
       --run-dir "$dir" --watchdog-s 20 >"$dir/f$r.log" 2>&1 &
     pids+=($!)
   done
   # The leader also traces Cyclone's configuration: which interfaces it selected.
-  local leader_uri="${uri:+$uri,}<Tracing><Verbosity>config</Verbosity><OutputFile>$dir/cyclone-leader.log</OutputFile></Tracing>"
-  ip netns exec "$ns" env CYCLONEDDS_URI="$leader_uri" "$bin/shoal-test-leader" --domain 1 --ticks 50 \
+  # (Not for "unset": any URI would replace the compiled-in config under test.)
+  local leader_env=("${envs[@]}")
+  [ "$uri" = unset ] || leader_env=(env CYCLONEDDS_URI="$uri,<Tracing><Verbosity>config</Verbosity><OutputFile>$dir/cyclone-leader.log</OutputFile></Tracing>")
+  ip netns exec "$ns" "${leader_env[@]}" "$bin/shoal-test-leader" --domain 1 --ticks 50 \
     --run-dir "$dir" --watchdog-s 20 >"$dir/leader.log" 2>&1 || { echo "$label: probe failed" >&2; cat "$dir/leader.log" >&2; exit 1; }
   echo "$label: $(grep -m1 'selected interfaces' "$dir/cyclone-leader.log" 2>/dev/null | sed 's/.*selected/selected/')" >&2
   wait "${pids[@]}"
@@ -64,11 +70,14 @@ run_probe() {
 # is never retried.
 control=0
 for attempt in 1 2 3; do
-  control=$(run_probe "control-$attempt" "")
+  # A non-empty inline config that changes nothing about the network: Cyclone's defaults.
+  control=$(run_probe "control-$attempt" "<Tracing><Verbosity>warning</Verbosity></Tracing>")
   [ "$control" -gt 0 ] && break
 done
 pinned=$(run_probe pinned "file://$config")
-echo "RTPS packets on net0: pinned config $pinned, default config (control) $control"
+unset_uri=$(run_probe unset unset)
+echo "RTPS packets on net0: pinned config $pinned, CYCLONEDDS_URI unset $unset_uri, default config (control) $control"
 [ "$control" -gt 0 ] || { echo "FAIL: the control run sent nothing on net0, so the capture proves nothing"; exit 1; }
 [ "$pinned" -eq 0 ] || { echo "FAIL: DDS traffic left through net0 with the loopback config"; exit 1; }
+[ "$unset_uri" -eq 0 ] || { echo "FAIL: DDS traffic left through net0 with CYCLONEDDS_URI unset"; exit 1; }
 echo "ok: no DDS packet left through any interface but lo"

@@ -2,6 +2,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstdlib>
+#include <mutex>
+#include <set>
+
+#include "shoal/common/loopback_config.hpp"
+
 namespace shoal::dds {
 
 DdsError::DdsError(const std::string& call, dds_return_t code)
@@ -64,8 +70,30 @@ Qos Qos::exits() {
   return qos;
 }
 
+namespace {
+
+// Without CYCLONEDDS_URI, Cyclone would pick an interface by itself and use multicast on it.
+// A shoal process never does that: it creates the domain with the loopback configuration
+// first. The domain is made once per id and kept for the life of the process (deleting it
+// would delete every participant on it).
+dds_domainid_t pinned_domain(dds_domainid_t domain_id) {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (uri != nullptr && *uri != '\0') return domain_id;
+  static std::mutex mutex;
+  static std::set<dds_domainid_t> created;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (created.contains(domain_id)) return domain_id;
+  const dds_entity_t domain = dds_create_domain(domain_id, kLoopbackConfigXml);
+  // PRECONDITION_NOT_MET: the domain exists already in this process (made elsewhere).
+  if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) check(domain, "dds_create_domain");
+  created.insert(domain_id);
+  return domain_id;
+}
+
+}  // namespace
+
 Participant::Participant(dds_domainid_t domain_id)
-    : entity_(check(dds_create_participant(domain_id, nullptr, nullptr), "dds_create_participant")),
+    : entity_(check(dds_create_participant(pinned_domain(domain_id), nullptr, nullptr), "dds_create_participant")),
       domain_id_(domain_id) {}
 
 uint32_t publication_matched(dds_entity_t writer) {
