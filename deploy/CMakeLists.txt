@@ -3,7 +3,7 @@ file(GLOB SHOAL_LAUNCHER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s
 if(SHOAL_LAUNCHER_SOURCES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_library(shoal_deploy_lib STATIC ${SHOAL_LAUNCHER_SOURCES})
   target_include_directories(shoal_deploy_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(shoal_deploy_lib PUBLIC shoal_common_dds CLI11::CLI11)
+  target_link_libraries(shoal_deploy_lib PUBLIC shoal_common_dds shoal_comms_emulator_lib CLI11::CLI11)
 
   add_executable(shoal main.cpp)
   target_link_libraries(shoal PRIVATE shoal_deploy_lib)

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
       deploy::add_logs_command(app),
       deploy::add_compose_command(app),
       deploy::add_validate_command(app),
+      deploy::add_fault_command(app),
   };
   return deploy::run_cli(app, subcommands, argc, argv);
 }

@@ -32,9 +32,11 @@ foreach(component physics_server vehicle_agent rosv_agent comms_emulator ann_tun
 endforeach()
 
 # The launcher's CLI tests exec the built `shoal`.
-if(TARGET deploy_launcher_cli_test)
-  add_dependencies(deploy_launcher_cli_test shoal)
-endif()
+foreach(cli_test deploy_launcher_cli_test deploy_fault_command_test)
+  if(TARGET ${cli_test})
+    add_dependencies(${cli_test} shoal)
+  endif()
+endforeach()
 
 add_subdirectory(integration)
 add_subdirectory(bench)

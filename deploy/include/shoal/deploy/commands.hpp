@@ -10,6 +10,8 @@
 //   shoal logs [--run-dir DIR] [-f] [INSTANCE|SERVICE...]
 //   shoal compose -f MANIFEST [-o FILE] [--image IMAGE] [--run-dir DIR] [--domain N] ...
 //   shoal validate SCENARIO [--set KEY=VALUE]... [-q]
+//   shoal fault RUN_DIR KIND [KIND's options] [--for S] [--vehicles N] [--scenario FILE]
+//               [--domain N] [--timeout S]        KIND: cut silence loss latency partition clear
 //
 // The run dir defaults to .shoal/ in the current directory.
 #include <CLI/CLI.hpp>
@@ -149,5 +151,51 @@ Subcommand add_compose_command(CLI::App& app);
 // `shoal validate SCENARIO [--set k=v]... [-q]`: exit 0 and the resolved scenario, or exit 2
 // naming file, line and key.
 Subcommand add_validate_command(CLI::App& app);
+
+// --- fault ----------------------------------------------------------------------------------
+
+// `shoal fault RUN_DIR KIND ...` (issue 5, "Faults"): one FaultCommand to the running swarm's
+// channel (shoal-comms), then the FaultEvent that answers it.
+//
+//   cut       --from A --to B [--both]         cut the link A -> B (--both: and B -> A)
+//   silence   --node A                         A neither sends nor hears
+//   loss      --value P [--from A --to B [--both]]   loss probability P in [0, 1]
+//   latency   --value S [--from A --to B [--both]]   extra one-way latency S >= 0 [s]
+//             (loss and latency without --from/--to act on every link)
+//   partition --group A,B --group C,D [...]    >= 2 disjoint groups; nodes named in no group
+//                                              form one more group together
+//   clear     --id N                           ends fault N (a scenario's or a command's)
+//   --for S   [s] > 0: the fault ends S simulated seconds after it takes effect; without it
+//             the fault lasts until cleared. Every fault starts at the channel's next tick.
+//
+// The domain id is launcher.json's (written by `shoal up`), else manifest.json's domain_id,
+// unless --domain is given. Node names (rosv, v0, v1, ...) are checked against the run's
+// scenario (--scenario, else RUN_DIR/scenario.yaml or RUN_DIR/resolved_scenario.yaml), else
+// against --vehicles N. Fault ids: the scenario's faults take 1..n, so a command takes the
+// next id above max(n, 1000), counted in RUN_DIR/fault_ids (the last id issued, as text,
+// under an flock), so ids never depend on the wall clock and never repeat within a run dir.
+//
+// Exit codes: 0 when the channel reports the fault in effect (or cleared); 2 for a bad command
+// line (unknown node, value out of range, ...; the message names the option); 1 when no swarm
+// answers on the domain within --timeout, no FaultEvent comes within --timeout, or the channel
+// refuses the command.
+struct FaultOptions {
+  std::filesystem::path run_dir;
+  std::string kind;                          // the chosen KIND
+  std::string from, to;                      // --from, --to: node names
+  bool both_ways = false;                    // --both
+  std::string node;                          // --node
+  std::optional<double> value;               // --value: loss [1] or latency [s]
+  std::vector<std::string> groups;           // --group A,B,...
+  std::optional<double> duration_s;          // --for [s]; unset = until cleared
+  std::optional<std::uint64_t> clear_id;     // clear --id
+  std::optional<int> vehicles;               // --vehicles: swarm size without a scenario
+  std::filesystem::path scenario;            // --scenario; empty = look in RUN_DIR
+  std::optional<int> domain_id;              // --domain; unset = from the run dir
+  double timeout_s = 5;                      // [s] bound on each wait (match, then event)
+};
+
+int run_fault(const FaultOptions& options, std::ostream& out);
+Subcommand add_fault_command(CLI::App& app);
 
 }  // namespace shoal::deploy
