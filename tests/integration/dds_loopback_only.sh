@@ -71,7 +71,7 @@ run_probe() {
 control=0
 for attempt in 1 2 3; do
   # A non-empty inline config that changes nothing about the network: Cyclone's defaults.
-  control=$(run_probe "control-$attempt" "<Tracing><Verbosity>warning</Verbosity></Tracing>")
+  control=$(run_probe "control-$attempt" "<Tracing><Verbosity>warning</Verbosity><OutputFile>stderr</OutputFile></Tracing>")
   [ "$control" -gt 0 ] && break
 done
 pinned=$(run_probe pinned "file://$config")
