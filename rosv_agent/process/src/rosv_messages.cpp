@@ -3,23 +3,19 @@
 namespace shoal::rosv {
 namespace {
 
-Eigen::Vector3d vec3(const double (&a)[3]) { return {a[0], a[1], a[2]}; }
-void put3(double (&a)[3], const Eigen::Vector3d& v) {
-  a[0] = v.x();
-  a[1] = v.y();
-  a[2] = v.z();
-}
+using dds::to_vector3;
+using dds::set_vector3;
 
 }  // namespace
 
 RosvSensorSample to_sensor_sample(const shoal_msg_RosvSensors& sensors) {
   RosvSensorSample s;
   s.gps_fresh = sensors.gps_fresh;
-  s.p_W_gps = vec3(sensors.p_W_gps);
+  s.p_W_gps = to_vector3(sensors.p_W_gps);
   s.heading_fresh = sensors.heading_fresh;
   s.heading_rad = sensors.heading;
   s.usbl_fresh = sensors.usbl_fresh;
-  s.p_R_ref = vec3(sensors.p_R_ref);
+  s.p_R_ref = to_vector3(sensors.p_R_ref);
   return s;
 }
 
@@ -27,16 +23,16 @@ RosvOutputMessage::RosvOutputMessage(lockstep::TickIndex k, double t_s, const Ro
     : frames_(out.frames) {
   sample_.id = kRosvNodeId;
   sample_.k = k;
-  put3(sample_.v_W_cmd, out.v_W_cmd);
+  set_vector3(sample_.v_W_cmd, out.v_W_cmd);
   sample_.yaw_rate_cmd = out.yaw_rate_cmd_rps;
   frames_.point(sample_);
 
   // Diagnostics: what the ROSV knew (DESIGN.md, "Run records").
   const RosvDiagnostics& e = out.diag;
   shoal_msg_Diagnostics& d = sample_.diag;
-  put3(d.p_W_V_est, e.p_W_rosv_est);
+  set_vector3(d.p_W_V_est, e.p_W_rosv_est);
   d.p_W_V_age = e.p_W_rosv_age_s;
-  put3(d.G_d_est, e.G_d_est);  // eq. 14, from the last GPS fix
+  set_vector3(d.G_d_est, e.G_d_est);  // eq. 14, from the last GPS fix
   d.G_d_age = t_s - e.G_d_t_s;
   d.thrust_scale = 1.0;  // no thrusters, so never scaled
   d.frames_rejected = static_cast<uint32_t>(e.counters.frames_rejected);

@@ -5,22 +5,18 @@
 namespace shoal::vehicle {
 namespace {
 
-Eigen::Vector3d vec3(const double (&a)[3]) { return {a[0], a[1], a[2]}; }
-void put3(double (&a)[3], const Eigen::Vector3d& v) {
-  a[0] = v.x();
-  a[1] = v.y();
-  a[2] = v.z();
-}
+using dds::to_vector3;
+using dds::set_vector3;
 
 }  // namespace
 
 VehicleSensors to_sensors(const shoal_msg_SensorFrame& frame) {
   VehicleSensors s;
   s.imu_fresh = frame.imu_fresh;
-  s.rpy_W_V = vec3(frame.rpy_W_V);
-  s.w_V = vec3(frame.w_V);
+  s.rpy_W_V = to_vector3(frame.rpy_W_V);
+  s.w_V = to_vector3(frame.w_V);
   s.dvl_fresh = frame.dvl_fresh;
-  s.v_V = vec3(frame.v_V);
+  s.v_V = to_vector3(frame.v_V);
   s.joints_fresh = frame.joints_fresh;
   for (int i = 0; i < 7; ++i) s.q(i) = frame.q[i];
   s.obstacle_fresh = frame.obstacle_fresh;
@@ -43,30 +39,30 @@ AgentOutputMessage::AgentOutputMessage(uint16_t id, lockstep::TickIndex k, const
   // Diagnostics: what the agent knew and did (DESIGN.md, "Run records").
   const LocalisationEstimate& e = out.diag.estimate;
   shoal_msg_Diagnostics& d = sample_.diag;
-  put3(d.p_W_V_est, e.p_W_V.value);
+  set_vector3(d.p_W_V_est, e.p_W_V.value);
   d.p_W_V_age = e.p_W_V.age_s;
-  put3(d.G_d_est, e.p_W_Gd.value);
+  set_vector3(d.G_d_est, e.p_W_Gd.value);
   d.G_d_age = e.p_W_Gd.age_s;
-  put3(d.p_obj_V, e.X_obj_V.value.translation());
+  set_vector3(d.p_obj_V, e.X_obj_V.value.translation());
   peers_.resize(e.peers.size());
   for (size_t i = 0; i < e.peers.size(); ++i) {
     peers_[i].id = static_cast<uint16_t>(e.peers[i].index + 1);
-    put3(peers_[i].p_obj, e.peers[i].p_obj_V.value);
-    put3(peers_[i].d_W, e.peers[i].d_W.value);
+    set_vector3(peers_[i].p_obj, e.peers[i].p_obj_V.value);
+    set_vector3(peers_[i].d_W, e.peers[i].d_W.value);
     peers_[i].age = std::max(e.peers[i].p_obj_V.age_s, e.peers[i].d_W.age_s);
   }
   dds::point_sequence(d.peers, std::span<shoal_msg_PeerEstimate>(peers_));
-  put3(d.d_B_EE, e.d_B_EE_W.value);
+  set_vector3(d.d_B_EE, e.d_B_EE_W.value);
   d.obstacle_seen = !e.d_obs_W.empty();
-  if (d.obstacle_seen) put3(d.d_obs_W, e.d_obs_W.front().value);
+  if (d.obstacle_seen) set_vector3(d.d_obs_W, e.d_obs_W.front().value);
   const PotentialForces& f = out.diag.forces;
-  put3(d.f_swarm_W, f.swarm);
-  put3(d.f_polygon_W, f.polygon);
-  put3(d.f_collision_W, f.collision);
-  put3(d.f_workspace_W, f.workspace);
-  put3(d.f_arm_collision_W, f.arm_collision);
-  put3(d.f_obstacle_W, f.obstacle);
-  put3(d.f_total_W, f.total);
+  set_vector3(d.f_swarm_W, f.swarm);
+  set_vector3(d.f_polygon_W, f.polygon);
+  set_vector3(d.f_collision_W, f.collision);
+  set_vector3(d.f_workspace_W, f.workspace);
+  set_vector3(d.f_arm_collision_W, f.arm_collision);
+  set_vector3(d.f_obstacle_W, f.obstacle);
+  set_vector3(d.f_total_W, f.total);
   d.thrust_saturated = out.diag.thrust_saturated;
   d.thrust_scale = out.diag.thrust_scale;
   d.frames_rejected = static_cast<uint32_t>(out.diag.frames_rejected);

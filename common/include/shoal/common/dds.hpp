@@ -9,6 +9,8 @@
 // are filled by the caller, whose sequences may point into caller-owned buffers.
 #include <dds/dds.h>
 
+#include <Eigen/Core>
+
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -242,6 +244,14 @@ void point_sequence(Seq& seq, std::span<V> values) {
 template <class Seq>
 auto sequence_view(const Seq& seq) {
   return std::span(seq._buffer, seq._length);
+}
+
+// An IDL `double x[3]` field as an Eigen vector, and back.
+inline Eigen::Vector3d to_vector3(const double (&field)[3]) { return {field[0], field[1], field[2]}; }
+inline void set_vector3(double (&field)[3], const Eigen::Vector3d& value) {
+  field[0] = value.x();
+  field[1] = value.y();
+  field[2] = value.z();
 }
 
 }  // namespace shoal::dds
