@@ -17,6 +17,41 @@
 
 namespace shoal {
 
+// A number in its shortest round-trip form (std::to_chars); NaN as "nan". Returns a view
+// into `buffer`.
+template <class N>
+  requires std::integral<N> || std::floating_point<N>
+std::string_view format_number(N value, char (&buffer)[32]) {
+  if constexpr (std::floating_point<N>) {
+    if (std::isnan(value)) return "nan";
+  }
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string_view(buffer, static_cast<size_t>(result.ptr - buffer));
+}
+
+// The cells of one row whose width or emptiness is data (CsvTable::row_cells).
+class CsvRow {
+ public:
+  CsvRow& add(std::string_view text) { cells_.emplace_back(text); return *this; }
+  CsvRow& add(const char* text) { return add(std::string_view(text)); }
+  CsvRow& add(const std::string& text) { return add(std::string_view(text)); }
+  CsvRow& add(bool value) { return add(std::string_view(value ? "1" : "0")); }
+  template <class N>
+    requires std::integral<N> || std::floating_point<N>
+  CsvRow& add(N value) {
+    char buffer[32];
+    return add(format_number(value, buffer));
+  }
+  CsvRow& empty(std::size_t count = 1) {
+    cells_.insert(cells_.end(), count, std::string());
+    return *this;
+  }
+  const std::vector<std::string>& cells() const { return cells_; }
+
+ private:
+  std::vector<std::string> cells_;
+};
+
 // One CSV file: a header line of column names, then rows of exactly that many cells.
 class CsvTable {
  public:
@@ -45,11 +80,7 @@ class CsvTable {
     requires std::integral<N> || std::floating_point<N>
   void append(N value) {
     char buffer[32];
-    if constexpr (std::floating_point<N>) {
-      if (std::isnan(value)) return append(std::string_view("nan"));
-    }
-    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-    append(std::string_view(buffer, static_cast<size_t>(result.ptr - buffer)));
+    append(format_number(value, buffer));
   }
 
   std::filesystem::path path_;

@@ -1,0 +1,227 @@
+"""Geometry for the metrics: Fossen zyx rotations, oriented boxes, distances, the track.
+
+Frames as in DESIGN.md: W is North-East-Down, x = north, y = east, z = down.
+Vectors are 3-tuples; a rotation is a tuple of three rows.
+"""
+import math
+
+
+def rotation_zyx(roll, pitch, yaw):
+    """R_W_B = Rz(yaw)·Ry(pitch)·Rx(roll) (Fossen's zyx angles), as rows."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return ((cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+            (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+            (-sp, cp * sr, cp * cr))
+
+
+def sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def norm(a):
+    return math.sqrt(dot(a, a))
+
+
+def cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def transpose_apply(R, v):
+    """R^T v: a W vector in the body frame."""
+    return (R[0][0] * v[0] + R[1][0] * v[1] + R[2][0] * v[2],
+            R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],
+            R[0][2] * v[0] + R[1][2] * v[1] + R[2][2] * v[2])
+
+
+def apply(R, v):
+    return (dot(R[0], v), dot(R[1], v), dot(R[2], v))
+
+
+class Box:
+    """An oriented box: centre c in W, rotation R_W_B, half extents h along the body axes."""
+    __slots__ = ("c", "R", "h", "axes")
+
+    def __init__(self, centre, R, size):
+        self.c = tuple(centre)
+        self.R = R
+        self.h = (size[0] / 2.0, size[1] / 2.0, size[2] / 2.0)
+        # the body axes in W are the columns of R
+        self.axes = tuple((R[0][i], R[1][i], R[2][i]) for i in range(3))
+
+    def corners(self):
+        out = []
+        for sx in (-1.0, 1.0):
+            for sy in (-1.0, 1.0):
+                for sz in (-1.0, 1.0):
+                    u = (sx * self.h[0], sy * self.h[1], sz * self.h[2])
+                    p = apply(self.R, u)
+                    out.append((self.c[0] + p[0], self.c[1] + p[1], self.c[2] + p[2]))
+        return out
+
+    def edges(self):
+        """The 12 edges as (start, end) pairs of corners."""
+        corners = self.corners()  # index = 4·ix + 2·iy + iz
+        out = []
+        for i in range(8):
+            for bit in (4, 2, 1):
+                if not i & bit:
+                    out.append((corners[i], corners[i | bit]))
+        return out
+
+    def support(self, axis):
+        """Half the box's extent along a unit axis."""
+        return (self.h[0] * abs(dot(self.axes[0], axis)) + self.h[1] * abs(dot(self.axes[1], axis))
+                + self.h[2] * abs(dot(self.axes[2], axis)))
+
+
+def point_box_signed_distance(p, box):
+    """Distance from p to the solid box; inside, minus the distance to the nearest face."""
+    d = sub(p, box.c)
+    u = transpose_apply(box.R, d)
+    outside2 = 0.0
+    inside_margin = math.inf
+    for i in range(3):
+        excess = abs(u[i]) - box.h[i]
+        if excess > 0.0:
+            outside2 += excess * excess
+        else:
+            inside_margin = min(inside_margin, -excess)
+    if outside2 > 0.0:
+        return math.sqrt(outside2)
+    return -inside_margin
+
+
+def sphere_box_clearance(centre, radius, box):
+    """Surface-to-surface distance of a sphere and a box; negative when they overlap."""
+    return point_box_signed_distance(centre, box) - radius
+
+
+def segment_distance(p1, q1, p2, q2):
+    """Shortest distance between segments p1q1 and p2q2."""
+    d1 = sub(q1, p1)
+    d2 = sub(q2, p2)
+    r = sub(p1, p2)
+    a = dot(d1, d1)
+    e = dot(d2, d2)
+    f = dot(d2, r)
+    eps = 1e-18
+    if a <= eps and e <= eps:
+        return norm(r)
+    if a <= eps:
+        s, t = 0.0, min(1.0, max(0.0, f / e))
+    else:
+        c = dot(d1, r)
+        if e <= eps:
+            t, s = 0.0, min(1.0, max(0.0, -c / a))
+        else:
+            b = dot(d1, d2)
+            denom = a * e - b * b
+            s = min(1.0, max(0.0, (b * f - c * e) / denom)) if denom > eps else 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                t, s = 0.0, min(1.0, max(0.0, -c / a))
+            elif t > 1.0:
+                t, s = 1.0, min(1.0, max(0.0, (b - c) / a))
+    c1 = (p1[0] + d1[0] * s, p1[1] + d1[1] * s, p1[2] + d1[2] * s)
+    c2 = (p2[0] + d2[0] * t, p2[1] + d2[1] * t, p2[2] + d2[2] * t)
+    return norm(sub(c1, c2))
+
+
+def axis_gap(a, b, axis):
+    """Gap between the boxes' projections on a unit axis: a lower bound of their distance."""
+    return abs(dot(sub(b.c, a.c), axis)) - a.support(axis) - b.support(axis)
+
+
+def centre_line_gap(a, b):
+    """axis_gap on the line through the centres (cheap; a lower bound of the distance)."""
+    d = sub(b.c, a.c)
+    n = norm(d)
+    if n == 0.0:
+        return -math.inf
+    axis = (d[0] / n, d[1] / n, d[2] / n)
+    return n - a.support(axis) - b.support(axis)
+
+
+def separating_gap(a, b):
+    """The largest projection gap over the 15 separating axes of two boxes. Negative when the
+    boxes overlap, and then minus the smallest overlap (a penetration depth)."""
+    axes = list(a.axes) + list(b.axes)
+    for u in a.axes:
+        for v in b.axes:
+            w = cross(u, v)
+            n = norm(w)
+            if n > 1e-9:
+                axes.append((w[0] / n, w[1] / n, w[2] / n))
+    return max(axis_gap(a, b, axis) for axis in axes)
+
+
+def box_box_distance(a, b):
+    """Surface distance of two solid boxes; when they overlap, minus the penetration depth
+    (the smallest overlap over the separating axes). Two disjoint convex polyhedra have a
+    closest pair that is vertex–solid or edge–edge, so those pairs give the exact distance."""
+    gap = separating_gap(a, b)
+    if gap < 0.0:
+        return gap
+    best = math.inf
+    for p in a.corners():
+        best = min(best, point_box_signed_distance(p, b))
+    for p in b.corners():
+        best = min(best, point_box_signed_distance(p, a))
+    for e1 in a.edges():
+        for e2 in b.edges():
+            best = min(best, segment_distance(e1[0], e1[1], e2[0], e2[1]))
+    return max(best, gap)
+
+
+class Track:
+    """The desired track: the polyline of waypoints (north, east) in W. A point's along-track
+    coordinate s and signed cross-track distance e (positive to starboard, i.e. to the right
+    looking along the track) come from its nearest segment; the first and last legs extend
+    beyond their ends."""
+
+    def __init__(self, waypoints):
+        pts = [(float(w[0]), float(w[1])) for w in waypoints]
+        self.waypoints = pts
+        self.legs = []  # (start, unit direction, length, s at start)
+        s = 0.0
+        for a, b in zip(pts, pts[1:]):
+            dn, de = b[0] - a[0], b[1] - a[1]
+            length = math.hypot(dn, de)
+            if length == 0.0:
+                continue
+            self.legs.append((a, (dn / length, de / length), length, s))
+            s += length
+        self.length = s
+
+    def project(self, north, east):
+        """(s, e) of a horizontal position."""
+        if not self.legs:
+            return (0.0, 0.0)
+        best = None
+        last = len(self.legs) - 1
+        for i, (a, d, length, s0) in enumerate(self.legs):
+            rn, re = north - a[0], east - a[1]
+            t = rn * d[0] + re * d[1]
+            if i > 0:
+                t = max(t, 0.0)
+            if i < last:
+                t = min(t, length)
+            fn, fe = rn - t * d[0], re - t * d[1]
+            dist = math.hypot(fn, fe)
+            if best is None or dist < best[0] - 1e-12:
+                side = d[0] * re - d[1] * rn  # > 0: starboard of the leg
+                best = (dist, s0 + t, math.copysign(dist, side) if dist > 0.0 else 0.0)
+        return (best[1], best[2])
+
+    def direction_at(self, s):
+        """Unit direction (north, east) of the leg holding along-track coordinate s."""
+        for a, d, length, s0 in self.legs:
+            if s <= s0 + length:
+                return d
+        return self.legs[-1][1] if self.legs else (1.0, 0.0)

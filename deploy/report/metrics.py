@@ -1,0 +1,667 @@
+"""The metrics of one run (docs/report.md defines each), computed from the records of a run
+folder as read by records.load_run.
+
+compute(records) returns (metrics, series): `metrics` is what metrics.json holds, `series` the
+time series the plots draw.
+"""
+import math
+from dataclasses import dataclass, field
+
+from geometry import (Box, Track, box_box_distance, centre_line_gap, rotation_zyx,
+                      separating_gap, sphere_box_clearance, sub, norm, transpose_apply)
+from records import finite, parse_float
+
+# [m] two vehicle-vehicle distances closer than this are the same minimum
+TIE_M = 1e-9
+
+FATE_ORDER = ("delivered", "out_of_range", "random_loss", "collision", "half_duplex",
+              "queue_overflow", "fault")
+
+
+def percentile(values, q):
+    """The q-quantile (0 ≤ q ≤ 1) with linear interpolation between order statistics: the
+    value at rank h = (n − 1)·q of the sorted values. None for no values."""
+    if not values:
+        return None
+    xs = sorted(values)
+    h = (len(xs) - 1) * q
+    lo = math.floor(h)
+    hi = min(lo + 1, len(xs) - 1)
+    return xs[lo] + (h - lo) * (xs[hi] - xs[lo])
+
+
+def rms(values):
+    return math.sqrt(sum(v * v for v in values) / len(values)) if values else None
+
+
+def node_key(name):
+    """Sort key of node / body names: rosv, v0, v1, ..., v10, then anything else."""
+    if name == "rosv":
+        return (0, 0, name)
+    if name.startswith("v") and name[1:].isdigit():
+        return (1, int(name[1:]), name)
+    return (2, 0, name)
+
+
+@dataclass
+class BodySeries:
+    k: list = field(default_factory=list)
+    t: list = field(default_factory=list)
+    p: list = field(default_factory=list)
+    R: list = field(default_factory=list)
+    weld_m: list = field(default_factory=list)
+    weld_force_n: list = field(default_factory=list)
+    live: list = field(default_factory=list)
+    at_k: dict = field(default_factory=dict)  # k -> index
+
+
+def vec(value, n, default):
+    try:
+        out = [float(x) for x in value]
+        if len(out) >= n:
+            return out[:n]
+    except (TypeError, ValueError):
+        pass
+    return list(default)
+
+
+def read_truth(table, notes):
+    bodies = {}
+    if not table.usable:
+        return bodies
+    need = ["k", "t", "body", "x", "y", "z"]
+    missing = [c for c in need if table.index(c) is None]
+    if missing:
+        notes.append(f"truth.csv lacks the column(s) {', '.join(missing)}: no trajectory")
+        return bodies
+    ik, it, ib, ix, iy, iz = (table.index(c) for c in need)
+    iang = [table.index(c) for c in ("roll", "pitch", "yaw")]
+    if None in iang:
+        notes.append("truth.csv lacks roll/pitch/yaw: bodies are taken as level and north-facing")
+    iw, iwf, il = table.index("weld_m"), table.index("weld_force_n"), table.index("live")
+    bad = 0
+    for row in table.rows:
+        k, t = parse_float(row[ik]), parse_float(row[it])
+        x, y, z = parse_float(row[ix]), parse_float(row[iy]), parse_float(row[iz])
+        if not all(finite(v) for v in (k, t, x, y, z)) or not row[ib]:
+            bad += 1
+            continue
+        ang = [parse_float(row[i]) if i is not None else 0.0 for i in iang]
+        ang = [a if finite(a) else 0.0 for a in ang]
+        b = bodies.setdefault(row[ib], BodySeries())
+        b.at_k[int(k)] = len(b.k)
+        b.k.append(int(k))
+        b.t.append(t)
+        b.p.append((x, y, z))
+        b.R.append(rotation_zyx(*ang))
+        b.weld_m.append(parse_float(row[iw]) if iw is not None else None)
+        b.weld_force_n.append(parse_float(row[iwf]) if iwf is not None else None)
+        live = parse_float(row[il]) if il is not None else None
+        b.live.append(None if live is None else live != 0.0)
+    if bad:
+        notes.append(f"truth.csv: {bad} row(s) with unreadable numbers skipped")
+    return bodies
+
+
+def _common_indices(a, b):
+    """Index pairs (ia, ib) of the ticks both series hold, in tick order."""
+    return [(ia, b.at_k[k]) for ia, k in enumerate(a.k) if k in b.at_k]
+
+
+class MetricsBuilder:
+    def __init__(self, run):
+        self.run = run
+        self.notes = list(run.notes)
+        sc = run.scenario
+        self.name = str(sc.get("name"))
+        self.seed = sc.get("seed")
+        runc = sc.get("run") or {}
+        self.tick_s = float(runc.get("tick_s", 0.02))
+        self.duration_s = float(runc.get("duration_s", 0.0))
+        veh = sc.get("vehicles") or {}
+        self.vehicle_count = int(veh.get("count", 0))
+        self.hull_size = vec((veh.get("hull") or {}).get("size_m"), 3, (0.8, 0.6, 0.4))
+        obj = sc.get("object") or {}
+        self.object_size = vec(obj.get("size_m"), 3, (3.0, 2.0, 0.3))
+        self.obstacles = []
+        for j, o in enumerate(sc.get("obstacles") or []):
+            o = o or {}
+            centre = vec(o.get("center_m"), 3, (math.nan,) * 3)
+            if "diameter_m" in o:
+                d = float(o["diameter_m"])
+            elif "radius_m" in o:
+                d = 2.0 * float(o["radius_m"])
+            else:
+                d = 2.0
+            if all(math.isfinite(c) for c in centre):
+                self.obstacles.append({"index": j, "center_m": centre, "diameter_m": d})
+            else:
+                self.notes.append(f"obstacle {j} has no usable center_m: left out")
+        track = sc.get("track") or {}
+        self.track = Track(track.get("waypoints_m") or [[0.0, 0.0], [1.0, 0.0]])
+        self.speed_mps = track.get("speed_mps")
+        met = sc.get("metrics") or {}
+        self.epsilon_m = float(met.get("epsilon_m", 0.6))
+        self.bot_error_m = float(met.get("back_on_track_error_m", 0.2))
+        self.bot_within_s = float(met.get("back_on_track_within_s", 60.0))
+
+        self.bodies = read_truth(run.tables["truth"], self.notes)
+        self.object = self.bodies.get("object")
+        self.rosv = self.bodies.get("rosv")
+        names = sorted((n for n in self.bodies if n.startswith("v") and n[1:].isdigit()),
+                       key=node_key)
+        expected = [f"v{i}" for i in range(self.vehicle_count)]
+        if self.bodies and names != expected:
+            self.notes.append(f"truth.csv holds vehicles {names or 'none'}; the scenario has "
+                              f"{self.vehicle_count}")
+        self.vehicles = {n: self.bodies[n] for n in names}
+        self.series = {}
+
+    def l_opt(self, obstacle):
+        """eq. 22: l_opt = (d_obs + w_obj)/2 + ε."""
+        return (obstacle["diameter_m"] + self.object_size[1]) / 2.0 + self.epsilon_m
+
+    # ---- the object along the track ---------------------------------------------------------
+
+    def lateral(self):
+        self.s_obj, self.e_obj = [], []
+        for p in (self.object.p if self.object is not None else []):
+            s, e = self.track.project(p[0], p[1])
+            self.s_obj.append(s)
+            self.e_obj.append(e)
+
+    def passages(self):
+        out = []
+        obj = self.object
+        for o in self.obstacles:
+            s_obs, e_obs = self.track.project(o["center_m"][0], o["center_m"][1])
+            p = {"obstacle": o["index"], "along_track_m": s_obs, "obstacle_lateral_m": e_obs,
+                 "l_opt": self.l_opt(o), "reached": False, "t_s": None, "object_lateral_m": None,
+                 "l": None, "l_signed": None, "side": None, "delta": None, "index": None}
+            if obj is not None and self.s_obj:
+                s = self.s_obj
+                if s[0] >= s_obs:
+                    p["note"] = "the object starts at or past the obstacle"
+                else:
+                    for i in range(1, len(s)):
+                        if s[i - 1] < s_obs <= s[i]:
+                            f = (s_obs - s[i - 1]) / (s[i] - s[i - 1])
+                            t = obj.t[i - 1] + f * (obj.t[i] - obj.t[i - 1])
+                            e = self.e_obj[i - 1] + f * (self.e_obj[i] - self.e_obj[i - 1])
+                            signed = e - e_obs
+                            p.update(reached=True, t_s=t, object_lateral_m=e, l_signed=signed,
+                                     l=abs(signed), delta=abs(abs(signed) - p["l_opt"]),
+                                     side="starboard" if signed > 0 else "port",
+                                     index=i if f >= 0.5 else i - 1)
+                            break
+                    if not p["reached"]:
+                        p["furthest_along_track_m"] = max(s)
+            out.append(p)
+        self.passage_list = out
+        return out
+
+    # ---- clearances --------------------------------------------------------------------------
+
+    def clearances(self):
+        res = {"object_obstacle_m": None, "vehicle_obstacle_m": None, "vehicle_vehicle_m": None}
+        where = {}
+        obj = self.object
+        if obj is not None and self.obstacles:
+            best = (math.inf, None, None)
+            for i, p in enumerate(obj.p):
+                box = Box(p, obj.R[i], self.object_size)
+                for o in self.obstacles:
+                    c = sphere_box_clearance(o["center_m"], o["diameter_m"] / 2.0, box)
+                    if c < best[0]:
+                        best = (c, obj.t[i], o["index"])
+            if best[1] is not None:
+                res["object_obstacle_m"] = best[0]
+                where["object_obstacle"] = {"t_s": best[1], "obstacle": best[2]}
+        hull_boxes = {n: [Box(p, b.R[i], self.hull_size) for i, p in enumerate(b.p)]
+                      for n, b in self.vehicles.items()}
+        if self.vehicles and self.obstacles:
+            best = (math.inf, None, None, None)
+            for n, boxes in hull_boxes.items():
+                b = self.vehicles[n]
+                for i, box in enumerate(boxes):
+                    for o in self.obstacles:
+                        c = sphere_box_clearance(o["center_m"], o["diameter_m"] / 2.0, box)
+                        if c < best[0]:
+                            best = (c, b.t[i], n, o["index"])
+            if best[1] is not None:
+                res["vehicle_obstacle_m"] = best[0]
+                where["vehicle_obstacle"] = {"t_s": best[1], "vehicle": best[2],
+                                             "obstacle": best[3]}
+        names = list(self.vehicles)
+        best = (math.inf, None, None)
+        for a in range(len(names)):
+            for b in range(a + 1, len(names)):
+                A, B = self.vehicles[names[a]], self.vehicles[names[b]]
+                boxes_a, boxes_b = hull_boxes[names[a]], hull_boxes[names[b]]
+                # Exact box distances only where a lower bound could beat the best by more
+                # than TIE_M: ticks in the order of the cheap centre-line bound, then the
+                # separating-axis bound (exact for face and edge contacts), then the distance.
+                cands = sorted((centre_line_gap(boxes_a[ia], boxes_b[ib]), ia, ib)
+                               for ia, ib in _common_indices(A, B))
+                for lower, ia, ib in cands:
+                    if lower >= best[0] - TIE_M:
+                        break
+                    if separating_gap(boxes_a[ia], boxes_b[ib]) >= best[0] - TIE_M:
+                        continue
+                    d = box_box_distance(boxes_a[ia], boxes_b[ib])
+                    if d < best[0]:
+                        best = (d, A.t[ia], (names[a], names[b]))
+        if best[1] is not None:
+            res["vehicle_vehicle_m"] = best[0]
+            where["vehicle_vehicle"] = {"t_s": best[1], "pair": list(best[2])}
+        res["where"] = where
+        res["model"] = ("object: its box object.size_m; vehicles: their hull box "
+                        "vehicles.hull.size_m (arms not included); obstacles: spheres")
+        return res
+
+    # ---- contacts ----------------------------------------------------------------------------
+
+    def contacts(self):
+        table = self.run.tables["contacts"]
+        if table.status != "ok":
+            return {"count": None, "first_t": None, "pairs": [], "known": False}
+        ik, it, ia, ib, idp = (table.index(c) for c in ("k", "t", "body_a", "body_b", "depth_m"))
+        if None in (it, ia, ib):
+            self.notes.append("contacts.csv lacks t/body_a/body_b: contacts unknown")
+            return {"count": None, "first_t": None, "pairs": [], "known": False}
+        pairs = {}
+        first = None
+        count = 0
+        for row in table.rows:
+            t = parse_float(row[it])
+            if not finite(t):
+                continue
+            count += 1
+            key = tuple(sorted((row[ia], row[ib])))
+            depth = parse_float(row[idp]) if idp is not None else None
+            k = parse_float(row[ik]) if ik is not None else None
+            p = pairs.setdefault(key, {"bodies": list(key), "first_t": t, "last_t": t,
+                                       "ticks": 0, "max_depth_m": None, "_k": set()})
+            p["first_t"] = min(p["first_t"], t)
+            p["last_t"] = max(p["last_t"], t)
+            p["_k"].add(k if k is not None else t)
+            if finite(depth) and (p["max_depth_m"] is None or depth > p["max_depth_m"]):
+                p["max_depth_m"] = depth
+            first = t if first is None else min(first, t)
+        out = []
+        for p in sorted(pairs.values(), key=lambda p: p["first_t"]):
+            p["ticks"] = len(p.pop("_k"))
+            out.append(p)
+        return {"count": count, "first_t": first, "pairs": out, "known": True}
+
+    # ---- tracking ----------------------------------------------------------------------------
+
+    def tracking(self):
+        res = {"rms_lateral_m": None, "max_lateral_m": None, "back_on_track": None,
+               "back_on_track_t_s": None, "back_on_track_after_s": None,
+               "max_lateral_after_back_m": None, "threshold_m": self.bot_error_m,
+               "within_s": self.bot_within_s, "passed_t_s": None}
+        e = self.e_obj
+        if not e:
+            if self.obstacles:
+                res["back_on_track"] = False
+            return res
+        res["rms_lateral_m"] = rms(e)
+        res["max_lateral_m"] = max(abs(x) for x in e)
+        if not self.obstacles:
+            return res
+        reached = [p for p in self.passage_list if p["reached"]]
+        if len(reached) < len(self.passage_list):
+            res["back_on_track"] = False
+            return res
+        t_ref = max(p["t_s"] for p in reached)
+        res["passed_t_s"] = t_ref
+        t = self.object.t
+        for i in range(len(e)):
+            if t[i] >= t_ref and abs(e[i]) < self.bot_error_m:
+                res["back_on_track_t_s"] = t[i]
+                res["back_on_track_after_s"] = t[i] - t_ref
+                res["max_lateral_after_back_m"] = max(abs(x) for x in e[i:])
+                break
+        after = res["back_on_track_after_s"]
+        res["back_on_track"] = after is not None and after <= self.bot_within_s
+        res["records_after_pass_s"] = t[-1] - t_ref
+        return res
+
+    # ---- formation and welds -----------------------------------------------------------------
+
+    def formation(self):
+        obj = self.object
+        res = {"rms_m": None, "max_m": None, "per_vehicle": {}}
+        if obj is None or not self.vehicles:
+            return res
+        all_dev = []
+        for n, v in self.vehicles.items():
+            pairs = _common_indices(v, obj)
+            if not pairs:
+                continue
+            devs = []
+            init = None
+            for iv, io in pairs:
+                rel = transpose_apply(obj.R[io], sub(v.p[iv], obj.p[io]))  # p_obj_V
+                if init is None:
+                    init = rel
+                devs.append(norm(sub(rel, init)))
+            res["per_vehicle"][n] = {"rms_m": rms(devs), "max_m": max(devs),
+                                     "initial_p_obj_m": list(init)}
+            all_dev.extend(devs)
+        if all_dev:
+            res["rms_m"] = rms(all_dev)
+            res["max_m"] = max(all_dev)
+        return res
+
+    def welds(self):
+        res = {"max_drift_m": None, "max_force_n": None, "per_vehicle": {}}
+        for n, v in self.vehicles.items():
+            drift = [x for x in v.weld_m if finite(x)]
+            force = [x for x in v.weld_force_n if finite(x)]
+            res["per_vehicle"][n] = {"max_drift_m": max(drift) if drift else None,
+                                     "max_force_n": max(force) if force else None}
+        drifts = [v["max_drift_m"] for v in res["per_vehicle"].values() if v["max_drift_m"] is not None]
+        forces = [v["max_force_n"] for v in res["per_vehicle"].values() if v["max_force_n"] is not None]
+        res["max_drift_m"] = max(drifts) if drifts else None
+        res["max_force_n"] = max(forces) if forces else None
+        return res
+
+    # ---- estimates: localisation and thrust --------------------------------------------------
+
+    def estimates(self):
+        table = self.run.tables["estimates"]
+        loc = {"per_vehicle": {}, "rms_m": None, "max_m": None}
+        thrust = {"saturated_time_s": {}, "min_thrust_scale": {}}
+        self.series["localisation"] = {}
+        if not table.usable:
+            return loc, thrust
+        ik, iveh = table.index("k"), table.index("vehicle")
+        it = table.index("t")
+        ip = [table.index(c) for c in ("p_est_x", "p_est_y", "p_est_z")]
+        isat, iscale = table.index("saturated"), table.index("thrust_scale")
+        if ik is None or iveh is None:
+            self.notes.append("estimates.csv lacks k/vehicle: no localisation error")
+            return loc, thrust
+        if None in ip:
+            self.notes.append("estimates.csv lacks p_est_x/y/z: no localisation error")
+        per = {}
+        unmatched = 0
+        for row in table.rows:
+            name = row[iveh]
+            k = parse_float(row[ik])
+            if not finite(k):
+                continue
+            d = per.setdefault(name, {"t": [], "err": [], "sat": 0, "ticks": 0, "scale": None})
+            d["ticks"] += 1
+            if isat is not None and parse_float(row[isat]) == 1.0:
+                d["sat"] += 1
+            if iscale is not None:
+                sc = parse_float(row[iscale])
+                if finite(sc) and (d["scale"] is None or sc < d["scale"]):
+                    d["scale"] = sc
+            if None in ip:
+                continue
+            pe = [parse_float(row[i]) for i in ip]
+            truth = self.vehicles.get(name)
+            j = truth.at_k.get(int(k)) if truth is not None else None
+            if j is None or not all(finite(x) for x in pe):
+                unmatched += 1
+                continue
+            d["t"].append(truth.t[j] if it is None or not finite(parse_float(row[it]))
+                          else parse_float(row[it]))
+            d["err"].append(norm(sub(tuple(pe), truth.p[j])))
+        if unmatched:
+            self.notes.append(f"estimates.csv: {unmatched} row(s) without a truth row of the same "
+                              "vehicle and tick (or without an estimate) left out of the "
+                              "localisation error")
+        all_err = []
+        for name in sorted(per, key=node_key):
+            d = per[name]
+            if d["err"]:
+                loc["per_vehicle"][name] = {"rms_m": rms(d["err"]), "max_m": max(d["err"]),
+                                            "samples": len(d["err"])}
+                all_err.extend(d["err"])
+                self.series["localisation"][name] = (d["t"], d["err"])
+            thrust["saturated_time_s"][name] = d["sat"] * self.tick_s
+            thrust["min_thrust_scale"][name] = d["scale"]
+        if all_err:
+            loc["rms_m"] = rms(all_err)
+            loc["max_m"] = max(all_err)
+        return loc, thrust
+
+    # ---- comms -------------------------------------------------------------------------------
+
+    def comms(self):
+        table = self.run.tables["comms"]
+        self.series["comms"] = {}
+        if table.status != "ok":
+            return {"frames": None, "by_fate": {}, "by_cause": {}, "latency_p50_s": None,
+                    "latency_p99_s": None, "per_link": {}}
+        itx, irx, isrc, idst, ifate, icause = (table.index(c) for c in (
+            "t_tx", "t_rx", "src", "dst", "fate", "cause"))
+        if None in (itx, isrc, idst, ifate):
+            self.notes.append("comms.csv lacks t_tx/src/dst/fate: no comms figures")
+            return {"frames": None, "by_fate": {}, "by_cause": {}, "latency_p50_s": None,
+                    "latency_p99_s": None, "per_link": {}}
+        by_fate, by_cause, per_link, lat = {}, {}, {}, []
+        frames = 0
+        for row in table.rows:
+            t_tx = parse_float(row[itx])
+            fate = row[ifate]
+            if not finite(t_tx) or not fate:
+                continue
+            frames += 1
+            by_fate[fate] = by_fate.get(fate, 0) + 1
+            link = f"{row[isrc]}→{row[idst]}"
+            per_link.setdefault(link, {}).setdefault(fate, 0)
+            per_link[link][fate] += 1
+            self.series["comms"].setdefault((row[isrc], row[idst]), []).append((t_tx, fate))
+            if fate == "delivered":
+                t_rx = parse_float(row[irx]) if irx is not None else None
+                if finite(t_rx):
+                    lat.append(t_rx - t_tx)
+            elif icause is not None and row[icause]:
+                by_cause[row[icause]] = by_cause.get(row[icause], 0) + 1
+        ordered = {f: by_fate[f] for f in FATE_ORDER if f in by_fate}
+        ordered.update({f: n for f, n in sorted(by_fate.items()) if f not in ordered})
+        return {"frames": frames, "by_fate": ordered, "by_cause": by_cause,
+                "delivered_ratio": (by_fate.get("delivered", 0) / frames) if frames else None,
+                "latency_p50_s": percentile(lat, 0.5), "latency_p99_s": percentile(lat, 0.99),
+                "latency_max_s": max(lat) if lat else None,
+                "per_link": {k: per_link[k] for k in sorted(
+                    per_link, key=lambda s: tuple(node_key(x) for x in s.split("→")))}}
+
+    # ---- faults and deaths -------------------------------------------------------------------
+
+    def faults(self):
+        table = self.run.tables["faults"]
+        events = []
+        if table.status == "ok":
+            cols = ("k", "t", "source", "kind", "subject", "description")
+            idx = {c: table.index(c) for c in cols}
+            for row in table.rows:
+                ev = {c: (row[i] if i is not None else None) for c, i in idx.items()}
+                ev["k"] = int(parse_float(ev["k"])) if finite(parse_float(ev["k"])) else None
+                ev["t"] = parse_float(ev["t"])
+                events.append(ev)
+        died = []
+        seen = set()
+        for ev in events:
+            if ev.get("kind") == "agent_exit" and ev.get("subject"):
+                died.append({"agent": ev["subject"], "t": ev["t"], "from": "faults.csv"})
+                seen.add(ev["subject"])
+        # An agent whose live flag drops in truth.csv died even if faults.csv does not say so.
+        for name in sorted(self.bodies, key=node_key):
+            if name == "object" or name in seen:
+                continue
+            b = self.bodies[name]
+            for i in range(1, len(b.live)):
+                if b.live[i - 1] and b.live[i] is False:
+                    died.append({"agent": name, "t": b.t[i], "from": "truth.csv"})
+                    break
+        died.sort(key=lambda d: (d["t"] if d["t"] is not None else math.inf, node_key(d["agent"])))
+        return events, died
+
+    # ---- timing ------------------------------------------------------------------------------
+
+    def timing(self):
+        m, pr = self.run.manifest, self.run.progress
+        wall = rtf = None
+        for source in (m, m.get("timing") if isinstance(m.get("timing"), dict) else {}):
+            wall = wall if wall is not None else source.get("wall_time_s")
+            rtf = rtf if rtf is not None else source.get("real_time_factor")
+        if wall is None:
+            wall = pr.get("wall_time_s", pr.get("wall_s"))
+        if rtf is None:
+            rtf = pr.get("real_time_factor")
+        wall = float(wall) if isinstance(wall, (int, float)) else None
+        rtf = float(rtf) if isinstance(rtf, (int, float)) else None
+        return wall, rtf
+
+    # ---- all ---------------------------------------------------------------------------------
+
+    def records_status(self):
+        files = {}
+        for name, table in self.run.tables.items():
+            files[name + ".csv"] = {"status": table.status, "rows": len(table.rows),
+                                    "dropped": table.dropped}
+        last_k = max((max(b.k) for b in self.bodies.values() if b.k), default=None)
+        last_t = max((max(b.t) for b in self.bodies.values() if b.t), default=None)
+        expected_k = round(self.duration_s / self.tick_s) if self.tick_s > 0 else None
+        complete = last_k is not None and expected_k is not None and last_k >= expected_k
+        return {"files": files, "last_k": last_k, "last_t_s": last_t, "expected_last_k": expected_k,
+                "complete": complete, "finished": self.run.manifest.get("finished"),
+                "launcher_completed": self.run.manifest.get("completed"),
+                "scenario_from_file": self.run.scenario_from_file}
+
+    def build(self):
+        self.lateral()
+        passages = self.passages()
+        clearance = self.clearances()
+        contacts = self.contacts()
+        tracking = self.tracking()
+        formation = self.formation()
+        welds = self.welds()
+        localisation, thrust = self.estimates()
+        comms = self.comms()
+        faults, died = self.faults()
+        wall, rtf = self.timing()
+        records = self.records_status()
+
+        first = passages[0] if passages else None
+        l = first["l"] if first else None
+        l_opt = first["l_opt"] if first else None
+        delta = first["delta"] if first else None
+
+        reasons = []
+        if self.object is None:
+            reasons.append("truth.csv has no object trajectory: nothing to judge")
+        if not contacts["known"]:
+            reasons.append("contacts.csv is missing or unreadable: no contact cannot be confirmed")
+        elif contacts["count"]:
+            names = "; ".join(f"{p['bodies'][0]}–{p['bodies'][1]} from t = {p['first_t']:g} s"
+                              for p in contacts["pairs"][:5])
+            more = "; …" if len(contacts["pairs"]) > 5 else ""
+            reasons.append(f"{contacts['count']} contact row(s), first at t = "
+                           f"{contacts['first_t']:g} s ({names}{more})")
+        labels = {"object_obstacle_m": "object–obstacle", "vehicle_obstacle_m": "vehicle–obstacle",
+                  "vehicle_vehicle_m": "vehicle–vehicle"}
+        for key, label in labels.items():
+            c = clearance[key]
+            if c is not None and not c > 0.0:
+                w = clearance["where"].get(key[:-2], {})
+                reasons.append(f"{label} clearance {c:.3f} m ≤ 0 (t = {w.get('t_s', 0):g} s)")
+        for p in passages:
+            if not p["reached"] and self.object is not None:
+                how = p.get("note") or (f"it got to {p.get('furthest_along_track_m', 0):.2f} m "
+                                         f"along the track, the obstacle is at "
+                                         f"{p['along_track_m']:.2f} m")
+                reasons.append(f"the object never passed obstacle {p['obstacle']} ({how})")
+        if tracking["back_on_track"] is False and all(p["reached"] for p in passages) and \
+                self.object is not None:
+            if tracking["back_on_track_after_s"] is None:
+                reasons.append(
+                    f"not back on track: |lateral error| never fell below {self.bot_error_m:g} m "
+                    f"in the {tracking.get('records_after_pass_s', 0):.1f} s recorded after passing "
+                    f"the obstacle at t = {tracking['passed_t_s']:.2f} s")
+            else:
+                reasons.append(
+                    f"back on track only {tracking['back_on_track_after_s']:.1f} s after passing "
+                    f"(allowed {self.bot_within_s:g} s)")
+        if self.bodies and not records["complete"]:
+            reasons.append(f"the records end at tick {records['last_k']} (t = "
+                           f"{records['last_t_s']:g} s), before the run's last tick "
+                           f"{records['expected_last_k']}")
+
+        metrics = {
+            "success": not reasons,
+            "l": l,
+            "l_opt": l_opt,
+            "delta": delta,
+            "real_time_factor": rtf,
+            "wall_time_s": wall,
+            "failure_reasons": reasons,
+            "scenario": {"name": self.name, "seed": self.seed, "epsilon_m": self.epsilon_m,
+                         "vehicles": self.vehicle_count},
+            "passages": passages,
+            "clearance": clearance,
+            "contacts": contacts,
+            "tracking": tracking,
+            "formation": formation,
+            "welds": welds,
+            "localisation": localisation,
+            "comms": comms,
+            "thrust": thrust,
+            "faults": faults,
+            "agents_died": died,
+            "records": records,
+            "notes": self.notes,
+        }
+        self.series.update(self._plot_series())
+        metrics = clean(metrics)
+        for p in metrics["passages"]:
+            p.pop("index", None)  # a tick index, for the plots only
+        return metrics, self.series
+
+    def _plot_series(self):
+        out = {"track": self.track, "obstacles": self.obstacles, "object_size": self.object_size,
+               "hull_size": self.hull_size, "passages": self.passage_list,
+               "threshold_m": self.bot_error_m, "within_s": self.bot_within_s,
+               "object": self.object, "vehicles": self.vehicles, "rosv": self.rosv,
+               "lateral": (self.object.t if self.object else [], self.e_obj),
+               "along": self.s_obj}
+        # Object snapshots before, at and after the first obstacle (the paper's Figure 7).
+        snaps = []
+        obj = self.object
+        if obj is not None and obj.p:
+            first = self.passage_list[0] if self.passage_list else None
+            if first is not None and first["reached"]:
+                o = self.obstacles[0]
+                span = self.object_size[0] + o["diameter_m"]
+                s_obs = first["along_track_m"]
+                before = next((i for i, s in enumerate(self.s_obj) if s >= s_obs - span), 0)
+                after = next((i for i, s in enumerate(self.s_obj) if s >= s_obs + span),
+                             len(obj.p) - 1)
+                snaps = [("before", before), ("at", first["index"]), ("after", after)]
+            else:
+                n = len(obj.p)
+                snaps = [("start", 0), ("middle", n // 2), ("end", n - 1)]
+        out["snapshots"] = snaps
+        return out
+
+
+def clean(value):
+    """JSON-safe: NaN and infinities become null, tuples lists."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [clean(v) for v in value]
+    return value
+
+
+def compute(run):
+    return MetricsBuilder(run).build()

@@ -1,0 +1,435 @@
+#!/usr/bin/python3
+"""deploy/report: metrics, report and plots of a synthetic run folder built from a known
+analytic motion, checked against what the construction implies.
+
+    /usr/bin/python3 tests/unit/deploy/report_test.py
+"""
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import yaml
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.abspath(os.path.join(HERE, "..", "..", ".."))
+REPORT_DIR = os.path.join(ROOT, "deploy", "report")
+ENTRY = os.path.join(REPORT_DIR, "shoal_report.py")
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, REPORT_DIR)
+
+import geometry  # noqa: E402
+import metrics  # noqa: E402
+import records  # noqa: E402
+
+# ---- the construction -------------------------------------------------------------------
+TICK = 0.1
+SPEED = 0.15
+X0 = 20.0
+OBSTACLE = (40.0, 1.0, 11.0)
+D_OBS = 2.0
+OBJECT_SIZE = (3.0, 2.0, 0.3)
+HULL = (0.8, 0.6, 0.4)
+BUMP_A = 1.4  # the object passes the obstacle 1.4 m to port of the track: l = 1 + 1.4 = 2.4
+BUMP_W = 4.0  # [m] e(x) = −A·exp(−((x − 40)/W)²)
+L_EXPECTED = OBSTACLE[1] + BUMP_A
+L_OPT = (D_OBS + OBJECT_SIZE[1]) / 2 + 0.6
+OFFSETS = [(1.5, 1.0, -1.0), (1.5, -1.0, -1.0), (-1.5, -1.0, -1.0), (-1.5, 1.0, -1.0)]
+V2_SHIFT_K = 1500  # from this tick v2 sits 0.1 m lower in the object frame
+V2_EST_K = 1000  # from this tick v2's estimate is 0.2 m off
+V3_DIES_K = 2000
+SAT_TICKS = range(100, 150)  # v1 saturated: 50 ticks = 5 s
+LATENCIES = [0.01 * i for i in range(1, 101)]  # delivered frames: p50 0.505 s, p99 0.9901 s
+LOSSES = {"random_loss": 7, "collision": 3, "out_of_range": 2}
+
+TRUTH_COLS = ("k,t,body,x,y,z,roll,pitch,yaw,vx,vy,vz,wx,wy,wz,weld_m,weld_force_n,q_err_rad,"
+              "live").split(",")
+EST_COLS = ("k,t,vehicle,p_est_x,p_est_y,p_est_z,p_age,gd_x,gd_y,gd_z,gd_age,peer_age_max,"
+            "obstacle_seen,d_obs,f_swarm_x,f_swarm_y,f_swarm_z,f_obstacle_x,f_obstacle_y,"
+            "f_obstacle_z,f_total_x,f_total_y,f_total_z,thrust_scale,saturated,"
+            "frames_rejected").split(",")
+
+
+def lateral(x):
+    return -BUMP_A * math.exp(-((x - OBSTACLE[0]) / BUMP_W) ** 2)
+
+
+def object_at(k):
+    t = k * TICK
+    x = X0 + SPEED * t
+    return t, (x, lateral(x), 11.0)
+
+
+def vehicle_at(i, k):
+    _, p = object_at(k)
+    off = list(OFFSETS[i])
+    if i == 2 and k >= V2_SHIFT_K:
+        off[2] += 0.1
+    return (p[0] + off[0], p[1] + off[1], p[2] + off[2])
+
+
+def est_error(i, k):
+    if i == 0:
+        return (0.03, 0.04, 0.0)
+    if i == 1:
+        return (0.1 if k % 2 else -0.1, 0.0, 0.0)
+    if i == 2:
+        return (0.0, 0.0, 0.2) if k >= V2_EST_K else (0.0, 0.0, 0.0)
+    return (0.0, 0.0, 0.0)
+
+
+def num(x):
+    return repr(float(x)) if isinstance(x, float) else str(x)
+
+
+def write_csv(path, columns, rows, truncate=None):
+    with open(path, "w") as f:
+        f.write(",".join(columns) + "\n")
+        for r in rows:
+            f.write(",".join(num(c) for c in r) + "\n")
+        if truncate:
+            f.write(truncate)  # a half-written last line, no newline
+
+
+def ticks(duration):
+    return round(duration / TICK) + 1
+
+
+def build_run(folder, duration=266.6, contact=False, truncate=False, within_s=60.0,
+              drop=(), manifest_timing=True, progress=None):
+    os.makedirs(folder, exist_ok=True)
+    scenario = {
+        "name": "synthetic", "seed": 7,
+        "run": {"tick_s": TICK, "substep_s": 0.002, "duration_s": duration, "mode": "inprocess"},
+        "vehicles": {"count": 4, "hull": {"size_m": list(HULL)}},
+        "object": {"size_m": list(OBJECT_SIZE), "initial_position_m": [X0, 0.0, 11.0]},
+        "obstacles": [{"center_m": list(OBSTACLE), "diameter_m": D_OBS}],
+        "track": {"waypoints_m": [[0.0, 0.0], [80.0, 0.0]], "speed_mps": SPEED},
+        "potentials": {"R": 5.0, "k_s": 10.0, "d_o": 16.0, "k_o": 10.0},
+        "faults": [],
+        "metrics": {"epsilon_m": 0.6, "back_on_track_error_m": 0.2,
+                    "back_on_track_within_s": within_s},
+    }
+    with open(os.path.join(folder, "scenario.yaml"), "w") as f:
+        yaml.safe_dump(scenario, f, sort_keys=False)
+    manifest = {"shoal_version": "0.test", "scenario": "synthetic", "seed": 7,
+                "host": "test", "finished": True, "success": True}
+    if manifest_timing:
+        manifest.update(wall_time_s=12.5, real_time_factor=21.3)
+    with open(os.path.join(folder, "manifest.json"), "w") as f:
+        json.dump(manifest, f)
+    if progress is not None:
+        with open(os.path.join(folder, "progress.json"), "w") as f:
+            json.dump(progress, f)
+
+    n = ticks(duration)
+    truth, est = [], []
+    for k in range(n):
+        t, po = object_at(k)
+        truth.append([k, t, "rosv", po[0], 0.0, 0.0, 0.0, 0.0, 0.0, SPEED, 0.0, 0.0, 0.0, 0.0,
+                      0.0, "", "", "", 1])
+        welds = []
+        for i in range(4):
+            p = vehicle_at(i, k)
+            weld, force = 1e-5 * (i + 1), 10.0 * (i + 1)
+            if i == 1 and k == 1000:
+                weld, force = 3e-4, 250.0
+            welds.append((weld, force))
+            live = 0 if (i == 3 and k >= V3_DIES_K) else 1
+            truth.append([k, t, f"v{i}", p[0], p[1], p[2], 0.0, 0.0, 0.0, SPEED, 0.0, 0.0,
+                          0.0, 0.0, 0.0, weld, force, 0.001, live])
+            if live:
+                e = est_error(i, k)
+                sat = 1 if (i == 1 and k in SAT_TICKS) else 0
+                est.append([k, t, f"v{i}", p[0] + e[0], p[1] + e[1], p[2] + e[2], 0.5,
+                            po[0], 0.0, 11.0, 0.5, 1.0, 1, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                            0.0, 0.0, 0.0, 0.5 if sat else 1.0, sat, 0])
+        truth.append([k, t, "object", po[0], po[1], po[2], 0.0, 0.0, 0.0, SPEED, 0.0, 0.0,
+                      0.0, 0.0, 0.0, max(w for w, _ in welds), max(f for _, f in welds), "", 1])
+    write_csv(os.path.join(folder, "truth.csv"), TRUTH_COLS, truth,
+              f"{n},{n * TICK!r},rosv,12.3" if truncate else None)
+    write_csv(os.path.join(folder, "estimates.csv"), EST_COLS, est,
+              f"{n},{n * TICK!r},v0,1.0,2" if truncate else None)
+    write_csv(os.path.join(folder, "commands.csv"), ["k", "t", "agent"], [])
+    contacts = [[1333, 133.3, "object", "obstacle0", 0.01]] if contact else []
+    write_csv(os.path.join(folder, "contacts.csv"), ["k", "t", "body_a", "body_b", "depth_m"],
+              contacts)
+    faults = [[500, 50.0, "comms", "cut_link", "1", "cut rosv→v0, both ways"],
+              [V3_DIES_K, V3_DIES_K * TICK, "physics", "agent_exit", "v3",
+               "v3 left the live set (signal 9)"]]
+    write_csv(os.path.join(folder, "faults.csv"),
+              ["k", "t", "source", "kind", "subject", "description"], faults)
+    comms = []
+    nodes = ["rosv", "v0", "v1", "v2", "v3"]
+    links = [(a, b) for a in nodes for b in nodes if a != b]
+    j = 0
+    for lat in LATENCIES:
+        src, dst = links[j % len(links)]
+        t_tx = 1.0 + 2.0 * j
+        comms.append([t_tx, t_tx + lat, src, dst, j, 24, 3.5, "delivered", ""])
+        j += 1
+    for fate, count in LOSSES.items():
+        for _ in range(count):
+            src, dst = links[j % len(links)]
+            t_tx = 1.0 + 2.0 * j
+            comms.append([t_tx, "", src, dst, j, 24, 3.5, fate, fate.replace("_", " ")])
+            j += 1
+    write_csv(os.path.join(folder, "comms.csv"),
+              "t_tx,t_rx,src,dst,seq,bytes,range_m,fate,cause".split(","), comms)
+    for name in drop:
+        os.unlink(os.path.join(folder, name))
+    return folder
+
+
+def aabb_distance(p, centre, size):
+    d2 = 0.0
+    for i in range(3):
+        excess = abs(p[i] - centre[i]) - size[i] / 2
+        if excess > 0:
+            d2 += excess * excess
+    return math.sqrt(d2)
+
+
+def compute(folder):
+    return metrics.compute(records.load_run(folder))[0]
+
+
+class GeometryTest(unittest.TestCase):
+    def test_box_distances(self):
+        R0 = geometry.rotation_zyx(0, 0, 0)
+        R45z = geometry.rotation_zyx(0, 0, math.pi / 4)
+        cube = (1.0, 1.0, 1.0)
+        a = geometry.Box((0, 0, 0), R0, cube)
+        # a corner of a cube turned 45° about z points at the other's face
+        b = geometry.Box((3, 0, 0), R45z, cube)
+        self.assertAlmostEqual(geometry.box_box_distance(a, b), 3 - 0.5 - math.sqrt(0.5), 9)
+        # edge against crossing edge: vertical edge of one, horizontal edge of the other
+        a = geometry.Box((0, 0, 0), R45z, cube)
+        b = geometry.Box((3, 0, 0), geometry.rotation_zyx(0, math.pi / 4, 0), cube)
+        self.assertAlmostEqual(geometry.box_box_distance(a, b), 3 - math.sqrt(2), 9)
+        # overlap: minus the smallest overlap
+        b = geometry.Box((0.9, 0, 0), R0, cube)
+        self.assertAlmostEqual(geometry.box_box_distance(geometry.Box((0, 0, 0), R0, cube), b),
+                               -0.1, 9)
+        # a sphere beside a yawed box: the box's long side turned to face it
+        box = geometry.Box((0, 0, 0), geometry.rotation_zyx(0, 0, math.pi / 2), (3, 2, 0.3))
+        self.assertAlmostEqual(geometry.sphere_box_clearance((0, 4, 0), 1.0, box), 1.5, 9)
+        self.assertAlmostEqual(geometry.sphere_box_clearance((4, 0, 0), 1.0, box), 2.0, 9)
+        # lower bounds never exceed the distance
+        b = geometry.Box((2.0, 1.5, 0.3), geometry.rotation_zyx(0.3, 0.2, 0.7), (0.8, 0.6, 0.4))
+        a = geometry.Box((0, 0, 0), geometry.rotation_zyx(0.1, -0.2, 1.1), (0.8, 0.6, 0.4))
+        d = geometry.box_box_distance(a, b)
+        self.assertLessEqual(geometry.centre_line_gap(a, b), d + 1e-12)
+        self.assertLessEqual(geometry.separating_gap(a, b), d + 1e-12)
+
+    def test_track(self):
+        track = geometry.Track([[0, 0], [10, 0], [10, 10]])  # north, then east
+        self.assertEqual(track.project(5, 2), (5.0, 2.0))  # east of a north leg: starboard
+        s, e = track.project(5, -2)
+        self.assertEqual((s, e), (5.0, -2.0))
+        s, e = track.project(8, 6)  # 2 m south of the eastward leg: its starboard side
+        self.assertAlmostEqual(s, 16.0)
+        self.assertAlmostEqual(e, 2.0)
+        s, e = track.project(12, 6)  # 2 m north of it: port
+        self.assertAlmostEqual(s, 16.0)
+        self.assertAlmostEqual(e, -2.0)
+        s, e = track.project(-3, 0)  # before the start: the first leg extends
+        self.assertAlmostEqual(s, -3.0)
+
+    def test_percentile(self):
+        self.assertAlmostEqual(metrics.percentile(LATENCIES, 0.5), 0.505)
+        self.assertAlmostEqual(metrics.percentile(LATENCIES, 0.99), 0.9901)
+        self.assertEqual(metrics.percentile([2.0], 0.99), 2.0)
+        self.assertIsNone(metrics.percentile([], 0.5))
+
+
+class ReportTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="shoal_report_test.")
+        cls.folder = build_run(os.path.join(cls.tmp, "ok"))
+        cls.proc = subprocess.run([sys.executable, ENTRY, cls.folder], capture_output=True,
+                                  text=True, timeout=120)
+        with open(os.path.join(cls.folder, "metrics.json")) as f:
+            cls.m = json.load(f)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def test_entry_point(self):
+        self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
+        self.assertEqual(self.proc.stdout.strip(), os.path.join(self.folder, "report.md"))
+        for name in ("trajectories.png", "lateral_error.png", "localisation_error.png",
+                     "comms_timeline.png"):
+            path = os.path.join(self.folder, name)
+            self.assertTrue(os.path.isfile(path), name)
+            self.assertGreater(os.path.getsize(path), 5000, name)
+            with open(path, "rb") as f:
+                self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n", name)
+        leftovers = [f for f in os.listdir(self.folder) if f.startswith(".")]
+        self.assertEqual(leftovers, [], "temporary files left behind")
+        with open(os.path.join(self.folder, "report.md")) as f:
+            report = f.read()
+        self.assertIn("# Run report: synthetic", report)
+        self.assertIn("seed 7", report)
+        self.assertIn("**Success: yes**", report)
+        self.assertIn("![", report)
+        self.assertIn("(trajectories.png)", report)
+        self.assertIn("`v3` at t = 200 s", report)
+        self.assertIn("cut_link", report)
+
+    def test_top_level(self):
+        m = self.m
+        for key in ("success", "l", "l_opt", "delta", "real_time_factor", "wall_time_s",
+                    "failure_reasons"):
+            self.assertIn(key, m)
+        self.assertTrue(m["success"], m["failure_reasons"])
+        self.assertEqual(m["failure_reasons"], [])
+        self.assertAlmostEqual(m["l"], L_EXPECTED, delta=1e-5)  # linear between ticks
+        self.assertAlmostEqual(m["l_opt"], 2.6, places=12)
+        self.assertAlmostEqual(m["delta"], abs(L_EXPECTED - 2.6), delta=1e-5)
+        self.assertEqual(m["wall_time_s"], 12.5)
+        self.assertEqual(m["real_time_factor"], 21.3)
+        p = m["passages"][0]
+        self.assertEqual(p["side"], "port")
+        self.assertAlmostEqual(p["t_s"], (OBSTACLE[0] - X0) / SPEED, places=6)
+
+    def test_tracking(self):
+        tr = self.m["tracking"]
+        n = ticks(266.6)
+        duration = n * TICK  # the samples cover n ticks
+        # ∫ A² exp(−2((x−40)/W)²) dx = A² W √(π/2), over x = v t
+        rms = math.sqrt(BUMP_A ** 2 * BUMP_W * math.sqrt(math.pi / 2) / SPEED / duration)
+        self.assertAlmostEqual(tr["rms_lateral_m"], rms, delta=rms * 1e-4)
+        self.assertAlmostEqual(tr["max_lateral_m"], BUMP_A, places=5)
+        x_back = OBSTACLE[0] + BUMP_W * math.sqrt(math.log(BUMP_A / 0.2))
+        t_back = (x_back - X0) / SPEED
+        self.assertTrue(tr["back_on_track"])
+        self.assertGreaterEqual(tr["back_on_track_t_s"], t_back - 1e-9)
+        self.assertLess(tr["back_on_track_t_s"], t_back + TICK)
+        self.assertAlmostEqual(tr["back_on_track_after_s"],
+                               tr["back_on_track_t_s"] - (OBSTACLE[0] - X0) / SPEED, places=6)
+
+    def test_clearance(self):
+        cl = self.m["clearance"]
+        n = ticks(266.6)
+        obj = min(aabb_distance(OBSTACLE, object_at(k)[1], OBJECT_SIZE) for k in range(n)) - 1
+        veh = min(aabb_distance(OBSTACLE, vehicle_at(i, k), HULL)
+                  for k in range(n) for i in range(4)) - 1
+        self.assertAlmostEqual(cl["object_obstacle_m"], obj, places=9)
+        self.assertAlmostEqual(cl["vehicle_obstacle_m"], veh, places=9)
+        self.assertAlmostEqual(cl["vehicle_vehicle_m"], 2.0 - HULL[1], places=9)
+        self.assertGreater(obj, 0)
+
+    def test_formation_welds_thrust(self):
+        n = ticks(266.6)
+        shifted = n - V2_SHIFT_K
+        fo = self.m["formation"]
+        self.assertAlmostEqual(fo["max_m"], 0.1, places=9)
+        self.assertAlmostEqual(fo["rms_m"], math.sqrt(0.01 * shifted / (4 * n)), places=9)
+        self.assertAlmostEqual(fo["per_vehicle"]["v0"]["max_m"], 0.0, places=9)
+        we = self.m["welds"]
+        self.assertAlmostEqual(we["max_drift_m"], 3e-4)
+        self.assertAlmostEqual(we["max_force_n"], 250.0)
+        sat = self.m["thrust"]["saturated_time_s"]
+        self.assertAlmostEqual(sat["v1"], len(SAT_TICKS) * TICK, places=9)
+        self.assertEqual(sat["v0"], 0.0)
+
+    def test_localisation(self):
+        n = ticks(266.6)
+        loc = self.m["localisation"]["per_vehicle"]
+        self.assertAlmostEqual(loc["v0"]["rms_m"], 0.05, places=9)
+        self.assertAlmostEqual(loc["v0"]["max_m"], 0.05, places=9)
+        self.assertAlmostEqual(loc["v1"]["rms_m"], 0.1, places=9)
+        self.assertAlmostEqual(loc["v2"]["rms_m"], math.sqrt(0.04 * (n - V2_EST_K) / n), places=9)
+        self.assertAlmostEqual(loc["v2"]["max_m"], 0.2, places=9)
+        self.assertAlmostEqual(loc["v3"]["max_m"], 0.0, places=9)
+        self.assertEqual(loc["v3"]["samples"], V3_DIES_K)  # estimates only while alive
+
+    def test_comms_faults_deaths(self):
+        co = self.m["comms"]
+        self.assertEqual(co["frames"], len(LATENCIES) + sum(LOSSES.values()))
+        self.assertEqual(co["by_fate"], {"delivered": 100, "out_of_range": 2, "random_loss": 7,
+                                         "collision": 3})
+        self.assertAlmostEqual(co["latency_p50_s"], 0.505, places=9)
+        self.assertAlmostEqual(co["latency_p99_s"], 0.9901, places=9)
+        faults = self.m["faults"]
+        self.assertEqual(len(faults), 2)
+        self.assertEqual(faults[0]["description"], "cut rosv→v0, both ways")  # its comma kept
+        self.assertEqual(self.m["agents_died"], [{"agent": "v3", "t": 200.0, "from": "faults.csv"}])
+        self.assertEqual(self.m["contacts"]["count"], 0)
+
+    def test_contact_and_half_written_lines(self):
+        folder = build_run(os.path.join(self.tmp, "contact"), contact=True, truncate=True,
+                           manifest_timing=False,
+                           progress={"k": 2666, "t": 266.6, "wall_s": 10.0,
+                                     "real_time_factor": 26.66})
+        m = compute(folder)
+        self.assertFalse(m["success"])
+        self.assertEqual(len(m["failure_reasons"]), 1, m["failure_reasons"])
+        self.assertIn("contact", m["failure_reasons"][0])
+        self.assertEqual(m["contacts"]["count"], 1)
+        self.assertEqual(m["contacts"]["first_t"], 133.3)
+        self.assertEqual(m["contacts"]["pairs"][0]["bodies"], ["object", "obstacle0"])
+        self.assertTrue(any("truth.csv ends in a half-written line" in n for n in m["notes"]))
+        self.assertTrue(any("estimates.csv ends in a half-written line" in n for n in m["notes"]))
+        self.assertAlmostEqual(m["l"], self.m["l"], places=12)  # the rest is unchanged
+        self.assertAlmostEqual(m["localisation"]["rms_m"], self.m["localisation"]["rms_m"], 12)
+        self.assertEqual(m["wall_time_s"], 10.0)
+        self.assertEqual(m["real_time_factor"], 26.66)
+
+    def test_never_reaches_the_obstacle(self):
+        m = compute(build_run(os.path.join(self.tmp, "short"), duration=100.0))
+        self.assertIsNone(m["l"])
+        self.assertIsNone(m["delta"])
+        self.assertAlmostEqual(m["l_opt"], 2.6)
+        self.assertFalse(m["success"])
+        self.assertEqual(len(m["failure_reasons"]), 1, m["failure_reasons"])
+        self.assertIn("never passed obstacle 0", m["failure_reasons"][0])
+
+    def test_late_back_on_track(self):
+        m = compute(build_run(os.path.join(self.tmp, "late"), within_s=20.0))
+        self.assertFalse(m["tracking"]["back_on_track"])
+        self.assertFalse(m["success"])
+        self.assertIn("back on track only", m["failure_reasons"][0])
+
+    def test_missing_records(self):
+        folder = build_run(os.path.join(self.tmp, "missing"),
+                           drop=("comms.csv", "contacts.csv", "estimates.csv", "commands.csv"),
+                           manifest_timing=False)
+        proc = subprocess.run([sys.executable, ENTRY, folder], capture_output=True, text=True,
+                              timeout=120)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        with open(os.path.join(folder, "metrics.json")) as f:
+            m = json.load(f)
+        self.assertFalse(m["success"])
+        self.assertEqual(m["failure_reasons"],
+                         ["contacts.csv is missing or unreadable: no contact cannot be confirmed"])
+        for name in ("comms.csv", "contacts.csv", "estimates.csv"):
+            self.assertIn(f"{name} is missing", m["notes"])
+        self.assertIsNone(m["comms"]["frames"])
+        self.assertIsNone(m["localisation"]["rms_m"])
+        self.assertIsNone(m["wall_time_s"])
+        self.assertIsNone(m["real_time_factor"])
+        self.assertAlmostEqual(m["l"], L_EXPECTED, delta=1e-5)  # linear between ticks
+        self.assertGreater(os.path.getsize(os.path.join(folder, "comms_timeline.png")), 0)
+
+    def test_not_a_run_folder(self):
+        empty = os.path.join(self.tmp, "empty")
+        os.makedirs(empty)
+        for path in (empty, os.path.join(self.tmp, "does-not-exist")):
+            proc = subprocess.run([sys.executable, ENTRY, path], capture_output=True, text=True,
+                                  timeout=60)
+            self.assertEqual(proc.returncode, 2)
+            self.assertIn("not", proc.stderr)
+            self.assertEqual(proc.stdout, "")
+        self.assertEqual(os.listdir(empty), [])
+
+
+if __name__ == "__main__":
+    unittest.main()
