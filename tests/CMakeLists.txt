@@ -24,10 +24,19 @@ function(shoal_unit_tests component)
   endforeach()
 endfunction()
 
+# The physics' test controller (feed-forward plus PD on formation and track, issue 3), for the
+# carry tests; shoal_<component>_test_libs lists what a component's tests link beyond its library.
+if(TARGET shoal_physics_server_lib)
+  add_library(shoal_test_controller STATIC support/carry_controller.cpp)
+  target_include_directories(shoal_test_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_link_libraries(shoal_test_controller PUBLIC shoal_physics_server_lib)
+  set(shoal_physics_server_test_libs shoal_test_controller)
+endif()
+
 shoal_unit_tests(common shoal_common_dds)
 foreach(component physics_server vehicle_agent rosv_agent comms_emulator ann_tuner deploy)
   if(TARGET shoal_${component}_lib AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${component})
-    shoal_unit_tests(${component} shoal_${component}_lib)
+    shoal_unit_tests(${component} shoal_${component}_lib ${shoal_${component}_test_libs})
   endif()
 endforeach()
 

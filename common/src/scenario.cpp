@@ -646,6 +646,19 @@ class Checks {
                 "vehicles.ws_min_m < potentials.ws_max");
     }
 
+    // An `auto` hull volume is trimmed to displace what hull + arm weigh plus net_buoyancy_n:
+    // that must be something. (The world's trim also needs more than the arm's own volume, which
+    // depends on its geometry; it refuses that naming the same key.)
+    if (!v.hull.displaced_volume_m3.has_value()) {
+      const double weight_n = (v.mass_kg + v.arm.link_masses_kg.sum()) * s_.ocean.gravity_mps2;
+      if (weight_n + v.hull.net_buoyancy_n <= 0.0) {
+        either("vehicles.hull.net_buoyancy_n", "vehicles.mass_kg")
+            .fail("leaves the vehicle no displaced volume",
+                  "vehicles.hull.net_buoyancy_n > −(hull + arm weight) (" +
+                      format_number(-weight_n) + " N)");
+      }
+    }
+
     const ArmConfig& arm = v.arm;
     if (arm.dh.size() != 7) {
       at("vehicles.arm.dh")

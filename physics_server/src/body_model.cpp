@@ -124,9 +124,11 @@ VehicleTrim trim_vehicle(const VehiclesConfig& vehicles, const OceanConfig& ocea
                                       rho_g -
                                   arm_volume_m3;
   if (!(trim.hull_volume_m3 > 0.0)) {
-    throw std::invalid_argument("trim_vehicle: the arm alone displaces more than the vehicle "
-                                "weighs; the hull would need a volume of " +
-                                std::to_string(trim.hull_volume_m3) + " m³");
+    throw std::invalid_argument(
+        "vehicles.hull.net_buoyancy_n (" + std::to_string(vehicles.hull.net_buoyancy_n) +
+        " N) leaves the hull no displaced volume: the trimmed vehicle would displace " +
+        std::to_string(trim.hull_volume_m3 + arm_volume_m3) + " m³, the arm alone " +
+        std::to_string(arm_volume_m3) + " m³");
   }
   trim.volume_m3 = trim.hull_volume_m3 + arm_volume_m3;
   // Combined centre of buoyancy BG above the combined centre of gravity (z_V points down).

@@ -1,6 +1,9 @@
 #include "shoal/physics_server/world.hpp"
 
+#include <Eigen/LU>
+
 #include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <BulletCollision/CollisionDispatch/btCollisionObject.h>
 #include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
 #include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
 #include <BulletCollision/CollisionShapes/btBoxShape.h>
@@ -92,6 +95,29 @@ class PairFilter : public btOverlapFilterCallback {
   std::set<const btCollisionObject*> grippers;
 };
 
+// The torques of one arm's joint drives, implicit over the coming step h for the whole arm at
+// once. The law is JointImpedance's (τ = K(q_ref − q) + D(q̇_ref − q̇), limited to ±max torque,
+// static stiffness K), which evaluates it one joint at a time with a scalar inertia; here the
+// joints are coupled through A [rad/(N·m·s²)], the joint block of the arm's inverse mass matrix,
+// and τ_ext [N·m], the distal links' known loads. With q̇' = q̇ + h·A·(τ + τ_ext) and
+// τ = K(q_ref − q − h·q̇') + D(q̇_ref − q̇'):
+//   (𝟙 + c·A)·τ = K(q_ref − q − h·q̇) + D(q̇_ref − q̇) − c·A·τ_ext,   c = K·h² + D·h,
+// (𝟙 the 7×7 identity), which for a diagonal A = 1/I is JointImpedance::torques. One joint at a time, the drives of the
+// nearly collinear joints 1, 3, 5, 7 pushed each other: at a 5 ms substep the unpowered welded
+// swarm gained up to 0.7 mJ in a step (0.05 J over 20 s); coupled, it never gains.
+Vector7d coupled_drive_torques(const ArmConfig& arm, const JointImpedance& drive,
+                               const Vector7d& q, const Vector7d& qdot, const Matrix7d& A,
+                               const Vector7d& load, double h) {
+  const double K = arm.joint_stiffness_nm_per_rad;
+  const double D = arm.joint_damping_nms_per_rad;
+  const double c = K * h * h + D * h;
+  const Vector7d explicit_tau =
+      K * (drive.reference() - q - h * qdot) + D * (drive.reference_rate() - qdot);
+  const Matrix7d lhs = Matrix7d::Identity() + c * A;
+  const Vector7d tau = lhs.partialPivLu().solve(explicit_tau - c * A * load);
+  return tau.cwiseMax(-arm.max_joint_torque_nm).cwiseMin(arm.max_joint_torque_nm);
+}
+
 // Without the object: vehicle i at G_d(0) + (0, 3i, 0), level, heading along the track.
 Eigen::Isometry3d default_vehicle_pose(const Scenario& scenario, int i) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -145,6 +171,15 @@ struct World::Impl {
   std::vector<Vehicle> vehicles;
   std::unique_ptr<btMultiBody> object;
   HydroBody object_hydro;
+  // scenario.obstacles[j]: a static sphere, a collider only.
+  std::vector<std::unique_ptr<btCollisionObject>> obstacles;
+  // The ROSV: kinematic state on the surface, moved by its commanded velocity.
+  struct Rosv {
+    Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // z = 0
+    double yaw_rad = 0.0;
+    Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  // z = 0
+    double yaw_rate_rps = 0.0;
+  } rosv;
 
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_v;
@@ -163,17 +198,24 @@ struct World::Impl {
   std::vector<std::string> collider_names;  // by the colliders' user index
   void build_vehicle(int i, const Vector7d& q0, const Eigen::Isometry3d& X_W_V0);
   void build_object(const Eigen::Isometry3d& X_W_obj0);
+  void build_obstacles();
+  // Position [m] and angle [rad] between vehicle v's gripper frame and its grasp frame on the
+  // object at X_W_obj.
+  std::pair<double, double> weld_error(const Vehicle& v, const Eigen::Isometry3d& X_W_obj) const;
   void refresh_colliders(btMultiBody* mb);
   Eigen::Isometry3d X_W_C(const btMultiBody& mb, int link) const;
   // Every body frame of a multibody in one pass down the tree: [0] the base, [k + 1] link k.
   const std::vector<Eigen::Isometry3d>& body_frames(const btMultiBody& mb);
   std::vector<Eigen::Isometry3d> frames;
   std::array<Eigen::Isometry3d, kArmJoints> link_poses(const Vehicle& v) const;
+  // A, the joint block of vehicle v's inverse mass matrix, and each joint's load (see the
+  // definition).
   void joint_inertia_and_load(const Vehicle& v, const std::vector<Eigen::Isometry3d>& X_W_C,
-                              const std::vector<WrenchW>& wrenches, Vector7d& inertia,
+                              const std::vector<WrenchW>& wrenches, Matrix7d& inverse_inertia,
                               Vector7d& load);
   std::vector<btScalar> unit_force;
   std::vector<btScalar> response;
+  Vector7d column;
   btAlignedObjectArray<btScalar> scratch_r;
   btAlignedObjectArray<btVector3> scratch_dv;
   // Applies each body's hydrodynamic wrench and returns them (W, about each centre of mass);
@@ -234,11 +276,17 @@ World::Impl::Impl(const Scenario& s, const WorldOptions& o)
     vehicles.back().X_obj_EE = X_obj_EE;
   }
   if (options.with_object) build_object(X_W_obj0);
+  build_obstacles();
+
+  const std::vector<Eigen::Vector2d>& waypoints = scenario.track.waypoints_m;
+  rosv.p_W = Eigen::Vector3d(waypoints.front().x(), waypoints.front().y(), 0.0);
+  rosv.yaw_rad = initial_heading_rad(scenario.track);
 }
 
 World::Impl::~Impl() {
   for (auto& weld : welds) world->removeMultiBodyConstraint(weld.get());
   for (auto& collider : colliders) world->removeCollisionObject(collider.get());
+  for (auto& obstacle : obstacles) world->removeCollisionObject(obstacle.get());
   for (auto& v : vehicles) world->removeMultiBody(v.mb.get());
   if (object) world->removeMultiBody(object.get());
 }
@@ -385,6 +433,24 @@ void World::Impl::build_object(const Eigen::Isometry3d& X_W_obj0) {
   }
 }
 
+void World::Impl::build_obstacles() {
+  // Static objects collide with everything but each other; the solver treats them as fixed.
+  const int group = btBroadphaseProxy::StaticFilter;
+  const int mask = btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter;
+  for (std::size_t j = 0; j < scenario.obstacles.size(); ++j) {
+    const Obstacle& obstacle = scenario.obstacles[j];
+    shapes.push_back(std::make_unique<btSphereShape>(obstacle.diameter_m / 2.0));
+    auto body = std::make_unique<btCollisionObject>();
+    body->setCollisionShape(shapes.back().get());
+    body->setWorldTransform(btTransform(btMatrix3x3::getIdentity(), to_bt(obstacle.center_m)));
+    body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+    body->setUserIndex(static_cast<int>(collider_names.size()));
+    collider_names.push_back("obstacle" + std::to_string(j));
+    world->addCollisionObject(body.get(), group, mask);
+    obstacles.push_back(std::move(body));
+  }
+}
+
 void World::Impl::refresh_colliders(btMultiBody* mb) {
   mb->forwardKinematics(scratch_q, scratch_v);
   mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
@@ -427,16 +493,26 @@ std::array<Eigen::Isometry3d, World::kArmJoints> World::Impl::link_poses(const V
   return X_W_L;
 }
 
+std::pair<double, double> World::Impl::weld_error(const Vehicle& v,
+                                                  const Eigen::Isometry3d& X_W_obj) const {
+  const Eigen::Isometry3d X_W_EE = link_poses(v)[kArmJoints - 1];
+  const Eigen::Isometry3d X_W_grasp = X_W_obj * v.X_obj_EE;
+  return {(X_W_EE.translation() - X_W_grasp.translation()).norm(),
+          Eigen::AngleAxisd(X_W_EE.linear().transpose() * X_W_grasp.linear()).angle()};
+}
+
 void World::Impl::joint_inertia_and_load(const Vehicle& v, const std::vector<Eigen::Isometry3d>& X_W_C,
-                                         const std::vector<WrenchW>& wrenches, Vector7d& inertia,
-                                         Vector7d& load) {
+                                         const std::vector<WrenchW>& wrenches,
+                                         Matrix7d& inverse_inertia, Vector7d& load) {
   // Joint j turns about z_(j−1) through the origin of L_(j−1); its load is the moment of the
-  // distal links' hydrodynamic wrenches about that axis. Its inertia is the effective one of the
-  // open chain, 1/(M⁻¹)_jj with every other joint and the base free, from Bullet's articulated-
-  // body quantities of the last step. Before the first step there are none, and the inertia of
-  // link j alone stands in: a lower bound (joints 1, 3, 5, 7 are nearly collinear in many
-  // postures, so the distal links need not follow), which only damps more. The composite
-  // inertia of the distal links, an upper bound, made joint 1 chatter at 2 ms.
+  // distal links' hydrodynamic wrenches about that axis. The joints' inverse inertia is the
+  // joint block of the open chain's M⁻¹ (every joint and the base free; the welds are not in
+  // it), column by column from Bullet's articulated-body quantities of the last step. Before
+  // the first step there are none, and the diagonal of the links alone stands in: 1/I_j with I_j
+  // link j's own inertia about its axis, a lower bound (joints 1, 3, 5, 7 are nearly collinear
+  // in many postures, so the distal links need not follow), which only damps more. The
+  // composite inertia of the distal links, an upper bound, made joint 1 chatter at 2 ms.
+  inverse_inertia.setZero();
   auto X_W_C_link = [&](int k) -> const Eigen::Isometry3d& {
     return X_W_C[static_cast<std::size_t>(k) + 1];
   };
@@ -449,8 +525,9 @@ void World::Impl::joint_inertia_and_load(const Vehicle& v, const std::vector<Eig
     const auto& X = X_W_C_link(j);
     const Eigen::Vector3d axis_C = X.linear().transpose() * axis;
     const Eigen::Vector3d r = X.translation() - pivot;
-    inertia[j] = axis_C.dot(v.bullet_inertia[static_cast<std::size_t>(j)].cwiseProduct(axis_C)) +
-                 v.bullet_mass[static_cast<std::size_t>(j)] * (r - r.dot(axis) * axis).squaredNorm();
+    inverse_inertia(j, j) =
+        1.0 / (axis_C.dot(v.bullet_inertia[static_cast<std::size_t>(j)].cwiseProduct(axis_C)) +
+               v.bullet_mass[static_cast<std::size_t>(j)] * (r - r.dot(axis) * axis).squaredNorm());
     double moment = 0.0;
     for (int k = j; k < kArmJoints; ++k) {
       const WrenchW& w = wrenches[static_cast<std::size_t>(k + 1)];  // [0] is the hull
@@ -467,8 +544,11 @@ void World::Impl::joint_inertia_and_load(const Vehicle& v, const std::vector<Eig
     std::fill(unit_force.begin(), unit_force.end(), 0.0);
     unit_force[6 + static_cast<std::size_t>(j)] = 1.0;
     v.mb->calcAccelerationDeltasMultiDof(unit_force.data(), response.data(), scratch_r, scratch_dv);
-    const double inverse = response[6 + static_cast<std::size_t>(j)];
-    if (inverse > 0.0 && std::isfinite(inverse)) inertia[j] = 1.0 / inverse;
+    for (int k = 0; k < kArmJoints; ++k) {
+      column[k] = response[6 + static_cast<std::size_t>(k)];
+    }
+    // M⁻¹ is positive definite: keep the stand-in where Bullet's answer is not.
+    if (column.allFinite() && column[j] > 0.0) inverse_inertia.col(j) = column;
   }
 }
 
@@ -526,6 +606,18 @@ void World::set_thrust_commands(int vehicle, const Eigen::VectorXd& thrusts_n) {
 void World::set_joint_velocity_commands(int vehicle, const Vector7d& qdot_radps) {
   impl_->vehicle(vehicle).joints.command(qdot_radps);
 }
+void World::hold(int vehicle) {
+  Impl::Vehicle& v = impl_->vehicle(vehicle);
+  v.thrusters.command(Eigen::VectorXd::Zero(v.thrusters.count()));
+  v.joints.command(Vector7d::Zero());
+}
+void World::set_rosv_velocity(const Eigen::Vector3d& v_W, double yaw_rate_rps) {
+  if (!v_W.allFinite() || !std::isfinite(yaw_rate_rps)) {
+    throw std::invalid_argument("World::set_rosv_velocity: non-finite velocity or yaw rate");
+  }
+  impl_->rosv.v_W = Eigen::Vector3d(v_W.x(), v_W.y(), 0.0);
+  impl_->rosv.yaw_rate_rps = yaw_rate_rps;
+}
 
 void World::step() {
   Impl& w = *impl_;
@@ -537,17 +629,20 @@ void World::step() {
     const Eigen::Matrix3d R_W_V = to_eigen(mb.getBaseWorldTransform().getBasis());
     mb.addBaseForce(to_bt(Eigen::Vector3d(R_W_V * tau_V.head<3>())));
     mb.addBaseTorque(to_bt(Eigen::Vector3d(R_W_V * tau_V.tail<3>())));
-    // Hydrodynamics, then the joint drives, which take the distal links' loads into account.
+    // Hydrodynamics, then the joint drives, which take the distal links' loads and the arm's
+    // inertia into account.
     const std::vector<Eigen::Isometry3d>& X_W_C = w.body_frames(mb);
     const std::vector<WrenchW>& hydro = w.apply_hydrodynamics(mb, v.bodies, X_W_C);
     v.joints.advance(w.h);
-    Vector7d q, qdot, inertia, load;
+    Vector7d q, qdot, load;
+    Matrix7d inverse_inertia;
     for (int j = 0; j < kArmJoints; ++j) {
       q[j] = mb.getJointPos(j);
       qdot[j] = mb.getJointVel(j);
     }
-    w.joint_inertia_and_load(v, X_W_C, hydro, inertia, load);
-    const Vector7d tau = v.joints.torques(q, qdot, inertia, load, w.h);
+    w.joint_inertia_and_load(v, X_W_C, hydro, inverse_inertia, load);
+    const Vector7d tau = coupled_drive_torques(w.scenario.vehicles.arm, v.joints, q, qdot,
+                                               inverse_inertia, load, w.h);
     for (int j = 0; j < kArmJoints; ++j) mb.addJointTorque(j, tau[j]);
   }
   if (w.object) {
@@ -555,6 +650,9 @@ void World::step() {
   }
   // One fixed step of h (maxSubSteps = 0); Bullet clears the applied forces afterwards.
   w.world->stepSimulation(w.h, 0, w.h);
+  // The ROSV on the surface, exact for its held velocity.
+  w.rosv.p_W += w.rosv.v_W * w.h;
+  w.rosv.yaw_rad += w.rosv.yaw_rate_rps * w.h;
   ++w.steps;
 }
 
@@ -588,9 +686,25 @@ Eigen::Isometry3d World::X_W_obj() const {
   if (!impl_->object) throw std::logic_error("World::X_W_obj: the world has no object");
   return to_eigen(impl_->object->getBaseWorldTransform());
 }
+Eigen::Vector3d World::v_W_obj() const {
+  if (!impl_->object) throw std::logic_error("World::v_W_obj: the world has no object");
+  return to_eigen(impl_->object->getBaseVel());
+}
+Eigen::Vector3d World::w_W_obj() const {
+  if (!impl_->object) throw std::logic_error("World::w_W_obj: the world has no object");
+  return to_eigen(impl_->object->getBaseOmega());
+}
+Eigen::Isometry3d World::X_W_R() const {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(impl_->rosv.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.translation() = impl_->rosv.p_W;
+  return X;
+}
+Eigen::Vector3d World::v_W_R() const { return impl_->rosv.v_W; }
 Eigen::VectorXd World::thrusts_n(int vehicle) const {
   return impl_->vehicle(vehicle).thrusters.thrusts_n();
 }
+Vector7d World::q_ref(int vehicle) const { return impl_->vehicle(vehicle).joints.reference(); }
 const VehicleTrim& World::trim(int vehicle) const { return impl_->vehicle(vehicle).trim; }
 
 void World::set_joint_positions(int vehicle, const Vector7d& q) {
@@ -620,12 +734,28 @@ std::pair<double, double> World::max_weld_error() const {
   double position = 0.0;
   double angle = 0.0;
   for (const Impl::Vehicle& v : impl_->vehicles) {
-    const Eigen::Isometry3d X_W_EE = impl_->link_poses(v)[kArmJoints - 1];
-    const Eigen::Isometry3d X_W_grasp = X_W_obj * v.X_obj_EE;
-    position = std::max(position, (X_W_EE.translation() - X_W_grasp.translation()).norm());
-    angle = std::max(angle, Eigen::AngleAxisd(X_W_EE.linear().transpose() * X_W_grasp.linear()).angle());
+    const auto [m, rad] = impl_->weld_error(v, X_W_obj);
+    position = std::max(position, m);
+    angle = std::max(angle, rad);
   }
   return {position, angle};
+}
+
+double World::weld_error_m(int vehicle) const {
+  const Impl::Vehicle& v = impl_->vehicle(vehicle);
+  if (!impl_->object) return 0.0;
+  return impl_->weld_error(v, X_W_obj()).first;
+}
+
+double World::weld_force_n(int vehicle) const {
+  impl_->vehicle(vehicle);  // the range check
+  if (!impl_->object || impl_->steps == 0) return 0.0;
+  // btMultiBodyFixedConstraint's rows 0..2 are the linear ones, along x_W, y_W, z_W; the solver
+  // writes each row's impulse of the last step back to the constraint.
+  btMultiBodyFixedConstraint& weld = *impl_->welds[static_cast<std::size_t>(vehicle)];
+  const Eigen::Vector3d impulse_W(weld.getAppliedImpulse(0), weld.getAppliedImpulse(1),
+                                  weld.getAppliedImpulse(2));
+  return impulse_W.norm() / impl_->h;
 }
 
 double World::mechanical_energy() {

@@ -1,7 +1,10 @@
 // Physics alone, one core: wall time per simulated second for the default 4-vehicle scene
-// (four arms welded to the object, hydrodynamics on every body), at the default substep and
-// at a few others (issue 3; target at least 50x faster than real time at the default).
+// (four arms welded to the object, hydrodynamics on every body, the default obstacle, zero
+// thrust), at the default substep (run.substep_s, 5 ms: the convergence test's choice) and at
+// 2 ms and 1 ms (issue 3; target at least 50x faster than real time at the default).
 #include <benchmark/benchmark.h>
+
+#include <cmath>
 
 #include "shoal/physics_server/world.hpp"
 
@@ -21,7 +24,13 @@ void BM_PhysicsSimulatedSecond(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel("substep " + std::to_string(state.range(0)) + " us");
 }
-BENCHMARK(BM_PhysicsSimulatedSecond)->Arg(2000)->Arg(5000)->Arg(1000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+const int kDefaultSubstepUs = static_cast<int>(std::lround(RunConfig{}.substep_s * 1e6));
+BENCHMARK(BM_PhysicsSimulatedSecond)
+    ->Arg(kDefaultSubstepUs)
+    ->Arg(2000)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 }  // namespace
 

@@ -296,6 +296,29 @@ TEST_F(ScenarioTest, ThrusterLayoutNeedsFullAuthority) {
             "vehicles.thrusters.layout.0.direction");
 }
 
+// The bad scenarios of issue 3 that the range checks above do not already show: a body without
+// mass or volume, a trim that leaves the vehicle nothing to displace, a DH table too long.
+TEST_F(ScenarioTest, BodiesNeedMassAndVolume) {
+  EXPECT_EQ(error_of("vehicles:\n  hull:\n    size_m: [0.8, 0.6, 0]\n").key(),
+            "vehicles.hull.size_m.2");
+  EXPECT_EQ(error_of("vehicles:\n  arm:\n    link_masses_kg: [10, 2, -10, 2, 10, 2, 10]\n").key(),
+            "vehicles.arm.link_masses_kg.2");
+  EXPECT_EQ(message_of("object:\n  mass_kg: -200\n"),
+            "scenario.yaml:2: key 'object.mass_kg': value '-200' is out of range; allowed: > 0");
+  const ConfigError trim = error_of("vehicles:\n  hull:\n    net_buoyancy_n: -2000\n");
+  EXPECT_EQ(trim.key(), "vehicles.hull.net_buoyancy_n");
+  EXPECT_EQ(trim.line(), 3);
+  EXPECT_EQ(trim.problem(), "leaves the vehicle no displaced volume");
+}
+
+TEST_F(ScenarioTest, DhTableMustNotHaveMoreThanSevenRows) {
+  std::string text = "vehicles:\n  arm:\n    dh:\n";
+  for (int i = 0; i < 8; ++i) text += "      - {d_m: 0.3, alpha_deg: 90}\n";
+  const ConfigError error = error_of(text);
+  EXPECT_EQ(error.key(), "vehicles.arm.dh");
+  EXPECT_EQ(error.problem(), "has 8 rows");
+}
+
 TEST_F(ScenarioTest, RunTimingMustBeConsistent) {
   EXPECT_EQ(error_of("run: {tick_s: 0.02, substep_s: 0.03}\n").problem(),
             "is longer than run.tick_s");

@@ -58,7 +58,8 @@ TEST_F(WorldSwarmTest, FourWeldedLoopsHoldWithZeroThrust) {
 }
 
 // Unpowered (zero thrust, fixed joint references, no current) the welded swarm only loses
-// energy: every 2 ms step, to rounding (1e-6 J against ~10⁵ J of potential energy).
+// energy: every step of the default substep, to rounding (1e-6 J against ~10⁵ J of potential
+// energy).
 TEST_F(WorldSwarmTest, UnpoweredWeldedSwarmNeverGainsEnergy) {
   const Scenario scenario = load_scenario_from_string("name: swarm\n", "swarm.yaml");
   World world(scenario);
@@ -79,12 +80,13 @@ TEST_F(WorldSwarmTest, UnpoweredWeldedSwarmNeverGainsEnergy) {
 }
 
 // The substep is a lever (DESIGN.md, "Bullet notes"): the unpowered, sinking swarm's object
-// track at the default 2 ms stays within 5 mm of the track at a quarter of it over 20 s
-// (measured: 0.84 mm; the issue asks 1 cm over the 300 s carry).
+// track at the default substep stays within 5 mm of the track at a quarter of it over 20 s
+// (measured at 5 ms: 0.76 mm). The issue's test, over the 300 s carry, is
+// world_carry_convergence_test.
 TEST_F(WorldSwarmTest, ObjectTrackConvergesWithTheSubstep) {
-  auto object_track = [](const std::string& substep) {
-    const Scenario scenario =
-        load_scenario_from_string("name: swarm\n", "swarm.yaml", {"run.substep_s=" + substep});
+  auto object_track = [](double substep_s) {
+    const Scenario scenario = load_scenario_from_string(
+        "name: swarm\n", "swarm.yaml", {"run.substep_s=" + std::to_string(substep_s)});
     World world(scenario);
     std::vector<Eigen::Vector3d> track;
     const int per_second = static_cast<int>(std::lround(1.0 / world.substep_s()));
@@ -94,13 +96,15 @@ TEST_F(WorldSwarmTest, ObjectTrackConvergesWithTheSubstep) {
     }
     return track;
   };
-  const std::vector<Eigen::Vector3d> coarse = object_track("0.002");
-  const std::vector<Eigen::Vector3d> fine = object_track("0.0005");
+  const double substep_s = RunConfig{}.substep_s;
+  const std::vector<Eigen::Vector3d> coarse = object_track(substep_s);
+  const std::vector<Eigen::Vector3d> fine = object_track(substep_s / 4.0);
   double worst_m = 0.0;
   for (std::size_t k = 0; k < coarse.size(); ++k) {
     worst_m = std::max(worst_m, (coarse[k] - fine[k]).norm());
   }
-  std::printf("object track, 2 ms against 0.5 ms over 20 s: largest gap %.3g m\n", worst_m);
+  std::printf("object track, %.4g s against %.4g s over 20 s: largest gap %.3g m\n", substep_s,
+              substep_s / 4.0, worst_m);
   EXPECT_LT(worst_m, 5e-3);
 }
 

@@ -36,8 +36,9 @@ enum class RunMode { kLockstep, kRealtime, kInprocess };
 struct RunConfig {
   // [s] control period Δ, t_k = k·tick_s; > 0
   double tick_s = 0.02;
-  // [s] physics step; > 0, tick_s is a whole number of substeps (physics convergence test picks it)
-  double substep_s = 0.002;
+  // [s] physics step; > 0, tick_s is a whole number of substeps (chosen by the physics'
+  // convergence test: the 300 s carry's object track within 1 cm of the track at a quarter of it)
+  double substep_s = 0.005;
   // [s] simulated time; >= tick_s; the last tick is round(duration_s / tick_s)
   double duration_s = 500.0;
   // lockstep | realtime | inprocess (DESIGN.md, "Modes")

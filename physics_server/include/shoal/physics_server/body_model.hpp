@@ -81,8 +81,8 @@ struct VehicleTrim {
   // [m³] displacement of hull + arm
   double volume_m3 = 0.0;
 };
-// Throws std::invalid_argument when the arm alone is so buoyant that the hull would need a
-// non-positive volume.
+// Throws std::invalid_argument, naming vehicles.hull.net_buoyancy_n, when the arm alone displaces
+// so much that the hull would need a non-positive volume (only with an `auto` volume).
 VehicleTrim trim_vehicle(const VehiclesConfig& vehicles, const OceanConfig& ocean,
                          const Vector7d& q);
 

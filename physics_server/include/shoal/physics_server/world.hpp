@@ -10,8 +10,15 @@
 // every weight is applied explicitly with the dry mass, the Bullet masses carrying the
 // translational added mass (DESIGN.md). Every base and link has a collider (without one a
 // btMultiBodyFixedConstraint is silently ignored); pairs within one vehicle and a gripper with
-// the object it holds never collide. Contacts are resolved and listed by contacts(), not yet
-// written to contacts.csv. Arm joint limits are enforced on the drives' references only.
+// the object it holds never collide. The scenario's obstacles are static spheres in the same
+// collision world, so vehicles, arm links and the object touch them like anything else.
+// Contacts are resolved and listed by contacts(); the physics core writes them to contacts.csv.
+// Arm joint limits are enforced on the drives' references only; the seven joint drives of an arm
+// are evaluated implicitly over each substep together, coupled through the arm's inertia.
+//
+// The ROSV is a kinematic surface body kept as state only (it collides with nothing): its pose
+// X_W_R (R: x forward, y starboard, z down, origin on the surface z_W = 0) follows the velocity
+// set_rosv_velocity() commands.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -47,7 +54,7 @@ struct WorldOptions {
 Vector7d default_posture();
 
 // A touching pair of bodies after a step: names "v<i>.hull", "v<i>.link<j>" (j = 1..7),
-// "object"; depth > 0 is penetration.
+// "object", "obstacle<j>" (scenario.obstacles[j]); depth > 0 is penetration.
 struct Contact {
   std::string body_a;
   std::string body_b;
@@ -73,6 +80,16 @@ class World {
   void set_thrust_commands(int vehicle, const Eigen::VectorXd& thrusts_n);
   // [rad/s] commanded joint velocities of vehicle i, integrated to the joints' reference.
   void set_joint_velocity_commands(int vehicle, const Vector7d& qdot_radps);
+  // Vehicle i's agent has left the live set (DESIGN.md, "Time and the lockstep protocol"): its
+  // thrust commands become zero (the thrusts decay through their lag) and its joint velocity
+  // commands zero, so the joints hold their last reference q_ref. Lasts until the next set_*()
+  // for that vehicle; calling it again changes nothing.
+  void hold(int vehicle);
+  // [m/s] the ROSV's velocity over ground in W and [rad/s] its yaw rate (about z_W, down),
+  // held until changed and integrated every substep: p_W_R += v·h, yaw += r·h. v_W's z is
+  // dropped: the ROSV stays on the surface (z_W = 0). Throws std::invalid_argument on a
+  // non-finite value. Zero until first set.
+  void set_rosv_velocity(const Eigen::Vector3d& v_W, double yaw_rate_rps);
 
   // Advances by one physics substep h = scenario.run.substep_s.
   void step();
@@ -94,8 +111,20 @@ class World {
   std::array<Eigen::Isometry3d, kArmJoints> link_poses(int vehicle) const;
   // X_W_obj; throws std::logic_error without the object.
   Eigen::Isometry3d X_W_obj() const;
+  // [m/s] velocity of the object frame's origin (its centre of mass) and [rad/s] its angular
+  // velocity, both in W; throw std::logic_error without the object.
+  Eigen::Vector3d v_W_obj() const;
+  Eigen::Vector3d w_W_obj() const;
+  // X_W_R of the ROSV: at t = 0 on the track's first waypoint (z_W = 0), level, heading along
+  // the first leg (initial_heading_rad).
+  Eigen::Isometry3d X_W_R() const;
+  // [m/s] the ROSV's velocity in W as last set (z = 0).
+  Eigen::Vector3d v_W_R() const;
   // [N] the thrusts vehicle i produces now.
   Eigen::VectorXd thrusts_n(int vehicle) const;
+  // [rad] the references q_ref of vehicle i's joint drives (the integrated joint velocity
+  // commands, held inside the joint limits).
+  Vector7d q_ref(int vehicle) const;
   // The trim vehicle i got at load.
   const VehicleTrim& trim(int vehicle) const;
 
@@ -108,6 +137,13 @@ class World {
   // The largest weld error over the grippers: position [m] and angle [rad] between the gripper
   // frame and its connection point's grasp frame; zeros without the object.
   std::pair<double, double> max_weld_error() const;
+  // [m] vehicle i's weld position error: distance between its gripper frame's origin and its
+  // connection point's grasp frame's origin; 0 without the object.
+  double weld_error_m(int vehicle) const;
+  // [N] magnitude of the linear part of vehicle i's weld force over the last substep: the
+  // constraint's applied impulse along x_W, y_W, z_W divided by h. 0 before the first step and
+  // without the object.
+  double weld_force_n(int vehicle) const;
   // [J] mechanical energy: kinetic (Bullet masses, so the added mass's fluid energy counts),
   // hydrostatic potential (weight − buoyancy, z_W down) and the joint drives' springs
   // ½·K·(q_ref − q)², summed over every body.
