@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
       deploy::add_compose_command(app),
       deploy::add_validate_command(app),
       deploy::add_fault_command(app),
+      deploy::add_run_command(app, {deploy::process_exit_publisher_factory()}),
+      deploy::add_report_command(app),
+      deploy::add_demo_command(app, {deploy::process_exit_publisher_factory()}),
   };
   return deploy::run_cli(app, subcommands, argc, argv);
 }

@@ -1,5 +1,10 @@
-# physics_server/: the world (Bullet multibody I-AUVs, object, hydrodynamics, thrusters, joint
-# drives) as a pure core without DDS. The `shoal-physics` process will be a thin shell around it.
+# physics_server/: the world (DESIGN.md, "Processes": shoal-physics).
+#   shoal_physics_server_lib      the pure core (no DDS): World (Bullet multibody I-AUVs, object,
+#                                 obstacles, ROSV, hydrodynamics, thrusters, joint drives),
+#                                 sensors, PhysicsCore (one lockstep tick, the run records)
+#   shoal_physics_server_process  the DDS shell (process/): start gate, barriers, samples <-> core
+#   shoal-physics                 a thin main() over both
+# A new source file needs no edit here.
 file(GLOB SHOAL_PHYSICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(shoal_physics_server_lib STATIC ${SHOAL_PHYSICS_SOURCES})
 target_include_directories(shoal_physics_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -7,3 +12,11 @@ target_include_directories(shoal_physics_server_lib PUBLIC ${CMAKE_CURRENT_SOURC
 target_include_directories(shoal_physics_server_lib SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 target_link_libraries(shoal_physics_server_lib PUBLIC shoal_common PkgConfig::BULLET)
 target_link_libraries(shoal_physics_server_lib PUBLIC shoal_comms_emulator_lib)
+
+file(GLOB SHOAL_PHYSICS_PROCESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/process/src/*.cpp)
+add_library(shoal_physics_server_process STATIC ${SHOAL_PHYSICS_PROCESS_SOURCES})
+target_include_directories(shoal_physics_server_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/process/include)
+target_link_libraries(shoal_physics_server_process PUBLIC shoal_physics_server_lib shoal_common_dds)
+
+add_executable(shoal-physics main.cpp)
+target_link_libraries(shoal-physics PRIVATE shoal_physics_server_process)

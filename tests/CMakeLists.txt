@@ -47,5 +47,9 @@ foreach(cli_test deploy_launcher_cli_test deploy_fault_command_test)
   endif()
 endforeach()
 
+# The report tool (deploy/report/, Python with Debian's matplotlib) has its own unittest.
+add_test(NAME unit.deploy.report_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/unit/deploy/report_test.py)
+set_tests_properties(unit.deploy.report_test PROPERTIES LABELS unit TIMEOUT 120)
+
 add_subdirectory(integration)
 add_subdirectory(bench)

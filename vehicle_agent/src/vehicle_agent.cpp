@@ -172,7 +172,10 @@ Vector6d VehicleAgent::arm_task_twist(const LocalisationEstimate& estimate) cons
   const Eigen::Matrix3d R_V_W = rotation(held_.rpy_W_V).transpose();
   const Eigen::Matrix3d R_B_V = X_V_B_.linear().transpose();
   const Eigen::Vector3d p_V_EE = X_V_B_ * arm_.end_effector(held_.q).translation();
-  v_e.head<3>() = R_B_V * (R_V_W * estimate.v_W_Gd - held_.v_V - held_.w_V.cross(p_V_EE));
+  // The object's velocity at the grasp, in V (see ArmTask).
+  const Eigen::Vector3d v_V_obj =
+      options_.arm_task == ArmTask::kRigidObject ? held_.v_V : Eigen::Vector3d(R_V_W * estimate.v_W_Gd);
+  v_e.head<3>() = R_B_V * (v_V_obj - held_.v_V - held_.w_V.cross(p_V_EE));
   v_e.tail<3>() = R_B_V * (-held_.w_V);
   return v_e;
 }

@@ -12,6 +12,10 @@
 //   shoal validate SCENARIO [--set KEY=VALUE]... [-q]
 //   shoal fault RUN_DIR KIND [KIND's options] [--for S] [--vehicles N] [--scenario FILE]
 //               [--domain N] [--timeout S]        KIND: cut silence loss latency partition clear
+//   shoal run SCENARIO [--mode lockstep|realtime|inprocess] [--seed N] [--set KEY=VALUE]...
+//             [--runs-dir DIR] [--no-report]
+//   shoal report RUN_DIR
+//   shoal demo [--mode M] [--runs-dir DIR]
 //
 // The run dir defaults to .shoal/ in the current directory.
 #include <CLI/CLI.hpp>
@@ -197,5 +201,18 @@ struct FaultOptions {
 
 int run_fault(const FaultOptions& options, std::ostream& out);
 Subcommand add_fault_command(CLI::App& app);
+
+// --- run, report, demo (issue 6) ------------------------------------------------------------
+
+// `shoal run SCENARIO`: a run folder under --runs-dir (default runs/), the resolved scenario,
+// the mission's processes through a generated manifest (mission.yaml; lockstep and realtime)
+// or the in-process engine, progress on stderr, then metrics.json, report.md and the plots
+// (deploy/report/shoal_report.py). Prints "report: <path>". Exit 0 when the run reached its last
+// tick (whatever its success), 1 when it did not, 2 for a bad scenario or command line.
+Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> observers = {});
+// `shoal report RUN_DIR`: metrics, report and plots again from the records.
+Subcommand add_report_command(CLI::App& app);
+// `shoal demo`: `shoal run <source>/deploy/scenarios/paper.yaml`.
+Subcommand add_demo_command(CLI::App& app, std::vector<ExitObserverFactory> observers = {});
 
 }  // namespace shoal::deploy

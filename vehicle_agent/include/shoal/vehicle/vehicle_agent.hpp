@@ -13,8 +13,8 @@
 //      towards the reference of DESIGN.md (roll = pitch = 0, the initial track heading);
 //   4. the wrench [f_V; m_V] → thrusts by the shared allocator (τ = H·S, one-factor scaling);
 //   5. arm: q̇ = J⁺ v_e + null-space joint-limit term (DESIGN.md, "The arm"), v_e the twist of
-//      the grasp relative to the arm base in B, from the own DVL/IMU and the object's estimated
-//      velocity (≈ G_d's velocity for a rigid swarm);
+//      the grasp relative to the arm base in B (ArmTask: by default the object is taken to move
+//      with the vehicle, rigidly welded, without rotating);
 //   6. VehicleState{p_obj_V, seq, t} in the vehicle's TDMA slot (once per slot).
 #include <Eigen/Core>
 
@@ -51,9 +51,17 @@ struct VehicleInputs {
   std::vector<comms::Delivery> deliveries;  // every frame the channel delivered by t_k
 };
 
-// What the arm's task follows (DESIGN.md: v_e = 0 turns every arm into a spring that fights
-// the welds; kept selectable so a test can show it is worse).
-enum class ArmTask { kObjectTwist, kZero };
+// What the arm's task v_e follows (DESIGN.md, "The arm"): the twist of the grasp relative to the
+// arm base, from the own DVL/IMU and an estimate of the object's twist at the grasp.
+//   kRigidObject (default): the object's velocity at the grasp is the vehicle's own (a rigid,
+//     welded swarm) and the object does not rotate, so v_e only undoes the vehicle's own
+//     rotation: v_e = (−ω_V × p_V_EE, −ω_V) in B. Measured in closed loop with the physics (paper
+//     scenario, 60 s): object level (pitch < 0.01 rad), weld forces ~15–25 N.
+//   kObjectTwist: the object moves with G_d's velocity. G_d is the *desired* centre; with the
+//     swarm potential's dead zone (R = 5 m) the swarm lags it by metres and starts at rest, so
+//     the arms reach forward at up to the track speed: the object pitched 0.9 rad in 60 s.
+//   kZero: v_e = 0, every arm a spring that fights the welds (kept for the comparison test).
+enum class ArmTask { kObjectTwist, kRigidObject, kZero };
 
 // Controller settings the scenario does not carry yet (placeholders for the closed-loop
 // calibration with the physics).
@@ -63,7 +71,7 @@ struct VehicleAgentOptions {
   double attitude_kd = 200.0;  // [N·m·s/rad]
   double attitude_integral_limit_rad_s = 0.5;  // [rad·s] anti-windup bound per axis
   double null_space_gain = 1.0;                // [rad²/s] k_0 of the joint-limit task
-  ArmTask arm_task = ArmTask::kObjectTwist;
+  ArmTask arm_task = ArmTask::kRigidObject;
 };
 
 struct VehicleDiagnostics {

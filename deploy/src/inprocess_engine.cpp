@@ -1,0 +1,187 @@
+#include "shoal/deploy/inprocess_engine.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "shoal/common/run_recorder.hpp"
+#include "shoal/comms/acoustic_channel.hpp"
+#include "shoal/comms/comms_csv.hpp"
+
+namespace shoal::deploy {
+namespace {
+
+using lockstep::ProducerId;
+using lockstep::TickIndex;
+
+}  // namespace
+
+vehicle::VehicleSensors to_vehicle_sensors(const physics::VehicleMeasurements& m) {
+  vehicle::VehicleSensors s;
+  s.imu_fresh = m.imu_fresh;
+  s.rpy_W_V = m.rpy_W_V;
+  s.w_V = m.w_V;
+  s.dvl_fresh = m.dvl_fresh;
+  s.v_V = m.v_V;
+  s.joints_fresh = m.joints_fresh;
+  s.q = m.q;
+  s.obstacle_fresh = m.obstacle_fresh;
+  s.p_V_obs = m.p_V_obs;
+  return s;
+}
+
+rosv::RosvSensorSample to_rosv_sensors(const physics::RosvMeasurements& m) {
+  rosv::RosvSensorSample s;
+  s.gps_fresh = m.gps_fresh;
+  s.p_W_gps = m.p_W_gps;
+  s.heading_fresh = m.heading_fresh;
+  s.heading_rad = m.heading_rad;
+  s.usbl_fresh = m.usbl_fresh;
+  s.p_R_ref = m.p_R_ref;
+  return s;
+}
+
+physics::AgentReport to_report(ProducerId id, const vehicle::VehicleOutputs& out) {
+  physics::AgentReport r;
+  r.id = id;
+  r.thrusts_n.assign(out.thrusts_n.data(), out.thrusts_n.data() + out.thrusts_n.size());
+  r.qdot_radps = out.joint_velocity_radps;
+  const vehicle::LocalisationEstimate& e = out.diag.estimate;
+  r.p_W_V_est = e.p_W_V.value;
+  r.p_W_V_age_s = e.p_W_V.age_s;
+  r.G_d_est = e.p_W_Gd.value;
+  r.G_d_age_s = e.p_W_Gd.age_s;
+  // As the AgentOutput carries it: per peer the older of its two estimates, then the oldest.
+  for (const auto& peer : e.peers) {
+    r.peer_age_max_s = std::max(r.peer_age_max_s, std::max(peer.p_obj_V.age_s, peer.d_W.age_s));
+  }
+  r.obstacle_seen = !e.d_obs_W.empty();
+  if (r.obstacle_seen) r.d_obs_W = e.d_obs_W.front().value;
+  r.f_swarm_W = out.diag.forces.swarm;
+  r.f_obstacle_W = out.diag.forces.obstacle;
+  r.f_total_W = out.diag.forces.total;
+  r.thrust_scale = out.diag.thrust_scale;
+  r.thrust_saturated = out.diag.thrust_saturated;
+  r.frames_rejected = static_cast<std::uint32_t>(out.diag.frames_rejected);
+  return r;
+}
+
+physics::AgentReport to_report(const rosv::RosvOutputs& out) {
+  physics::AgentReport r;
+  r.id = rosv::kRosvNodeId;
+  r.v_W_cmd = out.v_W_cmd;
+  r.yaw_rate_cmd_rps = out.yaw_rate_cmd_rps;
+  return r;
+}
+
+InprocessResult run_inprocess(const Scenario& scenario, const InprocessOptions& options) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto wall_s = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+  physics::PhysicsCore physics(scenario, options.run_dir);
+  comms::AcousticChannel channel(scenario);
+  rosv::RosvAgent rosv_agent(scenario);
+  std::vector<vehicle::VehicleAgent> vehicles;
+  vehicles.reserve(static_cast<std::size_t>(scenario.vehicles.count));
+  for (int i = 0; i < scenario.vehicles.count; ++i) vehicles.emplace_back(scenario, i, options.agent);
+
+  std::unique_ptr<RunRecorder> comms_recorder;
+  CsvTable* comms_csv = nullptr;
+  if (!options.run_dir.empty()) {
+    comms_recorder = std::make_unique<RunRecorder>(options.run_dir);
+    comms_csv = &comms_recorder->table("comms", comms::comms_csv_columns());
+  }
+
+  const auto node_count = static_cast<comms::NodeId>(scenario.vehicles.count + 1);
+  const lockstep::LiveSet live = physics.all_producers();
+  std::vector<comms::ModemFrame> frames_of_last_tick;
+  std::vector<physics::AgentReport> reports;
+  std::int64_t reported_second = -1;
+  const auto report_progress = [&](const physics::TickSnapshot& tick) {
+    physics::RunProgress progress;
+    progress.k = tick.k;
+    progress.t_s = tick.t_s;
+    progress.last_k = physics.last_tick();
+    progress.wall_s = wall_s();
+    progress.real_time_factor = progress.wall_s > 0.0 ? tick.t_s / progress.wall_s : 0.0;
+    progress.min_clearance_m = physics.min_object_clearance_m();
+    if (!options.run_dir.empty()) physics::write_progress(options.run_dir, progress);
+    if (options.on_progress) options.on_progress(progress);
+  };
+
+  for (TickIndex k = 0; k <= physics.last_tick(); ++k) {
+    // 1. physics: sensors and truth at t_k
+    const physics::TickSnapshot& tick = physics.begin_tick(k, live);
+
+    // 2. the channel: positions at t_k, the frames of AgentOutput{k−1}
+    comms::ChannelInputs channel_inputs;
+    for (const physics::BodyTruth& body : tick.bodies) {
+      if (body.kind == physics::BodyKind::kObject) continue;
+      channel_inputs.positions.push_back({body.id, body.p_W});
+    }
+    channel_inputs.frames = std::move(frames_of_last_tick);
+    frames_of_last_tick.clear();
+    const comms::ChannelOutputs channel_out = channel.step(k, channel_inputs);
+    std::vector<std::vector<comms::Delivery>> deliveries(node_count);
+    if (k > 0) {
+      for (const comms::ReceiverDeliveries& d : channel_out.deliveries) {
+        if (d.dst < node_count) deliveries[d.dst] = d.deliveries;
+      }
+    }
+    if (comms_csv) {
+      for (const comms::FrameRecord& record : channel_out.records) comms::write_comms_row(*comms_csv, record);
+    }
+    for (const comms::FaultEventRecord& event : channel_out.fault_events) {
+      physics.record_channel_fault(event.k, event.t_s, std::string(to_string(event.kind)),
+                                   static_cast<std::uint32_t>(event.fault_id), event.active, event.description);
+    }
+    if (comms_recorder && !channel_out.fault_events.empty()) comms_recorder->flush();
+
+    // 3. the agents, in producer order
+    reports.clear();
+    rosv::RosvInputs rosv_inputs;
+    rosv_inputs.sensors = to_rosv_sensors(tick.rosv);
+    rosv_inputs.deliveries = std::move(deliveries[rosv::kRosvNodeId]);
+    const rosv::RosvOutputs rosv_out = rosv_agent.step(k, rosv_inputs);
+    reports.push_back(to_report(rosv_out));
+    frames_of_last_tick.insert(frames_of_last_tick.end(), rosv_out.frames.begin(), rosv_out.frames.end());
+    for (int i = 0; i < scenario.vehicles.count; ++i) {
+      vehicle::VehicleInputs inputs;
+      inputs.sensors = to_vehicle_sensors(tick.vehicles[static_cast<std::size_t>(i)]);
+      inputs.deliveries = std::move(deliveries[static_cast<std::size_t>(i + 1)]);
+      const vehicle::VehicleOutputs out = vehicles[static_cast<std::size_t>(i)].step(k, inputs);
+      reports.push_back(to_report(static_cast<ProducerId>(i + 1), out));
+      frames_of_last_tick.insert(frames_of_last_tick.end(), out.frames.begin(), out.frames.end());
+    }
+
+    // 4. physics integrates to t_{k+1}
+    const bool last = tick.last;
+    const double t_s = tick.t_s;
+    const auto second = static_cast<std::int64_t>(std::floor(t_s));
+    if (second != reported_second || last) {
+      reported_second = second;
+      report_progress(tick);
+    }
+    physics.finish_tick(k, reports);
+    if (comms_recorder) comms_recorder->on_time(t_s);
+    if (last) break;
+  }
+  physics.flush();
+  if (comms_recorder) comms_recorder->flush();
+
+  InprocessResult result;
+  result.ticks = physics.last_tick() + 1;
+  result.simulated_s = static_cast<double>(physics.last_tick()) * scenario.run.tick_s;
+  result.wall_s = wall_s();
+  result.min_object_clearance_m = physics.min_object_clearance_m();
+  result.contact_rows = physics.contact_rows();
+  spdlog::info("inprocess: {} ticks, {:.1f} s simulated in {:.1f} s wall ({:.1f}x real time)", result.ticks,
+               result.simulated_s, result.wall_s, result.simulated_s / std::max(result.wall_s, 1e-9));
+  return result;
+}
+
+}  // namespace shoal::deploy

@@ -1,0 +1,285 @@
+// `shoal run SCENARIO` (issue 6): one whole mission — a run folder, every process of the
+// scenario through a deployment manifest (or the in-process engine), progress on the console,
+// teardown, the manifest completed, metrics and the report. `shoal report RUN_DIR` rebuilds
+// metrics, report and plots from the records; `shoal demo` is `shoal run` of the paper
+// scenario.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "shoal/common/domain_allocator.hpp"
+#include "shoal/common/run_folder.hpp"
+#include "shoal/common/scenario.hpp"
+#include "shoal/deploy/commands.hpp"
+#include "shoal/deploy/inprocess_engine.hpp"
+#include "shoal/deploy/launcher_state.hpp"
+
+namespace shoal::deploy {
+namespace {
+
+std::string progress_line(const nlohmann::json& p, double duration_s) {
+  std::ostringstream line;
+  line.setf(std::ios::fixed);
+  line.precision(1);
+  line << "t " << p.value("t", 0.0) << " / " << duration_s << " s   " << p.value("real_time_factor", 0.0)
+       << "x real time";
+  line.precision(2);
+  if (p.contains("min_clearance_m") && p["min_clearance_m"].is_number()) {
+    line << "   object clearance so far " << p["min_clearance_m"].get<double>() << " m";
+  }
+  return line.str();
+}
+
+// Prints progress.json every half second until stopped: one rewritten line on a terminal, a
+// line every 10 simulated seconds otherwise (logs).
+class ProgressPrinter {
+ public:
+  ProgressPrinter(std::filesystem::path run_dir, double duration_s)
+      : run_dir_(std::move(run_dir)), duration_s_(duration_s), tty_(::isatty(STDERR_FILENO) == 1) {
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~ProgressPrinter() { stop(); }
+  void stop() {
+    if (!thread_.joinable()) return;
+    stop_ = true;
+    thread_.join();
+    if (tty_ && printed_) std::cerr << std::endl;
+  }
+
+ private:
+  void loop() {
+    double printed_t = -1e9;
+    while (!stop_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      std::ifstream in(run_dir_ / "progress.json");
+      if (!in) continue;
+      const nlohmann::json p = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+      if (p.is_discarded()) continue;
+      const double t = p.value("t", 0.0);
+      if (tty_) {
+        std::cerr << "\r\033[K" << progress_line(p, duration_s_) << std::flush;
+        printed_ = true;
+      } else if (t >= printed_t + 10.0) {
+        std::cerr << "shoal: " << progress_line(p, duration_s_) << std::endl;
+        printed_t = t;
+      }
+    }
+  }
+
+  std::filesystem::path run_dir_;
+  double duration_s_;
+  bool tty_;
+  bool printed_ = false;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+std::filesystem::path report_script(const std::filesystem::path& source_dir) {
+  return source_dir / "deploy" / "report" / "shoal_report.py";
+}
+
+// Runs the report tool on a run folder; returns its exit code.
+int run_report_tool(const std::filesystem::path& source_dir, const std::filesystem::path& run_dir) {
+  const std::filesystem::path script = report_script(source_dir);
+  if (!std::filesystem::exists(script)) {
+    std::cerr << "shoal: no report tool at " << script.string() << std::endl;
+    return 1;
+  }
+  std::cout.flush();
+  std::cerr.flush();
+  const pid_t child = ::fork();
+  if (child < 0) throw std::runtime_error("fork failed");
+  if (child == 0) {
+    ::execl("/usr/bin/python3", "python3", script.c_str(), run_dir.c_str(), static_cast<char*>(nullptr));
+    std::perror("shoal: exec /usr/bin/python3");
+    ::_exit(127);
+  }
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0) {
+    if (errno != EINTR) return 1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+// The deployment manifest of one mission: the channel, the ROSV, one agent per vehicle, and
+// physics, which leads (its start gate waits for every other process's Ready).
+std::string mission_manifest(const Scenario& scenario, const std::filesystem::path& scenario_file) {
+  std::ostringstream m;
+  const std::string common = "--scenario, \"" + scenario_file.string() + "\", --watchdog-s, \"" +
+                             std::to_string(scenario.run.watchdog_s) + "\"";
+  m << "# The processes of one shoal mission, written by `shoal run` (issue 6). Instance names are\n"
+       "# the channel's node names, which physics's start gate waits for.\n"
+       "services:\n";
+  m << "  - name: comms\n    binary: shoal-comms\n    args: [" << common << "]\n    order: 0\n";
+  m << "  - name: rosv\n    binary: shoal-rosv\n    args: [" << common << "]\n    order: 0\n";
+  for (int i = 0; i < scenario.vehicles.count; ++i) {
+    m << "  - name: " << vehicle_node(i) << "\n    binary: shoal-vehicle\n    args: [--id, \"" << i + 1 << "\", "
+      << common << "]\n    order: 0\n";
+  }
+  m << "  - name: physics\n    binary: shoal-physics\n    args: [" << common << "]\n    order: 1\n";
+  return m.str();
+}
+
+nlohmann::json read_json(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) return nlohmann::json();
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_discarded() ? nlohmann::json() : j;
+}
+
+struct RunCommandOptions {
+  std::filesystem::path scenario;
+  std::string mode;  // empty: the scenario's run.mode
+  std::optional<std::uint64_t> seed;
+  std::vector<std::string> sets;
+  std::filesystem::path runs_dir = "runs";
+  bool report = true;
+  std::vector<std::string> argv;
+};
+
+int run_mission(const RunCommandOptions& options, const std::vector<ExitObserverFactory>& observers) {
+  std::vector<std::string> overrides = options.sets;
+  if (!options.mode.empty()) overrides.push_back("run.mode=" + options.mode);
+  if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));
+  const Scenario scenario = load_scenario(options.scenario, overrides);  // ConfigError → exit 2
+
+  RunFolder folder = RunFolder::create(options.runs_dir, scenario.name, scenario.seed, options.argv);
+  const std::filesystem::path run_dir = std::filesystem::absolute(folder.path());
+  const std::filesystem::path scenario_file = run_dir / "scenario.yaml";
+  write_file_atomically(scenario_file, dump_scenario(scenario));
+  folder.manifest()["mode"] = std::string(to_string(scenario.run.mode));
+  folder.manifest()["scenario_file"] = std::filesystem::absolute(options.scenario).string();
+  folder.save();
+  std::cerr << "shoal: run " << scenario.name << " (" << to_string(scenario.run.mode) << ", seed " << scenario.seed
+            << ", " << scenario.run.duration_s << " s simulated) in " << run_dir.string() << std::endl;
+
+  const auto started = std::chrono::steady_clock::now();
+  bool completed = false;
+  if (scenario.run.mode == RunMode::kInprocess) {
+    ProgressPrinter printer(run_dir, scenario.run.duration_s);
+    InprocessOptions engine;
+    engine.run_dir = run_dir;
+    try {
+      run_inprocess(scenario, engine);
+      completed = true;
+    } catch (const std::exception& e) {
+      printer.stop();
+      std::cerr << "shoal: the run failed: " << e.what() << std::endl;
+      folder.manifest()["error"] = e.what();
+    }
+  } else {
+    // The run's domain, held until the end (so a second run beside it takes another).
+    DomainLease lease = allocate_domain();
+    folder.manifest()["domain_id"] = lease.id();
+    const std::filesystem::path manifest_file = run_dir / "mission.yaml";
+    write_file_atomically(manifest_file, mission_manifest(scenario, scenario_file));
+    folder.save();
+
+    UpOptions up;
+    up.manifest.manifest = manifest_file;
+    up.manifest.run_dir = run_dir;
+    up.manifest.domain_id = static_cast<int>(lease.id());
+    up.manifest.seed = scenario.seed;
+    ProgressPrinter printer(run_dir, scenario.run.duration_s);
+    const int up_code = run_up(up, observers);
+    printer.stop();
+    const LauncherState state = read_launcher_state(launcher_state_path(run_dir));
+    nlohmann::json processes = nlohmann::json::array();
+    for (const InstanceRecord& instance : state.instances) {
+      processes.push_back({{"name", instance.name},
+                           {"status", status_text(instance)},
+                           {"exit_code", instance.exit_code ? nlohmann::json(*instance.exit_code) : nlohmann::json()},
+                           {"signal", instance.signal ? nlohmann::json(*instance.signal) : nlohmann::json()},
+                           {"ended_at", instance.ended_at ? nlohmann::json(*instance.ended_at) : nlohmann::json()}});
+      if (instance.name == "physics") completed = instance.exit_code && *instance.exit_code == 0;
+    }
+    folder.manifest()["processes"] = processes;
+    folder.manifest()["launcher_exit_code"] = up_code;
+    if (!completed) std::cerr << "shoal: physics did not reach the last tick; see " << (run_dir / "logs").string() << std::endl;
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const nlohmann::json progress = read_json(run_dir / "progress.json");
+  folder.manifest()["wall_time_s"] = wall_s;
+  folder.manifest()["simulated_s"] = progress.value("t", 0.0);
+  folder.manifest()["real_time_factor"] = progress.value("t", 0.0) / std::max(wall_s, 1e-9);
+  folder.manifest()["completed"] = completed;
+  folder.save();
+
+  bool success = false;
+  if (options.report) {
+    const int code = run_report_tool(default_source_dir(), run_dir);
+    const nlohmann::json metrics = read_json(run_dir / "metrics.json");
+    success = code == 0 && completed && metrics.value("success", false);
+    if (metrics.is_object()) {
+      std::cerr << "shoal: success: " << (success ? "true" : "false");
+      if (metrics.contains("l") && metrics["l"].is_number()) {
+        std::cerr << "   l = " << metrics["l"].get<double>() << " m, l_opt = " << metrics.value("l_opt", 0.0)
+                  << " m, delta = " << metrics.value("delta", 0.0) << " m";
+      }
+      std::cerr << std::endl;
+      if (metrics.contains("failure_reasons")) {
+        for (const auto& reason : metrics["failure_reasons"]) std::cerr << "shoal:   " << reason.get<std::string>() << std::endl;
+      }
+    }
+  } else {
+    success = completed;
+  }
+  folder.mark_finished(success);
+  std::cout << "report: " << (run_dir / "report.md").string() << std::endl;
+  return completed ? 0 : 1;
+}
+
+}  // namespace
+
+Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> observers) {
+  auto options = std::make_shared<RunCommandOptions>();
+  CLI::App* command = app.add_subcommand(
+      "run", "run a scenario to its end: processes (or the in-process engine), records, metrics, report");
+  command->add_option("scenario", options->scenario, "scenario YAML file")->required()->check(CLI::ExistingFile);
+  command->add_option("--mode", options->mode, "lockstep | realtime | inprocess (default: the scenario's run.mode)")
+      ->check(CLI::IsMember({"lockstep", "realtime", "inprocess"}));
+  command->add_option("--seed", options->seed, "the scenario seed (every random stream derives from it)");
+  command->add_option("--set", options->sets, "override a scenario value by its dotted key (repeat)");
+  command->add_option("--runs-dir", options->runs_dir, "where run folders are created")->capture_default_str();
+  command->add_flag("!--no-report", options->report, "skip metrics and report");
+  return {command, [options, observers = std::move(observers), command] {
+            options->argv = {"shoal", "run"};
+            for (const auto& arg : command->remaining()) options->argv.push_back(arg);
+            options->argv.push_back(options->scenario.string());
+            for (const auto& s : options->sets) options->argv.insert(options->argv.end(), {"--set", s});
+            if (!options->mode.empty()) options->argv.insert(options->argv.end(), {"--mode", options->mode});
+            if (options->seed) options->argv.insert(options->argv.end(), {"--seed", std::to_string(*options->seed)});
+            return run_mission(*options, observers);
+          }};
+}
+
+Subcommand add_report_command(CLI::App& app) {
+  auto run_dir = std::make_shared<std::filesystem::path>();
+  CLI::App* command = app.add_subcommand("report", "rebuild metrics.json, report.md and the plots of a run folder");
+  command->add_option("run_dir", *run_dir, "run folder")->required()->check(CLI::ExistingDirectory);
+  return {command, [run_dir] { return run_report_tool(default_source_dir(), *run_dir); }};
+}
+
+Subcommand add_demo_command(CLI::App& app, std::vector<ExitObserverFactory> observers) {
+  auto options = std::make_shared<RunCommandOptions>();
+  CLI::App* command = app.add_subcommand("demo", "run the paper scenario (deploy/scenarios/paper.yaml) with its report");
+  command->add_option("--mode", options->mode, "lockstep | realtime | inprocess")
+      ->check(CLI::IsMember({"lockstep", "realtime", "inprocess"}));
+  command->add_option("--runs-dir", options->runs_dir, "where run folders are created")->capture_default_str();
+  return {command, [options, observers = std::move(observers)] {
+            options->scenario = default_source_dir() / "deploy" / "scenarios" / "paper.yaml";
+            options->argv = {"shoal", "demo"};
+            return run_mission(*options, observers);
+          }};
+}
+
+}  // namespace shoal::deploy

@@ -1,0 +1,172 @@
+#pragma once
+// The physics side of one lockstep tick as a pure core (DESIGN.md, "Time and the lockstep
+// protocol", steps 1 and 4; "Run records"): the World, the sensor models, the live set and the
+// physics' run records, with no DDS. shoal-physics moves samples to and from it; the in-process
+// engine calls it directly, so both modes write the same records, bit for bit.
+//
+// Per tick k (t_k = k·run.tick_s, k = 0 … last_tick()):
+//   begin_tick(k, live): the state at t_k → every vehicle's sensors, the ROSV's sensors and
+//     the ground truth; truth.csv and contacts.csv rows of t_k; an agent that left the live set
+//     since the last tick is held (zero thrust, joints at their last reference) and logged in
+//     faults.csv.
+//   finish_tick(k, outputs): every live agent's output of tick k (sorted by producer id) →
+//     commands.csv and estimates.csv rows; the commands go to the World, which integrates
+//     [t_k, t_{k+1}] in run.tick_s / run.substep_s substeps. After the last tick nothing is
+//     integrated.
+// Producer ids: the ROSV is 0, vehicle index i is i + 1 (comms/nodes.hpp).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "shoal/common/lockstep.hpp"
+#include "shoal/common/run_recorder.hpp"
+#include "shoal/common/scenario.hpp"
+#include "shoal/physics_server/sensors.hpp"
+#include "shoal/physics_server/world.hpp"
+
+namespace shoal::physics {
+
+enum class BodyKind { kVehicle, kRosv, kObject };
+
+// One body's true state at t_k (GroundTruth's BodyState).
+struct BodyTruth {
+  BodyKind kind = BodyKind::kVehicle;
+  // producer id for vehicles and the ROSV; 0 for the object
+  std::uint16_t id = 0;
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();                  // [m]
+  Eigen::Quaterniond q_W = Eigen::Quaterniond::Identity();        // R_W_body
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();                  // [m/s]
+  Eigen::Vector3d w_W = Eigen::Vector3d::Zero();                  // [rad/s]
+};
+
+// What physics needs of one AgentOutput{k}: the commands, and the diagnostics it records.
+struct AgentReport {
+  lockstep::ProducerId id = 0;
+  std::vector<double> thrusts_n;                   // [N] vehicles: one per thruster
+  Vector7d qdot_radps = Vector7d::Zero();          // vehicles: commanded joint velocities
+  Eigen::Vector3d v_W_cmd = Eigen::Vector3d::Zero();  // [m/s] ROSV only
+  double yaw_rate_cmd_rps = 0.0;                   // ROSV only
+  // vehicles' diagnostics (estimates.csv)
+  Eigen::Vector3d p_W_V_est = Eigen::Vector3d::Zero();
+  double p_W_V_age_s = 0.0;
+  Eigen::Vector3d G_d_est = Eigen::Vector3d::Zero();
+  double G_d_age_s = 0.0;
+  double peer_age_max_s = 0.0;
+  bool obstacle_seen = false;
+  Eigen::Vector3d d_obs_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d f_swarm_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d f_obstacle_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d f_total_W = Eigen::Vector3d::Zero();
+  double thrust_scale = 1.0;
+  bool thrust_saturated = false;
+  std::uint32_t frames_rejected = 0;
+};
+
+// Everything physics publishes at step 1 of tick k.
+struct TickSnapshot {
+  lockstep::TickIndex k = 0;
+  double t_s = 0.0;
+  bool last = false;
+  lockstep::LiveSet live;
+  std::vector<VehicleMeasurements> vehicles;  // element i: vehicle index i
+  RosvMeasurements rosv;
+  lockstep::ProducerId usbl_target = 1;       // producer id of the reference vehicle
+  std::vector<BodyTruth> bodies;              // rosv, vehicles by index, object
+};
+
+class PhysicsCore {
+ public:
+  // @pre scenario validated. run_dir empty: no records (benchmarks, tests).
+  PhysicsCore(const Scenario& scenario, const std::filesystem::path& run_dir, const WorldOptions& options = {});
+  ~PhysicsCore();
+  PhysicsCore(const PhysicsCore&) = delete;
+  PhysicsCore& operator=(const PhysicsCore&) = delete;
+
+  // round(run.duration_s / run.tick_s)
+  lockstep::TickIndex last_tick() const { return last_tick_; }
+  // Every producer: the ROSV (0) and the vehicles (1..n).
+  lockstep::LiveSet all_producers() const;
+
+  // Step 1 of tick k. `live` may only shrink from tick to tick.
+  // @throws std::logic_error when k is not the next tick or live grew.
+  const TickSnapshot& begin_tick(lockstep::TickIndex k, const lockstep::LiveSet& live);
+  // Step 4: the live agents' outputs of tick k, sorted by producer id, at most one each. A live
+  // agent without one died during the tick: its vehicle holds from now on.
+  // @throws std::invalid_argument on a duplicate or foreign output or a wrong thrust count.
+  void finish_tick(lockstep::TickIndex k, std::span<const AgentReport> outputs);
+
+  // A channel fault took effect (active) or ended: one faults.csv row, flushed at once.
+  void record_channel_fault(lockstep::TickIndex k, double t_s, const std::string& kind, std::uint32_t fault_id,
+                            bool active, const std::string& description);
+  // The reason an agent left the live set, for faults.csv (e.g. "v2 killed by signal 9"); call
+  // before the begin_tick that drops it.
+  void note_exit_reason(lockstep::ProducerId id, std::string reason);
+
+  // [m] smallest distance so far between the object's box and an obstacle's surface
+  // (negative: penetration); +inf without obstacles or object.
+  double min_object_clearance_m() const { return min_object_clearance_m_; }
+  // Contact events recorded so far (rows of contacts.csv).
+  std::uint64_t contact_rows() const { return contact_rows_; }
+  const World& world() const { return *world_; }
+  World& world() { return *world_; }
+  void flush();
+
+ private:
+  // Zero thrust and joints at their last reference (a vehicle), or a stopped ROSV.
+  void hold(lockstep::ProducerId id);
+  void record_truth(const TickSnapshot& snapshot);
+  void record_contacts(lockstep::TickIndex k, double t_s);
+  void record_outputs(lockstep::TickIndex k, double t_s, std::span<const AgentReport> outputs);
+  double object_clearance_m() const;
+
+  Scenario scenario_;
+  std::unique_ptr<World> world_;
+  std::vector<VehicleSensorModel> vehicle_sensors_;
+  RosvSensorModel rosv_sensors_;
+  lockstep::TickIndex last_tick_ = 0;
+  int substeps_per_tick_ = 1;
+  std::optional<lockstep::TickIndex> current_k_;
+  bool finished_current_ = true;
+  lockstep::LiveSet live_;
+  std::vector<std::string> exit_reasons_;  // by producer id
+  TickSnapshot snapshot_;
+  double min_object_clearance_m_;
+  std::uint64_t contact_rows_ = 0;
+
+  std::unique_ptr<RunRecorder> recorder_;
+  CsvTable* truth_ = nullptr;
+  CsvTable* commands_ = nullptr;
+  CsvTable* estimates_ = nullptr;
+  CsvTable* contacts_ = nullptr;
+  CsvTable* faults_ = nullptr;
+};
+
+// How far a run has come, for the console (progress.json, docs/records.md): wall-clock figures,
+// kept apart from the deterministic records.
+struct RunProgress {
+  lockstep::TickIndex k = 0;
+  double t_s = 0.0;
+  lockstep::TickIndex last_k = 0;
+  double wall_s = 0.0;
+  double real_time_factor = 0.0;  // t_s / wall_s
+  double min_clearance_m = 0.0;   // object–obstacle so far
+};
+// Rewrites run_dir/progress.json atomically.
+void write_progress(const std::filesystem::path& run_dir, const RunProgress& progress);
+
+// The name of producer id `id` in records: "rosv" or "v<id − 1>".
+std::string producer_name(lockstep::ProducerId id);
+
+// [m] distance from a sphere's surface to a box (half extents in its own frame X_W_box);
+// negative when they overlap (then the sphere's radius minus the centre's distance to the box).
+double box_sphere_clearance_m(const Eigen::Isometry3d& X_W_box, const Eigen::Vector3d& half_extents_m,
+                              const Eigen::Vector3d& p_W_center, double radius_m);
+
+}  // namespace shoal::physics

@@ -1,0 +1,40 @@
+#pragma once
+// The DDS shell of the physics server (DESIGN.md, "Time and the lockstep protocol"): the
+// leader of the lockstep. Start gate: its own endpoints matched, then every other process's
+// Ready. Per tick k: PhysicsCore::begin_tick → Tick{k, live, last}, one SensorFrame per
+// vehicle, RosvSensors, GroundTruth; then every live AgentOutput{k} (the barrier, sorted by
+// producer) → PhysicsCore::finish_tick. A ProcessExit of an agent shrinks the live set from the
+// next tick; the channel's FaultEvents go to faults.csv. After the tick with `last` it returns.
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "shoal/common/dds.hpp"
+#include "shoal/common/scenario.hpp"
+#include "shoal/physics_server/physics_core.hpp"
+
+namespace shoal::physics {
+
+struct PhysicsProcessOptions {
+  std::uint32_t domain_id = 0;
+  std::string name = "physics";
+  std::filesystem::path run_dir;
+  std::chrono::nanoseconds watchdog = std::chrono::seconds(60);
+  // the instance names whose Ready the start gate waits for (besides its own); empty =
+  // "comms", "rosv", "v0" … "v<n−1>" (the mission manifest's names)
+  std::vector<std::string> peers;
+};
+
+// The default peer names for a scenario.
+std::vector<std::string> default_peer_names(const Scenario& scenario);
+
+// Runs to the last tick; returns the number of ticks run. Throws on a DDS error or when the
+// watchdog ends a wait (lockstep::WatchdogExpired, naming who is missing).
+std::uint32_t run_physics_process(const Scenario& scenario, const PhysicsProcessOptions& options);
+
+// AgentOutput → what the core records and applies (the same fields as the in-process engine's
+// to_report, so both modes write the same bytes).
+AgentReport to_report(const shoal_msg_AgentOutput& sample);
+
+}  // namespace shoal::physics
