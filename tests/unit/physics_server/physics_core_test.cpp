@@ -1,0 +1,183 @@
+// PhysicsCore: the physics side of one lockstep tick (sensors and truth out, outputs in), the
+// live set, and the physics' run records.
+#include "shoal/physics_server/physics_core.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace shoal::physics {
+namespace {
+
+using lockstep::LiveSet;
+
+Scenario two_vehicle_scenario(const std::vector<std::string>& overrides = {}) {
+  const std::string text = R"(name: core
+run: {tick_s: 0.02, substep_s: 0.005, duration_s: 1.0}
+vehicles: {count: 2}
+object:
+  connection_points:
+    - position_m: [1.5, 1.0, -0.15]
+    - position_m: [-1.5, -1.0, -0.15]
+  grasp: {position_m: [0, 0, 0], rpy_deg: [0, 0, 180]}
+obstacles:
+  - {center_m: [20, 0, 11], diameter_m: 2}
+)";
+  return load_scenario_from_string(text, "core.yaml", overrides);
+}
+
+std::vector<std::vector<std::string>> read_rows(const std::filesystem::path& file) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(file);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+AgentReport vehicle_output(lockstep::ProducerId id, std::size_t thrusters, double thrust_n = 0.0) {
+  AgentReport r;
+  r.id = id;
+  r.thrusts_n.assign(thrusters, thrust_n);
+  return r;
+}
+
+std::vector<AgentReport> everyone(std::size_t thrusters, double thrust_n = 0.0) {
+  AgentReport rosv;
+  rosv.id = 0;
+  rosv.v_W_cmd = Eigen::Vector3d(0.1, 0.0, 0.0);
+  return {rosv, vehicle_output(1, thrusters, thrust_n), vehicle_output(2, thrusters, thrust_n)};
+}
+
+TEST(PhysicsCoreTest, TicksGiveSensorsTruthAndOneTruthRowPerBody) {
+  const Scenario scenario = two_vehicle_scenario();
+  const std::size_t thrusters = scenario.vehicles.thrusters.layout.size();
+  test::TempDir dir;
+  {
+    PhysicsCore core(scenario, dir.path());
+    EXPECT_EQ(core.last_tick(), 50u);
+    const LiveSet live = core.all_producers();
+    EXPECT_EQ(live.size(), 3u);
+    for (lockstep::TickIndex k = 0; k <= core.last_tick(); ++k) {
+      const TickSnapshot& tick = core.begin_tick(k, live);
+      EXPECT_DOUBLE_EQ(tick.t_s, 0.02 * static_cast<double>(k));
+      EXPECT_EQ(tick.last, k == core.last_tick());
+      ASSERT_EQ(tick.vehicles.size(), 2u);
+      ASSERT_EQ(tick.bodies.size(), 4u);  // rosv, v0, v1, object
+      EXPECT_EQ(tick.bodies.front().kind, BodyKind::kRosv);
+      EXPECT_EQ(tick.bodies.back().kind, BodyKind::kObject);
+      EXPECT_EQ(tick.usbl_target, 1);
+      // The truth's vehicle positions are the world's.
+      EXPECT_TRUE(tick.bodies[1].p_W.isApprox(core.world().X_W_V(0).translation()));
+      core.finish_tick(k, everyone(thrusters));
+    }
+    // The ROSV moved by its commanded 0.1 m/s for 50 ticks (the last one is not integrated).
+    EXPECT_NEAR(core.world().X_W_R().translation().x(), 0.1 * 1.0, 1e-9);
+    EXPECT_THROW(core.begin_tick(51, live), std::logic_error);
+  }
+  const auto truth = read_rows(dir.path() / "truth.csv");
+  ASSERT_EQ(truth.size(), 1u + 51u * 4u);
+  EXPECT_EQ(truth[0].front(), "k");
+  EXPECT_EQ(truth[0].back(), "live");
+  EXPECT_EQ(truth[1][2], "rosv");
+  EXPECT_EQ(truth[2][2], "v0");
+  EXPECT_EQ(truth[4][2], "object");
+  for (std::size_t i = 1; i < truth.size(); ++i) ASSERT_EQ(truth[i].size(), truth[0].size()) << "row " << i;
+  const auto commands = read_rows(dir.path() / "commands.csv");
+  EXPECT_EQ(commands.size(), 1u + 51u * 3u);
+  const auto estimates = read_rows(dir.path() / "estimates.csv");
+  EXPECT_EQ(estimates.size(), 1u + 51u * 2u);  // vehicles only
+}
+
+TEST(PhysicsCoreTest, AnAgentThatLeavesIsHeldAndLogged) {
+  const Scenario scenario = two_vehicle_scenario();
+  const std::size_t thrusters = scenario.vehicles.thrusters.layout.size();
+  test::TempDir dir;
+  {
+    PhysicsCore core(scenario, dir.path());
+    LiveSet live = core.all_producers();
+    for (lockstep::TickIndex k = 0; k < 10; ++k) {
+      core.begin_tick(k, live);
+      core.finish_tick(k, everyone(thrusters, 40.0));
+    }
+    EXPECT_GT(core.world().thrusts_n(1).cwiseAbs().maxCoeff(), 10.0);
+    // Vehicle index 1 (producer 2) died during tick 10: its output is missing.
+    core.begin_tick(10, live);
+    std::vector<AgentReport> outputs = everyone(thrusters, 40.0);
+    outputs.pop_back();
+    core.finish_tick(10, outputs);
+    core.note_exit_reason(2, "v1 killed by signal 9");
+    live.erase(2);
+    const Vector7d q_ref = core.world().q_ref(1);
+    for (lockstep::TickIndex k = 11; k < 50; ++k) {
+      core.begin_tick(k, live);
+      std::vector<AgentReport> alive = everyone(thrusters, 40.0);
+      alive.pop_back();
+      core.finish_tick(k, alive);
+    }
+    EXPECT_LT(core.world().thrusts_n(1).cwiseAbs().maxCoeff(), 1.0);  // lag 0.2 s, 0.8 s later
+    EXPECT_EQ(core.world().q_ref(1), q_ref);
+    // A dead agent's output is refused, and the live set may not grow back.
+    core.begin_tick(50, live);
+    EXPECT_THROW(core.finish_tick(50, everyone(thrusters)), std::invalid_argument);
+    EXPECT_THROW(PhysicsCore(scenario, {}).finish_tick(0, {}), std::logic_error);
+  }
+  const auto faults = read_rows(dir.path() / "faults.csv");
+  ASSERT_EQ(faults.size(), 2u);
+  EXPECT_EQ(faults[1][0], "11");
+  EXPECT_EQ(faults[1][2], "physics");
+  EXPECT_EQ(faults[1][3], "agent_exit");
+  EXPECT_EQ(faults[1][4], "v1");
+  EXPECT_NE(faults[1][5].find("signal 9"), std::string::npos);
+  // v1's truth rows after tick 11 say it is not live.
+  bool saw_dead = false;
+  for (const auto& row : read_rows(dir.path() / "truth.csv")) {
+    if (row[2] != "v1" || row[0] == "k") continue;
+    const bool live_cell = row.back() == "1";
+    EXPECT_EQ(live_cell, std::stoul(row[0]) < 11) << "tick " << row[0];
+    saw_dead = saw_dead || !live_cell;
+  }
+  EXPECT_TRUE(saw_dead);
+}
+
+TEST(PhysicsCoreTest, OutputsMustBeSortedOnceEachWithTheLayoutsThrustCount) {
+  const Scenario scenario = two_vehicle_scenario();
+  const std::size_t thrusters = scenario.vehicles.thrusters.layout.size();
+  PhysicsCore core(scenario, {});
+  core.begin_tick(0, core.all_producers());
+  std::vector<AgentReport> swapped = everyone(thrusters);
+  std::swap(swapped[1], swapped[2]);
+  EXPECT_THROW(core.finish_tick(0, swapped), std::invalid_argument);
+  std::vector<AgentReport> short_thrusts = everyone(thrusters);
+  short_thrusts[1].thrusts_n.pop_back();
+  EXPECT_THROW(core.finish_tick(0, short_thrusts), std::invalid_argument);
+  core.finish_tick(0, everyone(thrusters));
+}
+
+TEST(PhysicsCoreTest, BoxSphereClearanceIsTheSurfaceDistance) {
+  const Eigen::Vector3d half(1.5, 1.0, 0.15);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(10.0, 0.0, 11.0);
+  // Abeam: the box's side at y = 1, a unit sphere centred at y = 3 → 1 m apart.
+  EXPECT_NEAR(box_sphere_clearance_m(X, half, Eigen::Vector3d(10.0, 3.0, 11.0), 1.0), 1.0, 1e-12);
+  // Off a corner: from (11.5, 1, 11) to (12.5, 2, 11) is √2.
+  EXPECT_NEAR(box_sphere_clearance_m(X, half, Eigen::Vector3d(12.5, 2.0, 11.0), 1.0), std::sqrt(2.0) - 1.0, 1e-12);
+  // Overlapping by 0.25 m.
+  EXPECT_NEAR(box_sphere_clearance_m(X, half, Eigen::Vector3d(10.0, 1.75, 11.0), 1.0), -0.25, 1e-12);
+  // Turned 90° about z: the long side now faces y.
+  X.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_NEAR(box_sphere_clearance_m(X, half, Eigen::Vector3d(10.0, 3.0, 11.0), 1.0), 0.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace shoal::physics
