@@ -140,7 +140,7 @@ const TickSnapshot& PhysicsCore::begin_tick(TickIndex k, const lockstep::LiveSet
                  id > 0 ? "zero thrust, joints held" : "the ROSV stops");
     if (faults_) {
       faults_->row(k, t_s, "physics", "agent_exit", name,
-                   reason + (id > 0 ? "; zero thrust, joints held" : "; the ROSV stops"));
+                   reason + (id > 0 ? "; zero thrust and joints held" : "; the ROSV stops"));
     }
     if (recorder_) recorder_->flush();
   }

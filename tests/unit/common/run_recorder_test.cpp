@@ -24,6 +24,21 @@ TEST_F(RunRecorderTest, WritesHeaderAndShortestRoundTripNumbers) {
   EXPECT_EQ(test::read_file(dir_.path() / "truth.csv"), "k,t,name,flag\n3,0.1,v1,1\n-2,1e-300,x,0\n");
 }
 
+TEST_F(RunRecorderTest, FreeTextWithCommasOrQuotesIsQuoted) {
+  {
+    RunRecorder recorder(dir_.path());
+    auto& t = recorder.table("faults", {"k", "description"});
+    t.row(1, "v2 exited; zero thrust, joints held");
+    t.row(2, std::string("a \"quoted\" word"));
+    CsvRow row;
+    row.add(3).add("plain").empty();
+    recorder.table("cells", {"a", "b", "c"}).row_cells(row.cells());
+  }
+  EXPECT_EQ(test::read_file(dir_.path() / "faults.csv"),
+            "k,description\n1,\"v2 exited; zero thrust, joints held\"\n2,\"a \"\"quoted\"\" word\"\n");
+  EXPECT_EQ(test::read_file(dir_.path() / "cells.csv"), "a,b,c\n3,plain,\n");
+}
+
 TEST_F(RunRecorderTest, RowOfTheWrongWidthIsRefused) {
   RunRecorder recorder(dir_.path());
   auto& t = recorder.table("a", {"x", "y"});

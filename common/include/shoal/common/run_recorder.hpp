@@ -72,7 +72,21 @@ class CsvTable {
 
  private:
   [[noreturn]] void throw_width(size_t got) const;
-  void append(std::string_view text) { line_.append(text); line_ += ','; }
+  // A cell with a comma, quote or line break is quoted (RFC 4180), so free text such as a
+  // fault's description keeps the row's width.
+  void append(std::string_view text) {
+    if (text.find_first_of(",\"\n\r") == std::string_view::npos) {
+      line_.append(text);
+    } else {
+      line_ += '"';
+      for (char c : text) {
+        if (c == '"') line_ += '"';
+        line_ += c;
+      }
+      line_ += '"';
+    }
+    line_ += ',';
+  }
   void append(const std::string& text) { append(std::string_view(text)); }
   void append(const char* text) { append(std::string_view(text)); }
   void append(bool value) { append(std::string_view(value ? "1" : "0")); }
