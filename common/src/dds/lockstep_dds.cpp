@@ -1,8 +1,18 @@
 #include "shoal/common/lockstep_dds.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <ctime>
+#include <numeric>
 #include <thread>
+
+#include "shoal/common/run_folder.hpp"
 
 namespace shoal::lockstep {
 
@@ -89,6 +99,63 @@ std::map<std::string, ProducerId> StartGate::wait_for(const std::vector<std::str
     if (now >= deadline) throw WatchdogExpired("start gate timed out; not ready:" + missing);
     waitset.wait(std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(500)));
   }
+}
+
+// ---- realtime -----------------------------------------------------------------------------
+
+std::int64_t wall_now_ns() {
+  timespec now{};
+  ::clock_gettime(CLOCK_REALTIME, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+}
+
+std::int64_t wall_time_ns(std::int64_t epoch_ns, double t_s) { return epoch_ns + std::llround(t_s * 1e9); }
+
+void sleep_until_wall_ns(std::int64_t wall_ns) {
+  timespec deadline{};
+  deadline.tv_sec = static_cast<time_t>(wall_ns / 1'000'000'000);
+  deadline.tv_nsec = static_cast<long>(wall_ns % 1'000'000'000);
+  // EINTR: a signal woke us early; the deadline is absolute, so sleeping again is exact.
+  while (::clock_nanosleep(CLOCK_REALTIME, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
+  }
+}
+
+LatenessSummary LatenessLog::summary() const {
+  LatenessSummary s;
+  s.count = lateness_ns_.size();
+  if (lateness_ns_.empty()) return s;
+  std::vector<std::int64_t> sorted = lateness_ns_;
+  std::sort(sorted.begin(), sorted.end());
+  const auto ms = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-6; };
+  // Nearest rank: the smallest value with at least p of the samples at or below it.
+  const auto rank = [&](double p) {
+    const auto n = static_cast<double>(sorted.size());
+    const auto index = static_cast<std::size_t>(std::max(std::ceil(p * n), 1.0)) - 1;
+    return ms(sorted[std::min(index, sorted.size() - 1)]);
+  };
+  s.mean_ms = ms(std::accumulate(sorted.begin(), sorted.end(), std::int64_t{0})) / static_cast<double>(sorted.size());
+  s.p50_ms = rank(0.50);
+  s.p99_ms = rank(0.99);
+  s.max_ms = ms(sorted.back());
+  return s;
+}
+
+std::string to_string(const LatenessSummary& s) {
+  return fmt::format("mean {:.3f} ms, p50 {:.3f} ms, p99 {:.3f} ms, max {:.3f} ms over {}", s.mean_ms, s.p50_ms,
+                     s.p99_ms, s.max_ms, s.count);
+}
+
+void write_lateness_json(const std::filesystem::path& file, const std::string& what, const LatenessSummary& summary,
+                         const std::map<std::string, double>& extra) {
+  nlohmann::json j;
+  j["what"] = what;
+  j["count"] = summary.count;
+  j["mean_ms"] = summary.mean_ms;
+  j["p50_ms"] = summary.p50_ms;
+  j["p99_ms"] = summary.p99_ms;
+  j["max_ms"] = summary.max_ms;
+  for (const auto& [key, value] : extra) j[key] = value;
+  write_file_atomically(file, j.dump(2) + "\n");
 }
 
 }  // namespace shoal::lockstep

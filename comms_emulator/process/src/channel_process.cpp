@@ -2,12 +2,17 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "shoal/common/dds.hpp"
@@ -24,12 +29,16 @@ using lockstep::TickIndex;
 // ---- samples in --------------------------------------------------------------------------
 
 // Node positions at t_k: the ROSV's and every vehicle's body (id = producer id = node id).
-std::vector<NodePosition> positions_of(const shoal_msg_GroundTruth& truth, int node_count) {
+// ahead_s > 0 (realtime, which steps the channel before GroundTruth{k} exists): each body
+// moved on by its velocity over ahead_s.
+std::vector<NodePosition> positions_of(const shoal_msg_GroundTruth& truth, int node_count, double ahead_s = 0.0) {
   std::vector<NodePosition> out;
   for (const shoal_msg_BodyState& body : dds::sequence_view(truth.bodies)) {
     if (body.kind != shoal_msg_BODY_ROSV && body.kind != shoal_msg_BODY_VEHICLE) continue;
     if (body.id >= node_count) continue;  // not a node of this scenario's channel
-    out.push_back({body.id, Eigen::Vector3d(body.p_W[0], body.p_W[1], body.p_W[2])});
+    Eigen::Vector3d p_W(body.p_W[0], body.p_W[1], body.p_W[2]);
+    if (ahead_s != 0.0) p_W += ahead_s * dds::to_vector3(body.v_W);
+    out.push_back({body.id, p_W});
   }
   return out;
 }
@@ -151,46 +160,83 @@ void write_fault_event(const dds::Writer<shoal_msg_FaultEvent>& writer, const Fa
   spdlog::log(level, "tick {}: fault {} {}", event.k, event.fault_id, event.description);
 }
 
-}  // namespace
-
-int run_channel_process(const Scenario& scenario, const ProcessOptions& options) {
-  if (scenario.run.mode == RunMode::kRealtime) {
-    // TODO(issue 5, Realtime): publish each delivery once wall time >= epoch + t_rx.
-    throw std::invalid_argument("shoal-comms: run.mode realtime is not implemented yet (lockstep only)");
+// Every command `shoal fault` sent since the last call, in the core's terms.
+std::vector<FaultCommand> take_fault_commands(const dds::Reader<shoal_msg_FaultCommand>& commands, TickIndex k) {
+  std::vector<FaultCommand> out;
+  for (const auto& sample : commands.take()) {
+    if (auto command = to_core(*sample)) {
+      out.push_back(std::move(*command));
+    } else {
+      spdlog::warn("tick {}: FaultCommand {} of unknown kind {} ignored", k, sample->fault_id,
+                   static_cast<int>(sample->kind));
+    }
   }
+  return out;
+}
+
+// Every DDS entity of the channel shell (the same in both modes).
+struct ChannelLinks {
+  explicit ChannelLinks(std::uint32_t domain_id)
+      : participant(domain_id),
+        tick_topic(participant),
+        truth_topic(participant),
+        output_topic(participant),
+        deliveries_topic(participant),
+        command_topic(participant),
+        event_topic(participant),
+        qos(dds::Qos::lockstep()),
+        ticks(participant, tick_topic, qos),
+        truths(participant, truth_topic, qos),
+        outputs(participant, output_topic, qos),
+        commands(participant, command_topic, qos),
+        deliveries_writer(participant, deliveries_topic, qos),
+        event_writer(participant, event_topic, qos),
+        exits(participant) {}
+
+  dds::Participant participant;
+  dds::Topic<shoal_msg_Tick> tick_topic;
+  dds::Topic<shoal_msg_GroundTruth> truth_topic;
+  dds::Topic<shoal_msg_AgentOutput> output_topic;
+  dds::Topic<shoal_msg_ModemDeliveries> deliveries_topic;
+  dds::Topic<shoal_msg_FaultCommand> command_topic;
+  dds::Topic<shoal_msg_FaultEvent> event_topic;
+  dds::Qos qos;
+  dds::Reader<shoal_msg_Tick> ticks;
+  dds::Reader<shoal_msg_GroundTruth> truths;
+  dds::Reader<shoal_msg_AgentOutput> outputs;
+  dds::Reader<shoal_msg_FaultCommand> commands;
+  dds::Writer<shoal_msg_ModemDeliveries> deliveries_writer;
+  dds::Writer<shoal_msg_FaultEvent> event_writer;
+  lockstep::ExitMonitor exits;
+};
+
+// What one channel step leaves behind, the same in both modes: comms.csv rows, FaultEvents
+// (and a flush after any), the recorder's clock.
+void record_step(const ChannelLinks& links, RunRecorder& recorder, CsvTable& comms_csv, const ChannelOutputs& out,
+                 double t_s) {
+  for (const FrameRecord& record : out.records) write_comms_row(comms_csv, record);
+  for (const FaultEventRecord& event : out.fault_events) write_fault_event(links.event_writer, event);
+  if (!out.fault_events.empty()) recorder.flush();
+  recorder.on_time(t_s);
+}
+
+void log_counters(const ChannelCounters& counters, std::uint64_t duplicates, std::uint64_t stale) {
+  spdlog::info("channel done: {} frames submitted, {} sent, {} delivered of {} decisions; {} duplicate and {} "
+               "stale AgentOutput samples refused",
+               counters.frames_submitted, counters.frames_sent, counters.count(Fate::kDelivered),
+               counters.decisions(), duplicates, stale);
+}
+
+// ---- lockstep ------------------------------------------------------------------------------
+
+void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOptions& options,
+                  std::chrono::nanoseconds watchdog) {
   const auto node_count = static_cast<std::uint32_t>(scenario.vehicles.count) + 1;
-  const auto watchdog = std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(options.watchdog_s));
-
-  dds::Participant participant(options.domain_id);
-  dds::Topic<shoal_msg_Tick> tick_topic(participant);
-  dds::Topic<shoal_msg_GroundTruth> truth_topic(participant);
-  dds::Topic<shoal_msg_AgentOutput> output_topic(participant);
-  dds::Topic<shoal_msg_ModemDeliveries> deliveries_topic(participant);
-  dds::Topic<shoal_msg_FaultCommand> command_topic(participant);
-  dds::Topic<shoal_msg_FaultEvent> event_topic(participant);
-  const dds::Qos qos = dds::Qos::lockstep();
-  dds::Reader<shoal_msg_Tick> ticks(participant, tick_topic, qos);
-  dds::Reader<shoal_msg_GroundTruth> truths(participant, truth_topic, qos);
-  dds::Reader<shoal_msg_AgentOutput> outputs(participant, output_topic, qos);
-  dds::Reader<shoal_msg_FaultCommand> commands(participant, command_topic, qos);
-  dds::Writer<shoal_msg_ModemDeliveries> deliveries_writer(participant, deliveries_topic, qos);
-  dds::Writer<shoal_msg_FaultEvent> event_writer(participant, event_topic, qos);
-  lockstep::ExitMonitor exits(participant);
-  lockstep::Barrier<shoal_msg_Tick> tick_barrier(participant, ticks, nullptr, {"Tick", watchdog});
-  lockstep::Barrier<shoal_msg_GroundTruth> truth_barrier(participant, truths, nullptr, {"GroundTruth", watchdog});
-  lockstep::Barrier<shoal_msg_AgentOutput> output_barrier(participant, outputs, &exits, {"AgentOutput", watchdog});
-
-  // Step 0: physics and every agent (ROSV + vehicles) on the other ends. FaultCommand comes
-  // from `shoal fault`, which may appear at any time, so it is not waited for.
-  lockstep::StartGate gate(participant, options.name, shoal_msg_NO_PRODUCER, "comms");
-  gate.expect(ticks, 1);
-  gate.expect(truths, 1);
-  gate.expect(outputs, node_count);
-  gate.expect(deliveries_writer, node_count);
-  gate.announce_ready(watchdog);
-  spdlog::info("start gate passed: {} nodes on the {} channel", node_count, to_string(scenario.comms.profile));
-
+  lockstep::Barrier<shoal_msg_Tick> tick_barrier(links.participant, links.ticks, nullptr, {"Tick", watchdog});
+  lockstep::Barrier<shoal_msg_GroundTruth> truth_barrier(links.participant, links.truths, nullptr,
+                                                         {"GroundTruth", watchdog});
+  lockstep::Barrier<shoal_msg_AgentOutput> output_barrier(links.participant, links.outputs, &links.exits,
+                                                          {"AgentOutput", watchdog});
   AcousticChannel channel(scenario);
   RunRecorder recorder(options.run_dir);
   CsvTable& comms_csv = recorder.table("comms", comms_csv_columns());
@@ -200,7 +246,9 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
     const lockstep::LiveSet live(dds::sequence_view(tick.live));
     // Tick 0: nothing can be due yet, so every receiver gets its empty deliveries at once.
     if (k == 0) {
-      for (NodeId dst = 0; dst < node_count; ++dst) write_deliveries(deliveries_writer, k, {.dst = dst, .deliveries = {}});
+      for (NodeId dst = 0; dst < node_count; ++dst) {
+        write_deliveries(links.deliveries_writer, k, {.dst = dst, .deliveries = {}});
+      }
     }
 
     ChannelInputs inputs;
@@ -209,31 +257,279 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
     if (k > 0) {
       for (const auto& output : output_barrier.wait(k - 1, live).samples) append_frames(*output, inputs.frames);
     }
-    for (const auto& sample : commands.take()) {
-      if (auto command = to_core(*sample)) {
-        inputs.fault_commands.push_back(std::move(*command));
-      } else {
-        spdlog::warn("tick {}: FaultCommand {} of unknown kind {} ignored", k, sample->fault_id,
-                     static_cast<int>(sample->kind));
-      }
-    }
+    inputs.fault_commands = take_fault_commands(links.commands, k);
 
     const ChannelOutputs out = channel.step(k, inputs);
     if (k > 0) {
-      for (const ReceiverDeliveries& deliveries : out.deliveries) write_deliveries(deliveries_writer, k, deliveries);
+      for (const ReceiverDeliveries& deliveries : out.deliveries) {
+        write_deliveries(links.deliveries_writer, k, deliveries);
+      }
     }
-    for (const FrameRecord& record : out.records) write_comms_row(comms_csv, record);
-    for (const FaultEventRecord& event : out.fault_events) write_fault_event(event_writer, event);
-    if (!out.fault_events.empty()) recorder.flush();
-    recorder.on_time(tick.t);
+    record_step(links, recorder, comms_csv, out, tick.t);
     if (tick.last) break;
   }
   recorder.flush();
-  const ChannelCounters& counters = channel.counters();
-  spdlog::info("channel done: {} frames submitted, {} sent, {} delivered of {} decisions; {} duplicate and {} "
-               "stale AgentOutput samples refused",
-               counters.frames_submitted, counters.frames_sent, counters.count(Fate::kDelivered),
-               counters.decisions(), output_barrier.duplicates(), output_barrier.stale());
+  log_counters(channel.counters(), output_barrier.duplicates(), output_barrier.stale());
+}
+
+// ---- realtime ------------------------------------------------------------------------------
+
+// Settled deliveries waiting for their wall time: each goes out once wall time >= epoch + t_rx,
+// in one ModemDeliveries{dst, k} with the others of its receiver and step that are due by then.
+class DeliveryTimer {
+ public:
+  explicit DeliveryTimer(std::int64_t epoch_ns) : epoch_ns_(epoch_ns) {}
+
+  void add(TickIndex k, const ReceiverDeliveries& deliveries) {
+    for (const Delivery& d : deliveries.deliveries) {
+      queue_.emplace(lockstep::wall_time_ns(epoch_ns_, d.t_rx_s), Pending{k, deliveries.dst, d});
+    }
+  }
+  bool empty() const { return queue_.empty(); }
+  // [ns] wall time of the earliest delivery waiting; @pre !empty()
+  std::int64_t next_due_ns() const { return queue_.begin()->first; }
+
+  // Publishes every delivery due by now; each one's error (publish time − due time) goes to errors.
+  void publish_due(const dds::Writer<shoal_msg_ModemDeliveries>& writer, lockstep::LatenessLog& errors) {
+    const std::int64_t now_ns = lockstep::wall_now_ns();
+    std::map<std::pair<NodeId, TickIndex>, std::pair<ReceiverDeliveries, std::vector<std::int64_t>>> due;
+    const auto end = queue_.upper_bound(now_ns);
+    for (auto it = queue_.begin(); it != end; ++it) {
+      auto& [group, due_ns] = due[{it->second.dst, it->second.k}];
+      group.dst = it->second.dst;
+      group.deliveries.push_back(std::move(it->second.delivery));
+      due_ns.push_back(it->first);
+    }
+    queue_.erase(queue_.begin(), end);
+    for (const auto& [key, group] : due) {
+      write_deliveries(writer, key.second, group.first);
+      const std::int64_t sent_ns = lockstep::wall_now_ns();
+      for (std::int64_t due_ns : group.second) errors.add(sent_ns - due_ns);
+    }
+  }
+
+ private:
+  struct Pending {
+    TickIndex k;
+    NodeId dst;
+    Delivery delivery;
+  };
+  std::int64_t epoch_ns_;
+  std::multimap<std::int64_t, Pending> queue_;  // by due wall time, then arrival
+};
+
+// Realtime (DESIGN.md, "Modes"): the channel consumes GroundTruth and AgentOutputs as they
+// arrive and runs its core one tick ahead of the wall clock, so that a delivery is known before
+// it is due. Step j (deliveries with t_j−1 < t_rx <= t_j) runs as soon as Tick{j−1} and
+// GroundTruth{j−1} are in and every live agent's AgentOutput{j−1} (whose frames leave at t_j),
+// or `output_wait` after t_{j−1} without the missing ones (their frames then leave with the
+// next step, counted as late). The positions of t_j are GroundTruth{j−1}'s moved on by each
+// body's velocity for one tick. Every delivery then goes out at wall time epoch + t_rx; its
+// error (actual publish time − (epoch + t_rx)) is measured, logged and written to
+// <run_dir>/comms_realtime.json. Nothing is published for a receiver with nothing due.
+class RealtimeChannel {
+ public:
+  RealtimeChannel(ChannelLinks& links, const Scenario& scenario, const ProcessOptions& options,
+                  std::chrono::nanoseconds watchdog)
+      : links_(links),
+        node_count_(scenario.vehicles.count + 1),
+        tick_s_(scenario.run.tick_s),
+        output_wait_ns_(std::llround(scenario.run.tick_s * 1e9) / 4),
+        watchdog_(watchdog),
+        channel_(scenario),
+        recorder_(options.run_dir),
+        comms_csv_(recorder_.table("comms", comms_csv_columns())),
+        waitset_(links.participant) {
+    waitset_.attach(links_.ticks.condition(), 1);
+    waitset_.attach(links_.truths.condition(), 2);
+    waitset_.attach(links_.outputs.condition(), 3);
+  }
+
+  void run() {
+    auto last_progress = std::chrono::steady_clock::now();
+    for (;;) {
+      if (take_samples()) last_progress = std::chrono::steady_clock::now();
+      std::optional<std::int64_t> wake_ns;  // a wall time the loop must act at, besides samples
+      while (step_ready(wake_ns)) step();
+      if (timer_) timer_->publish_due(links_.deliveries_writer, errors_);
+      if (finished()) break;
+
+      if (timer_ && !timer_->empty()) wake_ns = wake_ns ? std::min(*wake_ns, timer_->next_due_ns()) : timer_->next_due_ns();
+      const auto waited = std::chrono::steady_clock::now() - last_progress;
+      if (waited >= watchdog_) {
+        throw lockstep::WatchdogExpired("realtime channel: no Tick, GroundTruth or AgentOutput for " +
+                                        std::to_string(std::chrono::duration_cast<std::chrono::seconds>(waited).count()) +
+                                        " s (next step " + std::to_string(next_step_) + ")");
+      }
+      std::chrono::nanoseconds timeout = std::min<std::chrono::nanoseconds>(std::chrono::milliseconds(500),
+                                                                            watchdog_ - waited);
+      if (wake_ns) {
+        // The waitset wakes within tens of µs; the last stretch is an exact absolute sleep.
+        constexpr std::int64_t kSleepExactly_ns = 300'000;
+        const std::int64_t remaining_ns = *wake_ns - lockstep::wall_now_ns();
+        if (remaining_ns <= kSleepExactly_ns) {
+          lockstep::sleep_until_wall_ns(*wake_ns);
+          continue;
+        }
+        timeout = std::min<std::chrono::nanoseconds>(timeout, std::chrono::nanoseconds(remaining_ns - kSleepExactly_ns));
+      }
+      waitset_.wait(timeout);
+    }
+    recorder_.flush();
+    log_counters(channel_.counters(), 0, stale_outputs_);
+    const lockstep::LatenessSummary summary = errors_.summary();
+    spdlog::info("realtime delivery error (publish − (epoch + t_rx)): {}; {} steps, {} AgentOutputs late for their "
+                 "step",
+                 lockstep::to_string(summary), next_step_, late_outputs_);
+    if (!recorder_.run_dir().empty()) {
+      lockstep::write_lateness_json(
+          recorder_.run_dir() / "comms_realtime.json",
+          "delivery error: wall time a delivery was published minus epoch + t_rx", summary,
+          {{"steps", static_cast<double>(next_step_)},
+           {"late_outputs", static_cast<double>(late_outputs_)},
+           {"output_wait_ms", static_cast<double>(output_wait_ns_) * 1e-6},
+           {"tick_s", tick_s_}});
+    }
+  }
+
+ private:
+  struct TickInfo {
+    lockstep::LiveSet live;
+    bool last = false;
+  };
+
+  // Takes whatever has arrived; returns whether anything did.
+  bool take_samples() {
+    bool any = false;
+    for (auto& tick : links_.ticks.take()) {
+      any = true;
+      if (!timer_) {
+        epoch_ns_ = tick->wall_epoch_ns;
+        timer_.emplace(epoch_ns_);
+      }
+      if (tick->last) last_tick_ = tick->k;
+      ticks_[tick->k] = {lockstep::LiveSet(dds::sequence_view(tick->live)), tick->last};
+    }
+    for (auto& truth : links_.truths.take()) {
+      any = true;
+      if (!truth_ || truth->k > (*truth_)->k) truth_ = std::move(truth);
+    }
+    for (auto& output : links_.outputs.take()) {
+      any = true;
+      auto& newest = newest_output_[output->id];
+      newest = std::max(newest, static_cast<std::int64_t>(output->k));
+      pending_outputs_.push_back(std::move(output));
+    }
+    return any;
+  }
+
+  // Whether step next_step_ can run now; sets wake_ns when only the agents' outputs are
+  // missing (the step runs without them at that wall time).
+  bool step_ready(std::optional<std::int64_t>& wake_ns) const {
+    const TickIndex j = next_step_;
+    if (!timer_ || !truth_) return false;
+    if (last_tick_ && j > *last_tick_) return false;
+    if (j == 0) return true;
+    const auto tick = ticks_.find(j - 1);
+    if (tick == ticks_.end() || (*truth_)->k < j - 1) return false;
+    const bool outputs_in = std::all_of(tick->second.live.ids().begin(), tick->second.live.ids().end(),
+                                        [&](lockstep::ProducerId id) {
+                                          const auto it = newest_output_.find(id);
+                                          return it != newest_output_.end() && it->second >= j - 1;
+                                        });
+    if (outputs_in) return true;
+    const std::int64_t give_up_ns = lockstep::wall_time_ns(epoch_ns_, (j - 1) * tick_s_) + output_wait_ns_;
+    if (lockstep::wall_now_ns() >= give_up_ns) return true;
+    wake_ns = give_up_ns;
+    return false;
+  }
+
+  void step() {
+    const TickIndex j = next_step_;
+    const double t_j = j * tick_s_;
+    const shoal_msg_GroundTruth& truth = **truth_;
+    ChannelInputs inputs;
+    inputs.positions = positions_of(truth, node_count_, t_j - truth.t);
+    if (j > 0) take_frames(j, inputs.frames);
+    inputs.fault_commands = take_fault_commands(links_.commands, j);
+    const ChannelOutputs out = channel_.step(j, inputs);
+    for (const ReceiverDeliveries& deliveries : out.deliveries) timer_->add(j, deliveries);
+    record_step(links_, recorder_, comms_csv_, out, t_j);
+    ticks_.erase(ticks_.begin(), ticks_.lower_bound(j));
+    ++next_step_;
+  }
+
+  // The frames of every live agent's AgentOutput of tick j−1 or earlier (an earlier one came
+  // too late for its own step), by producer then tick; later ones wait for their step.
+  void take_frames(TickIndex j, std::vector<ModemFrame>& frames) {
+    const lockstep::LiveSet& live = ticks_.at(j - 1).live;
+    std::vector<const shoal_msg_AgentOutput*> due;
+    for (const auto& output : pending_outputs_) {
+      if (output->k > j - 1) continue;
+      if (!live.contains(output->id)) {
+        ++stale_outputs_;
+        continue;
+      }
+      if (output->k < j - 1) ++late_outputs_;
+      due.push_back(&*output);
+    }
+    std::stable_sort(due.begin(), due.end(), [](const shoal_msg_AgentOutput* a, const shoal_msg_AgentOutput* b) {
+      return std::tie(a->id, a->k) < std::tie(b->id, b->k);
+    });
+    for (const shoal_msg_AgentOutput* output : due) append_frames(*output, frames);
+    std::erase_if(pending_outputs_, [&](const dds::Owned<shoal_msg_AgentOutput>& o) { return o->k <= j - 1; });
+  }
+
+  // The last tick has been stepped and every delivery it settled is out.
+  bool finished() const { return last_tick_ && next_step_ > *last_tick_ && timer_ && timer_->empty(); }
+
+  ChannelLinks& links_;
+  const int node_count_;
+  const double tick_s_;
+  const std::int64_t output_wait_ns_;
+  const std::chrono::nanoseconds watchdog_;
+  AcousticChannel channel_;
+  RunRecorder recorder_;
+  CsvTable& comms_csv_;
+  dds::WaitSet waitset_;
+
+  std::int64_t epoch_ns_ = 0;
+  std::optional<DeliveryTimer> timer_;  // from the first Tick, which carries the epoch
+  std::map<TickIndex, TickInfo> ticks_;
+  std::optional<TickIndex> last_tick_;
+  std::optional<dds::Owned<shoal_msg_GroundTruth>> truth_;  // the newest
+  std::vector<dds::Owned<shoal_msg_AgentOutput>> pending_outputs_;
+  std::map<lockstep::ProducerId, std::int64_t> newest_output_;  // producer → newest k received
+  TickIndex next_step_ = 0;
+  std::uint64_t late_outputs_ = 0;
+  std::uint64_t stale_outputs_ = 0;
+  lockstep::LatenessLog errors_;
+};
+
+}  // namespace
+
+int run_channel_process(const Scenario& scenario, const ProcessOptions& options) {
+  const auto node_count = static_cast<std::uint32_t>(scenario.vehicles.count) + 1;
+  const auto watchdog = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(options.watchdog_s));
+  ChannelLinks links(options.domain_id);
+
+  // Step 0: physics and every agent (ROSV + vehicles) on the other ends. FaultCommand comes
+  // from `shoal fault`, which may appear at any time, so it is not waited for.
+  lockstep::StartGate gate(links.participant, options.name, shoal_msg_NO_PRODUCER, "comms");
+  gate.expect(links.ticks, 1);
+  gate.expect(links.truths, 1);
+  gate.expect(links.outputs, node_count);
+  gate.expect(links.deliveries_writer, node_count);
+  gate.announce_ready(watchdog);
+  spdlog::info("start gate passed: {} nodes on the {} channel; {}", node_count, to_string(scenario.comms.profile),
+               to_string(scenario.run.mode));
+
+  if (scenario.run.mode == RunMode::kRealtime) {
+    RealtimeChannel(links, scenario, options, watchdog).run();
+  } else {
+    run_lockstep(links, scenario, options, watchdog);
+  }
   return 0;
 }
 

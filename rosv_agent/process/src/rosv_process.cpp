@@ -6,68 +6,129 @@
 #include "shoal/rosv/rosv_messages.hpp"
 
 namespace shoal::rosv {
+namespace {
 
-uint32_t run_rosv_process(const Scenario& scenario, const RosvProcessOptions& options) {
-  const lockstep::ProducerId id = kRosvNodeId;
-  // The USBL tracks the reference vehicle (vehicles.reference is its index; producer id = index + 1).
-  const auto reference_id = static_cast<uint16_t>(scenario.vehicles.reference + 1);
-  RosvAgent agent(scenario, options.codec);
+// Every DDS entity of the ROSV shell (the same in both modes).
+struct RosvLinks {
+  explicit RosvLinks(std::uint32_t domain_id)
+      : participant(domain_id),
+        tick_topic(participant),
+        sensor_topic(participant),
+        delivery_topic(participant),
+        output_topic(participant),
+        ticks(participant, tick_topic, dds::Qos::lockstep()),
+        sensors(participant, sensor_topic, dds::Qos::lockstep()),
+        deliveries(participant, delivery_topic, dds::Qos::lockstep()),
+        outputs(participant, output_topic, dds::Qos::lockstep()) {}
 
-  dds::Participant participant(options.domain_id);
-  dds::Topic<shoal_msg_Tick> tick_topic(participant);
-  dds::Topic<shoal_msg_RosvSensors> sensor_topic(participant);
-  dds::Topic<shoal_msg_ModemDeliveries> delivery_topic(participant);
-  dds::Topic<shoal_msg_AgentOutput> output_topic(participant);
-  dds::Reader<shoal_msg_Tick> ticks(participant, tick_topic, dds::Qos::lockstep());
-  dds::Reader<shoal_msg_RosvSensors> sensors(participant, sensor_topic, dds::Qos::lockstep());
-  dds::Reader<shoal_msg_ModemDeliveries> deliveries(participant, delivery_topic, dds::Qos::lockstep());
-  dds::Writer<shoal_msg_AgentOutput> outputs(participant, output_topic, dds::Qos::lockstep());
+  dds::Participant participant;
+  dds::Topic<shoal_msg_Tick> tick_topic;
+  dds::Topic<shoal_msg_RosvSensors> sensor_topic;
+  dds::Topic<shoal_msg_ModemDeliveries> delivery_topic;
+  dds::Topic<shoal_msg_AgentOutput> output_topic;
+  dds::Reader<shoal_msg_Tick> ticks;
+  dds::Reader<shoal_msg_RosvSensors> sensors;
+  dds::Reader<shoal_msg_ModemDeliveries> deliveries;
+  dds::Writer<shoal_msg_AgentOutput> outputs;
+};
 
+// The ROSV core's sensor inputs of one tick. A fix of another vehicle is not one of the
+// reference: refused as if it had dropped out (warned once).
+class SensorInput {
+ public:
+  explicit SensorInput(const Scenario& scenario)
+      // The USBL tracks the reference vehicle (vehicles.reference is its index; producer id = index + 1).
+      : reference_id_(static_cast<uint16_t>(scenario.vehicles.reference + 1)) {}
+
+  RosvSensorSample operator()(lockstep::TickIndex k, const shoal_msg_RosvSensors& sample) {
+    RosvSensorSample sensors = to_sensor_sample(sample);
+    if (sample.usbl_fresh && sample.usbl_target != reference_id_) {
+      sensors.usbl_fresh = false;
+      if (!warned_usbl_target_) {
+        spdlog::warn("tick {}: USBL fix of producer {} refused: the reference vehicle is producer {}", k,
+                     sample.usbl_target, reference_id_);
+        warned_usbl_target_ = true;
+      }
+    }
+    return sensors;
+  }
+
+ private:
+  uint16_t reference_id_;
+  bool warned_usbl_target_ = false;
+};
+
+uint32_t run_lockstep(RosvAgent& agent, const RosvLinks& links, const Scenario& scenario,
+                      const RosvProcessOptions& options) {
   // Physics and the channel are infrastructure, not producers in the live set: waiting for
   // them needs no exit monitor; the watchdog ends a wait on a dead one. RosvSensors has one
   // producer (physics, 0), and ModemDeliveries{dst 0} is the ROSV's.
-  lockstep::Barrier<shoal_msg_Tick> tick_barrier(participant, ticks, nullptr, {"Tick", options.watchdog});
-  lockstep::Barrier<shoal_msg_RosvSensors> sensor_barrier(participant, sensors, nullptr,
+  lockstep::Barrier<shoal_msg_Tick> tick_barrier(links.participant, links.ticks, nullptr, {"Tick", options.watchdog});
+  lockstep::Barrier<shoal_msg_RosvSensors> sensor_barrier(links.participant, links.sensors, nullptr,
                                                           {"RosvSensors", options.watchdog});
-  lockstep::Barrier<shoal_msg_ModemDeliveries> delivery_barrier(participant, deliveries, nullptr,
+  lockstep::Barrier<shoal_msg_ModemDeliveries> delivery_barrier(links.participant, links.deliveries, nullptr,
                                                                 {"ModemDeliveries", options.watchdog});
-
-  // Step 0: Tick, RosvSensors and ModemDeliveries each have one writer (physics, physics, the
-  // channel); AgentOutput has two readers (physics and the channel).
-  lockstep::StartGate gate(participant, options.name, id, "rosv");
-  gate.expect(ticks, 1);
-  gate.expect(sensors, 1);
-  gate.expect(deliveries, 1);
-  gate.expect(outputs, 2);
-  gate.announce_ready(options.watchdog);
-
   const lockstep::LiveSet physics{0};
-  const lockstep::LiveSet self{id};
-  bool warned_usbl_target = false;
+  const lockstep::LiveSet self{kRosvNodeId};
+  SensorInput sensor_input(scenario);
   for (lockstep::TickIndex k = 0;; ++k) {
     const auto tick = tick_barrier.wait(k, physics);
     const auto sensor_result = sensor_barrier.wait(k, physics);
-    const shoal_msg_RosvSensors& sample = *sensor_result.samples.front();
     RosvInputs inputs;
-    inputs.sensors = to_sensor_sample(sample);
-    // A fix of another vehicle is not one of the reference: refused as if it had dropped out.
-    if (sample.usbl_fresh && sample.usbl_target != reference_id) {
-      inputs.sensors.usbl_fresh = false;
-      if (!warned_usbl_target) {
-        spdlog::warn("tick {}: USBL fix of producer {} refused: the reference vehicle is producer {}", k,
-                     sample.usbl_target, reference_id);
-        warned_usbl_target = true;
-      }
-    }
+    inputs.sensors = sensor_input(k, *sensor_result.samples.front());
     inputs.deliveries = comms::to_deliveries(*delivery_barrier.wait(k, self).samples.front());
     const RosvOutputs out = agent.step(k, inputs);
     const RosvOutputMessage message(k, k * scenario.run.tick_s, out);
-    outputs.write(message.sample());
+    links.outputs.write(message.sample());
     if (tick.samples.front()->last) {
       spdlog::info("{}: last tick {} done", options.name, k);
       return k + 1;
     }
   }
+}
+
+// Realtime (DESIGN.md, "Modes"): on each RosvSensors, with whatever deliveries have arrived.
+uint32_t run_realtime(RosvAgent& agent, const RosvLinks& links, const Scenario& scenario,
+                      const RosvProcessOptions& options) {
+  lockstep::RealtimeFollower<shoal_msg_RosvSensors> follower(links.participant, links.ticks, links.sensors,
+                                                             lockstep::ProducerId{0}, options.watchdog);
+  SensorInput sensor_input(scenario);
+  for (;;) {
+    auto step = follower.next();
+    if (step.skipped > 0) spdlog::debug("{}: {} tick(s) skipped before tick {}", options.name, step.skipped, step.k);
+    RosvInputs inputs;
+    inputs.sensors = sensor_input(step.k, *step.sensors);
+    for (const auto& sample : lockstep::take_of(links.deliveries, kRosvNodeId)) {
+      const auto deliveries = comms::to_deliveries(*sample);
+      inputs.deliveries.insert(inputs.deliveries.end(), deliveries.begin(), deliveries.end());
+    }
+    const RosvOutputs out = agent.step(step.k, inputs);
+    const RosvOutputMessage message(step.k, step.k * scenario.run.tick_s, out);
+    links.outputs.write(message.sample());
+    if (step.last) {
+      spdlog::info("{}: last tick {} done (realtime: {} tick(s) skipped)", options.name, step.k, follower.skipped());
+      return step.k + 1;
+    }
+  }
+}
+
+}  // namespace
+
+uint32_t run_rosv_process(const Scenario& scenario, const RosvProcessOptions& options) {
+  RosvAgent agent(scenario, options.codec);
+  const RosvLinks links(options.domain_id);
+
+  // Step 0: Tick, RosvSensors and ModemDeliveries each have one writer (physics, physics, the
+  // channel); AgentOutput has two readers (physics and the channel).
+  lockstep::StartGate gate(links.participant, options.name, kRosvNodeId, "rosv");
+  gate.expect(links.ticks, 1);
+  gate.expect(links.sensors, 1);
+  gate.expect(links.deliveries, 1);
+  gate.expect(links.outputs, 2);
+  gate.announce_ready(options.watchdog);
+
+  return scenario.run.mode == RunMode::kRealtime ? run_realtime(agent, links, scenario, options)
+                                                 : run_lockstep(agent, links, scenario, options);
 }
 
 }  // namespace shoal::rosv

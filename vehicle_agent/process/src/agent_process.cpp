@@ -6,37 +6,41 @@
 #include "shoal/vehicle/agent_messages.hpp"
 
 namespace shoal::vehicle {
+namespace {
 
-uint32_t run_agent_process(const Scenario& scenario, const AgentProcessOptions& options) {
-  const auto id = static_cast<lockstep::ProducerId>(options.id);
-  VehicleAgent agent(scenario, options.id - 1, options.agent);
+// Every DDS entity of the agent shell (the same in both modes).
+struct AgentLinks {
+  explicit AgentLinks(std::uint32_t domain_id)
+      : participant(domain_id),
+        tick_topic(participant),
+        sensor_topic(participant),
+        delivery_topic(participant),
+        output_topic(participant),
+        ticks(participant, tick_topic, dds::Qos::lockstep()),
+        sensors(participant, sensor_topic, dds::Qos::lockstep()),
+        deliveries(participant, delivery_topic, dds::Qos::lockstep()),
+        outputs(participant, output_topic, dds::Qos::lockstep()) {}
 
-  dds::Participant participant(options.domain_id);
-  dds::Topic<shoal_msg_Tick> tick_topic(participant);
-  dds::Topic<shoal_msg_SensorFrame> sensor_topic(participant);
-  dds::Topic<shoal_msg_ModemDeliveries> delivery_topic(participant);
-  dds::Topic<shoal_msg_AgentOutput> output_topic(participant);
-  dds::Reader<shoal_msg_Tick> ticks(participant, tick_topic, dds::Qos::lockstep());
-  dds::Reader<shoal_msg_SensorFrame> sensors(participant, sensor_topic, dds::Qos::lockstep());
-  dds::Reader<shoal_msg_ModemDeliveries> deliveries(participant, delivery_topic, dds::Qos::lockstep());
-  dds::Writer<shoal_msg_AgentOutput> outputs(participant, output_topic, dds::Qos::lockstep());
+  dds::Participant participant;
+  dds::Topic<shoal_msg_Tick> tick_topic;
+  dds::Topic<shoal_msg_SensorFrame> sensor_topic;
+  dds::Topic<shoal_msg_ModemDeliveries> delivery_topic;
+  dds::Topic<shoal_msg_AgentOutput> output_topic;
+  dds::Reader<shoal_msg_Tick> ticks;
+  dds::Reader<shoal_msg_SensorFrame> sensors;
+  dds::Reader<shoal_msg_ModemDeliveries> deliveries;
+  dds::Writer<shoal_msg_AgentOutput> outputs;
+};
 
+uint32_t run_lockstep(VehicleAgent& agent, const AgentLinks& links, lockstep::ProducerId id,
+                      const AgentProcessOptions& options) {
   // Physics and the channel are infrastructure, not producers in the live set: waiting for
   // them needs no exit monitor; the watchdog ends a wait on a dead one.
-  lockstep::Barrier<shoal_msg_Tick> tick_barrier(participant, ticks, nullptr, {"Tick", options.watchdog});
-  lockstep::Barrier<shoal_msg_SensorFrame> sensor_barrier(participant, sensors, nullptr, {"SensorFrame", options.watchdog});
-  lockstep::Barrier<shoal_msg_ModemDeliveries> delivery_barrier(participant, deliveries, nullptr,
+  lockstep::Barrier<shoal_msg_Tick> tick_barrier(links.participant, links.ticks, nullptr, {"Tick", options.watchdog});
+  lockstep::Barrier<shoal_msg_SensorFrame> sensor_barrier(links.participant, links.sensors, nullptr,
+                                                          {"SensorFrame", options.watchdog});
+  lockstep::Barrier<shoal_msg_ModemDeliveries> delivery_barrier(links.participant, links.deliveries, nullptr,
                                                                 {"ModemDeliveries", options.watchdog});
-
-  // Step 0: Tick, SensorFrame and ModemDeliveries each have one writer (physics, physics, the
-  // channel); AgentOutput has two readers (physics and the channel).
-  lockstep::StartGate gate(participant, options.name, id, "vehicle");
-  gate.expect(ticks, 1);
-  gate.expect(sensors, 1);
-  gate.expect(deliveries, 1);
-  gate.expect(outputs, 2);
-  gate.announce_ready(options.watchdog);
-
   const lockstep::LiveSet self{id};
   for (lockstep::TickIndex k = 0;; ++k) {
     const auto tick = tick_barrier.wait(k, lockstep::LiveSet{0});
@@ -45,12 +49,56 @@ uint32_t run_agent_process(const Scenario& scenario, const AgentProcessOptions& 
     inputs.deliveries = to_deliveries(*delivery_barrier.wait(k, self).samples.front());
     const VehicleOutputs out = agent.step(k, inputs);
     const AgentOutputMessage message(id, k, out);
-    outputs.write(message.sample());
+    links.outputs.write(message.sample());
     if (tick.samples.front()->last) {
       spdlog::info("{}: last tick {} done", options.name, k);
       return k + 1;
     }
   }
+}
+
+// Realtime (DESIGN.md, "Modes"): on each SensorFrame, with whatever deliveries have arrived.
+uint32_t run_realtime(VehicleAgent& agent, const AgentLinks& links, lockstep::ProducerId id,
+                      const AgentProcessOptions& options) {
+  lockstep::RealtimeFollower<shoal_msg_SensorFrame> follower(links.participant, links.ticks, links.sensors, id,
+                                                             options.watchdog);
+  for (;;) {
+    auto step = follower.next();
+    if (step.skipped > 0) spdlog::debug("{}: {} tick(s) skipped before tick {}", options.name, step.skipped, step.k);
+    VehicleInputs inputs;
+    inputs.sensors = to_sensors(*step.sensors);
+    for (const auto& sample : lockstep::take_of(links.deliveries, id)) {
+      const auto deliveries = to_deliveries(*sample);
+      inputs.deliveries.insert(inputs.deliveries.end(), deliveries.begin(), deliveries.end());
+    }
+    const VehicleOutputs out = agent.step(step.k, inputs);
+    const AgentOutputMessage message(id, step.k, out);
+    links.outputs.write(message.sample());
+    if (step.last) {
+      spdlog::info("{}: last tick {} done (realtime: {} tick(s) skipped)", options.name, step.k, follower.skipped());
+      return step.k + 1;
+    }
+  }
+}
+
+}  // namespace
+
+uint32_t run_agent_process(const Scenario& scenario, const AgentProcessOptions& options) {
+  const auto id = static_cast<lockstep::ProducerId>(options.id);
+  VehicleAgent agent(scenario, options.id - 1, options.agent);
+  const AgentLinks links(options.domain_id);
+
+  // Step 0: Tick, SensorFrame and ModemDeliveries each have one writer (physics, physics, the
+  // channel); AgentOutput has two readers (physics and the channel).
+  lockstep::StartGate gate(links.participant, options.name, id, "vehicle");
+  gate.expect(links.ticks, 1);
+  gate.expect(links.sensors, 1);
+  gate.expect(links.deliveries, 1);
+  gate.expect(links.outputs, 2);
+  gate.announce_ready(options.watchdog);
+
+  return scenario.run.mode == RunMode::kRealtime ? run_realtime(agent, links, id, options)
+                                                 : run_lockstep(agent, links, id, options);
 }
 
 }  // namespace shoal::vehicle

@@ -11,7 +11,11 @@ void Barrier<T>::note_refused(typename SampleCollector<dds::Owned<T>>::Admission
   if (admission == SampleCollector<dds::Owned<T>>::Admission::duplicate) {
     spdlog::error("{} barrier: a second sample for one (producer, tick) was refused", options_.what);
   } else {
-    spdlog::info("{} barrier: a sample for a tick already handed over was dropped", options_.what);
+    // The first one is worth a line; the rest are counted (stale()), not logged one by one.
+    if (collector_.stale() == 1) {
+      spdlog::info("{} barrier: a sample for a tick already handed over was dropped (further ones are counted)",
+                   options_.what);
+    }
   }
 }
 

@@ -8,10 +8,18 @@
 
 namespace shoal::comms {
 
-// Runs the channel in lockstep until the Tick with last = true; returns the exit code (0 after
-// the last tick). Passes the start gate first: Ready once the Tick and GroundTruth readers see
-// one writer each, the AgentOutput reader one writer per agent (ROSV + vehicles) and the
+// Runs the channel until the Tick with last = true; returns the exit code (0 after the last
+// tick). Passes the start gate first: Ready once the Tick and GroundTruth readers see one
+// writer each, the AgentOutput reader one writer per agent (ROSV + vehicles) and the
 // ModemDeliveries writer one reader per agent.
+//
+// run.mode realtime (DESIGN.md, "Modes"): the core runs one tick ahead of the wall clock on
+// the samples as they arrive — step j once Tick{j−1}, GroundTruth{j−1} (its positions moved on
+// by each body's velocity to t_j) and every live AgentOutput{j−1} are in, or a quarter tick
+// after t_{j−1} without the missing outputs — and each delivery is published once wall time
+// >= epoch + t_rx (the epoch from Tick). The delivery error (publish wall time − (epoch + t_rx))
+// is logged and written to <run_dir>/comms_realtime.json (count, mean_ms, p50_ms, p99_ms,
+// max_ms).
 // @throws DdsError, lockstep::WatchdogExpired, std::invalid_argument (a malformed sample)
 int run_channel_process(const Scenario& scenario, const ProcessOptions& options);
 

@@ -5,6 +5,15 @@
 // vehicle, RosvSensors, GroundTruth; then every live AgentOutput{k} (the barrier, sorted by
 // producer) → PhysicsCore::finish_tick. A ProcessExit of an agent shrinks the live set from the
 // next tick; the channel's FaultEvents go to faults.csv. After the tick with `last` it returns.
+//
+// run.mode realtime (DESIGN.md, "Modes"): after the start gate it takes a wall epoch
+// (CLOCK_REALTIME) and publishes Tick{k} (carrying the epoch) and the tick's samples at wall
+// time epoch + t_k, on absolute deadlines. It waits for nobody: [t_k, t_{k+1}] is integrated
+// with the newest AgentOutput each agent has published by then (older ticks' outputs are
+// reused; an agent that has sent none yet is held), as soon as every live agent's output of
+// tick k is in or when the integration must start to make the next deadline. The lateness of
+// every Tick (the control-period jitter) is logged and written to <run_dir>/realtime_jitter.json
+// (count, mean_ms, p50_ms, p99_ms, max_ms).
 #include <chrono>
 #include <filesystem>
 #include <string>

@@ -2,6 +2,9 @@
 // The DDS shell of shoal-rosv (DESIGN.md, "Time and the lockstep protocol", step 3): for each
 // Tick{k}, once it holds RosvSensors{k} and ModemDeliveries{rosv, k}, it runs the RosvAgent
 // core and publishes one AgentOutput{0, k}; after the Tick with `last` it returns.
+// run.mode realtime (DESIGN.md, "Modes"): on each RosvSensors (they come on wall time) it steps
+// with whatever ModemDeliveries have arrived, possibly none, without waiting; ticks stay in
+// order, and one that was overtaken is skipped for the newest (skips are counted in the log).
 #include <chrono>
 #include <string>
 

@@ -2,6 +2,10 @@
 // The DDS shell of one vehicle agent (DESIGN.md, "Time and the lockstep protocol", step 3):
 // for each Tick{k}, once it holds its SensorFrame{k} and ModemDeliveries{k}, it runs the core
 // and publishes one AgentOutput{id, k}; after the Tick with `last` it returns.
+// run.mode realtime (DESIGN.md, "Modes"): on each SensorFrame (they come on wall time) it
+// steps with whatever ModemDeliveries have arrived, possibly none, without waiting; ticks stay
+// in order, and one that was overtaken before the agent got to it is skipped for the newest
+// (skips are counted in the log).
 #include <chrono>
 #include <string>
 
