@@ -183,8 +183,10 @@ struct ObjectConfig {
   Eigen::Vector3d initial_position_m{0.0, 0.0, 11.0};
   // X_obj_CP_i, one per vehicle, on or in the box; empty = the four top corners (4 vehicles only)
   std::vector<PoseConfig> connection_points;
-  // X_CP_EE: the gripper frame in the connection point frame, the same for every vehicle
-  PoseConfig grasp;
+  // X_CP_EE: the gripper frame in the connection point frame, the same for every vehicle. The
+  // default turns the gripper 180° about z: the default arm posture (physics default_posture())
+  // ends with EE = Rz(180°) in the arm base, so each vehicle starts level, facing x_obj.
+  PoseConfig grasp{Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 180.0)};
   bool operator==(const ObjectConfig&) const = default;
 };
 // The four top corners (z_obj = −height/2) in the order (+,+), (+,−), (−,−), (−,+) of (x, y).
