@@ -46,3 +46,19 @@ if(TARGET shoal_rosv_agent_process)
   add_dependencies(integration_rosv_process_test shoal-rosv)
   shoal_integration_test(rosv_process 300 integration_rosv_process_test)
 endif()
+
+# Missions end to end through `shoal run` (issue 6), bash + /usr/bin/python3; each test has its
+# own temp runs dir, bounds every run's wall time below its ctest timeout and leaves no process.
+set(mission_args ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+# The scenario variants validate and differ from paper.yaml only as their headers say.
+shoal_integration_test(mission_scenarios 60 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_scenarios.sh ${mission_args})
+# 20 s of paper.yaml: lockstep, lockstep beside two CPU hogs and inprocess give the same records.
+shoal_integration_test(mission_determinism 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_determinism.sh ${mission_args})
+# SIGKILL to agent v2 at t >= 10 s of a 40 s lockstep run: the run goes on and says so.
+shoal_integration_test(mission_kill_agent 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_kill_agent.sh ${mission_args})
+# 30 s of ideal.yaml inprocess: localisation error below 5 mm.
+shoal_integration_test(mission_ideal 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_ideal.sh ${mission_args})
+# paper.yaml whole: success with |l - l_opt| <= 0.5 m; no_avoidance.yaml (k_O = 0) collides.
+shoal_integration_test(mission_paper 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_paper.sh ${mission_args})
+# 20 s of paper.yaml in realtime at 1x: last tick reached, jitter and delivery error reported.
+shoal_integration_test(realtime_mission 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/realtime_mission.sh ${mission_args})

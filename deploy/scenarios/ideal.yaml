@@ -1,0 +1,57 @@
+# The paper scenario with an ideal acoustic channel and noise-free sensors (issue 6): what is
+# left of the localisation error is one tick of motion plus weld drift (< 5 mm expected).
+# A copy of paper.yaml (the scenario loader has no include) that differs from it only in the
+# `differs:` lines below (each dotted part a shell-style pattern: sensors.*.*sigma* is every
+# sigma key of every sensor); the test integration.mission_scenarios checks that against
+# paper.yaml's resolved values, so keep them true when either file changes.
+# differs: comms.profile=ideal
+# differs: sensors.*.dropout=0
+# differs: sensors.*.*sigma*=0
+# differs: sensors.*.*bias*=0
+name: ideal
+seed: 1
+run:
+  tick_s: 0.02
+  duration_s: 420        # the object passes the obstacle at ~300 s; 60 s to get back on track, margin
+vehicles:
+  count: 4
+  hull:
+    net_buoyancy_n: 12.5   # each I-AUV trimmed 12.5 N light: the four carry the object's 50 N wet weight
+object:
+  size_m: [3.0, 2.0, 0.3]
+  initial_position_m: [0.0, 0.0, 11.0]
+  grasp:                 # the default arm posture ends with EE = Rz(180 deg) in B: vehicles face the track
+    position_m: [0, 0, 0]
+    rpy_deg: [0, 0, 180]
+obstacles:
+  # 1.85 m off the track (the undeflected object, 1 m half-width, overlaps it by 0.15 m) and
+  # 0.3 m below the object's centre plane; see docs/scenario.md for why not 1 m.
+  - {center_m: [40.0, 1.85, 11.3], diameter_m: 2.0}
+track:
+  waypoints_m: [[0, 0], [80, 0]]
+  speed_mps: 0.15
+potentials:                # eq. 24
+  R: 5
+  k_s: 10
+  k_p: 0.1
+  d_c: 2
+  k_c: 1.5
+  ws_max: 0.8
+  k_ws: 99.5
+  k_ra: 100.5
+  d_o: 16
+  k_o: 10
+sensors:                 # ideal: no noise, bias or dropout (paper.yaml: the defaults)
+  imu: {dropout: 0, orientation_sigma_deg: 0, orientation_bias_deg: 0,
+        angular_rate_sigma_dps: 0, angular_rate_bias_dps: 0}
+  dvl: {dropout: 0, sigma_mps: 0, bias_mps: 0}
+  depth: {dropout: 0, sigma_m: 0, bias_m: 0}
+  joints: {dropout: 0, sigma_deg: 0, bias_deg: 0}
+  obstacle: {dropout: 0, sigma_m: 0, bias_m: 0}
+  gps: {dropout: 0, sigma_m: 0, bias_m: 0}
+  heading: {dropout: 0, sigma_deg: 0, bias_deg: 0}
+  usbl: {dropout: 0, sigma_m: 0, sigma_per_range: 0, bias_m: 0}
+comms:
+  profile: ideal          # ideal: paper.yaml has whoi_psk_490
+metrics:
+  epsilon_m: 0.6

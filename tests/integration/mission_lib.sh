@@ -1,0 +1,71 @@
+# shellcheck shell=bash
+# Shared by the mission_*.sh tests (sourced, not run): a temp work dir per test, `shoal run`
+# with a wall-clock bound, and a clean-up that leaves no process of the test behind.
+# The sourcing script sets `bin` (build/bin) and `src` (the source tree) first.
+
+work=$(mktemp -d "${TMPDIR:-/tmp}/shoal-mission.XXXXXX")
+hog_pids=()
+
+# Every process whose command line names the work dir was started by this test (`shoal run`
+# gets --runs-dir inside it; its children get --scenario and --run-dir inside it).
+test_pids() { pgrep -f -- "$work" || true; }
+
+# start_hogs N: N busy loops, the "CPU hog running beside" a run.
+start_hogs() {
+  for _ in $(seq "$1"); do
+    sh -c 'while :; do :; done' &
+    hog_pids+=($!)
+  done
+}
+
+stop_hogs() {
+  local pid
+  for pid in "${hog_pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
+  for pid in "${hog_pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+  hog_pids=()
+}
+
+mission_cleanup() {
+  stop_hogs
+  # A failed or timed-out test may leave a run behind: end what this test started, by pid,
+  # again while a supervisor was still starting children when it was killed.
+  local left pass
+  for pass in 1 2 3; do
+    mapfile -t left < <(test_pids)
+    [ "${#left[@]}" -gt 0 ] || break
+    echo "clean-up ($pass): ending leftover processes ${left[*]}" >&2
+    kill -KILL "${left[@]}" 2>/dev/null || true
+    sleep 0.2
+  done
+  rm -rf "$work"
+}
+trap mission_cleanup EXIT
+trap 'exit 130' INT TERM
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# run_mission LABEL TIMEOUT_S ARGS...: `shoal run ARGS --runs-dir $work/LABEL` under a
+# wall-clock bound (SIGTERM, which tears the run down, then SIGKILL 10 s later), its output in
+# $work/LABEL.log. Sets run_rc, run_dir and run_wall_s; prints the wall time.
+run_mission() {
+  local label=$1 limit=$2
+  shift 2
+  mkdir -p "$work/$label"
+  local t0 t1
+  t0=$(date +%s.%N)
+  run_rc=0
+  timeout -k 10 "$limit" "$bin/shoal" run "$@" --runs-dir "$work/$label" >"$work/$label.log" 2>&1 || run_rc=$?
+  t1=$(date +%s.%N)
+  run_wall_s=$(awk "BEGIN { print $t1 - $t0 }")
+  run_dir=$(find_run_dir "$work/$label") || { show_log "$work/$label.log"; fail "$label: no run folder"; }
+  printf '%s: exit %s, wall time %.1f s\n' "$label" "$run_rc" "$run_wall_s"
+}
+
+# find_run_dir RUNS_DIR: the one run folder `shoal run` created there.
+find_run_dir() {
+  local dirs=("$1"/*/)
+  [ "${#dirs[@]}" -eq 1 ] && [ -d "${dirs[0]}" ] || { echo "no single run folder in $1" >&2; return 1; }
+  echo "${dirs[0]%/}"
+}
+
+show_log() { echo "--- $1 (last 40 lines)" >&2; tail -n 40 "$1" >&2; }

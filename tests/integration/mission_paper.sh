@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The paper scenario's outcome (issue 6, "What it must show"): paper.yaml ends with success and
+# |l − l_opt| <= 0.5 m; no_avoidance.yaml (k_O = 0) ends with a contact, so the avoidance is
+# real. Both run whole (420 s simulated) in `inprocess`, which gives the same records as
+# `lockstep` bit for bit (mission_determinism checks that on a shorter run); `deploy/shoal demo`
+# runs the same scenario in lockstep.
+# Usage: mission_paper.sh BUILD/bin SOURCE_DIR
+set -euo pipefail
+bin=$1
+src=$2
+# shellcheck source=mission_lib.sh
+. "$src/tests/integration/mission_lib.sh"
+
+run_mission paper 240 "$src/deploy/scenarios/paper.yaml" --mode inprocess
+[ "$run_rc" -eq 0 ] || { show_log "$work/paper.log"; fail "the paper run exited $run_rc"; }
+paper_dir=$run_dir
+run_mission no_avoidance 240 "$src/deploy/scenarios/no_avoidance.yaml" --mode inprocess
+[ "$run_rc" -eq 0 ] || { show_log "$work/no_avoidance.log"; fail "the no_avoidance run exited $run_rc"; }
+baseline_dir=$run_dir
+
+/usr/bin/python3 - "$paper_dir" "$baseline_dir" <<'PY'
+import json, os, sys
+paper = json.load(open(os.path.join(sys.argv[1], "metrics.json")))
+baseline = json.load(open(os.path.join(sys.argv[2], "metrics.json")))
+print(f"paper: success {paper['success']}, l = {paper['l']:.3f} m, l_opt = {paper['l_opt']:.3f} m, "
+      f"delta = {paper['delta']:.3f} m, object clearance {paper['clearance']['object_obstacle_m']:.3f} m, "
+      f"reasons {paper['failure_reasons']}")
+print(f"no_avoidance: success {baseline['success']}, contacts {baseline['contacts']['count']}, "
+      f"reasons {baseline['failure_reasons']}")
+assert paper["success"] is True, f"paper.yaml did not succeed: {paper['failure_reasons']}"
+assert paper["delta"] <= 0.5, f"|l - l_opt| = {paper['delta']:.3f} m > 0.5 m"
+for name in ("report.md", "trajectories.png", "lateral_error.png", "localisation_error.png", "comms_timeline.png"):
+    path = os.path.join(sys.argv[1], name)
+    assert os.path.getsize(path) > 0, f"{name} missing or empty"
+assert baseline["contacts"]["count"] > 0, "no_avoidance.yaml ended without a contact: the obstacle is not in the way"
+assert baseline["success"] is False
+print("ok")
+PY

@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# The scenario variants of issue 6 (ideal, slow_modem, no_avoidance) are copies of paper.yaml,
+# since the scenario loader has no include. Each must validate, be named after its file, and
+# differ from paper.yaml only in what its `# differs: KEY=VALUE` header lines say: the
+# resolved scenario of the variant (`shoal validate`, every default and derived value filled
+# in) must equal paper.yaml's resolved with exactly those keys set (`--set`), name aside. So
+# paper.yaml can be recalibrated without the variants silently keeping its old values.
+# A KEY's dotted parts are shell-style patterns over paper.yaml's resolved keys
+# (sensors.*.*sigma* is every sigma of every sensor); each must match at least one key.
+# Usage: mission_scenarios.sh BUILD/bin SOURCE_DIR
+set -euo pipefail
+bin=$1
+src=$2
+scenarios=$src/deploy/scenarios
+
+for variant in ideal slow_modem no_avoidance; do
+  "$bin/shoal" validate "$scenarios/$variant.yaml" -q || { echo "FAIL: $variant.yaml does not validate"; exit 1; }
+done
+
+exec /usr/bin/python3 - "$bin/shoal" "$scenarios" ideal slow_modem no_avoidance <<'EOF'
+import fnmatch, re, subprocess, sys
+import yaml
+
+shoal, scenarios, variants = sys.argv[1], sys.argv[2], sys.argv[3:]
+paper_file = f"{scenarios}/paper.yaml"
+
+def resolved(file, sets=()):
+    args = [shoal, "validate", file]
+    for s in sets:
+        args += ["--set", s]
+    out = subprocess.run(args, capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"FAIL: shoal validate {file} {' '.join(sets)}: exit {out.returncode}\n{out.stderr}")
+    return yaml.safe_load(out.stdout)
+
+def leaves(node, prefix=()):
+    """Every scalar of a resolved scenario as (dotted key parts, value); list items by index."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from leaves(v, prefix + (str(k),))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from leaves(v, prefix + (str(i),))
+    else:
+        yield prefix, node
+
+paper = resolved(paper_file)
+paper_leaves = dict(leaves(paper))
+failures = 0
+for variant in variants:
+    file = f"{scenarios}/{variant}.yaml"
+    header = re.findall(r"^# differs: *([^=\s]+) *= *(\S+) *$", open(file).read(), re.M)
+    if not header:
+        print(f"FAIL: {variant}.yaml has no `# differs: KEY=VALUE` line"); failures += 1; continue
+    sets = []
+    for pattern, value in header:
+        parts = pattern.split(".")
+        keys = [".".join(k) for k in paper_leaves
+                if len(k) == len(parts) and all(fnmatch.fnmatchcase(a, p) for a, p in zip(k, parts))]
+        if not keys:
+            print(f"FAIL: {variant}.yaml: `differs: {pattern}` matches no key of paper.yaml"); failures += 1
+        sets += [f"{k}={value}" for k in sorted(keys)]
+    actual = resolved(file)
+    expected = resolved(paper_file, sets)
+    if actual.get("name") != variant:
+        print(f"FAIL: {variant}.yaml is named {actual.get('name')!r}"); failures += 1
+    actual.pop("name", None)
+    expected.pop("name", None)
+    a, e = dict(leaves(actual)), dict(leaves(expected))
+    drift = sorted(set(a) | set(e))
+    drift = [k for k in drift if a.get(k, "<absent>") != e.get(k, "<absent>")]
+    changed = sorted(".".join(k) for k in a if k in paper_leaves and a[k] != paper_leaves[k])
+    if drift:
+        failures += 1
+        print(f"FAIL: {variant}.yaml differs from paper.yaml beyond its `differs:` lines:")
+        for k in drift:
+            print(f"  {'.'.join(k)}: {variant}.yaml {a.get(k, '<absent>')!r}, "
+                  f"paper.yaml with the differs lines {e.get(k, '<absent>')!r}")
+    else:
+        print(f"ok: {variant}.yaml = paper.yaml + {', '.join(f'{p}={v}' for p, v in header)} "
+              f"({len(sets)} keys set; {len(changed)} resolved values differ from paper.yaml's, name aside)")
+sys.exit(1 if failures else 0)
+EOF
