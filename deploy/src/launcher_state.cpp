@@ -46,6 +46,7 @@ json to_json(const InstanceRecord& record) {
           {"restarts", record.restarts},
           {"started_at", optional_json(record.started_at)},
           {"ended_at", optional_json(record.ended_at)},
+          {"max_rss_kb", optional_json(record.max_rss_kb)},
           {"log", record.log.string()},
           {"command", record.command}};
 }
@@ -72,6 +73,7 @@ InstanceRecord record_from(const json& object) {
   record.restarts = object.value("restarts", 0);
   record.started_at = optional_from<double>(object, "started_at");
   record.ended_at = optional_from<double>(object, "ended_at");
+  record.max_rss_kb = optional_from<long>(object, "max_rss_kb");
   record.log = object.value("log", std::string());
   record.command = object.value("command", std::vector<std::string>{});
   return record;
@@ -100,7 +102,10 @@ void write_launcher_state(const std::filesystem::path& file, const LauncherState
   for (const auto& record : state.instances) instances.push_back(to_json(record));
   const json document = {
       {"version", kStateVersion},
-      {"supervisor", {{"pid", state.supervisor_pid}, {"start_ticks", state.supervisor_start_ticks}}},
+      {"supervisor",
+       {{"pid", state.supervisor_pid},
+        {"start_ticks", state.supervisor_start_ticks},
+        {"max_rss_kb", state.supervisor_max_rss_kb}}},
       {"phase", state.phase},
       {"manifest", state.manifest.string()},
       {"run_dir", state.run_dir.string()},
@@ -128,6 +133,7 @@ LauncherState read_launcher_state(const std::filesystem::path& file) {
     LauncherState state;
     state.supervisor_pid = document.at("supervisor").at("pid").get<pid_t>();
     state.supervisor_start_ticks = document.at("supervisor").value("start_ticks", std::uint64_t{0});
+    state.supervisor_max_rss_kb = document.at("supervisor").value("max_rss_kb", 0L);
     state.phase = document.at("phase").get<std::string>();
     state.manifest = document.value("manifest", std::string());
     state.run_dir = document.value("run_dir", std::string());

@@ -58,8 +58,10 @@ class ProgressPrinter {
  private:
   void loop() {
     double printed_t = -1e9;
-    while (!stop_) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    for (int slice = 0; !stop_; ++slice) {
+      // Short slices so stop() returns at once (the run's wall time is taken after it).
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (slice % 25 != 0) continue;
       std::ifstream in(run_dir_ / "progress.json");
       if (!in) continue;
       const nlohmann::json p = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);

@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -208,6 +209,8 @@ struct Supervisor::Impl {
 
   void publish_state() {
     state.updated_at = unix_time_now();
+    rusage self{};
+    if (::getrusage(RUSAGE_SELF, &self) == 0) state.supervisor_max_rss_kb = self.ru_maxrss;
     state.instances.clear();
     for (const auto& runtime : instances) state.instances.push_back(runtime.record);
     {
@@ -317,7 +320,7 @@ struct Supervisor::Impl {
       report(runtime.record.name + " could not be started: " + runtime.spec.binary.string() +
              ": " + std::strerror(error));
       runtime.record.pid = 0;
-      ended(runtime, 0, std::nullopt, /*failed_to_start=*/true);
+      ended(runtime, 0, std::nullopt, /*usage=*/nullptr, /*failed_to_start=*/true);
       return;
     }
     runtime.record.pid = pid;
@@ -342,27 +345,29 @@ struct Supervisor::Impl {
     return nullptr;
   }
 
-  // Reaps every child that has ended. With adopt_orphans every child of this process is ours
-  // (instances and re-parented orphans); otherwise only the instances are waited for.
+  // Reaps every child that has ended, with its resource usage (wait4: the peak RSS). With
+  // adopt_orphans every child of this process is ours (instances and re-parented orphans);
+  // otherwise only the instances are waited for.
   void reap() {
     int status = 0;
+    rusage usage{};
     if (options.adopt_orphans) {
-      for (pid_t pid; (pid = ::waitpid(-1, &status, WNOHANG)) > 0;) {
-        if (Runtime* runtime = find_running(pid)) ended(*runtime, status, pid);
+      for (pid_t pid; (pid = ::wait4(-1, &status, WNOHANG, &usage)) > 0;) {
+        if (Runtime* runtime = find_running(pid)) ended(*runtime, status, pid, &usage);
       }
       return;
     }
     for (auto& runtime : instances) {
       if (runtime.record.status != InstanceStatus::running) continue;
-      if (::waitpid(runtime.record.pid, &status, WNOHANG) == runtime.record.pid) {
-        ended(runtime, status, runtime.record.pid);
+      if (::wait4(runtime.record.pid, &status, WNOHANG, &usage) == runtime.record.pid) {
+        ended(runtime, status, runtime.record.pid, &usage);
       }
     }
   }
 
   // One start ended (or could not happen): record, report, apply the restart policy, tell
-  // the observers.
-  void ended(Runtime& runtime, int wait_status, std::optional<pid_t> pid,
+  // the observers. usage: what wait4 gave for a reaped start (nullptr when none ran).
+  void ended(Runtime& runtime, int wait_status, std::optional<pid_t> pid, const rusage* usage,
              bool failed_to_start = false) {
     auto& record = runtime.record;
     InstanceExit exit;
@@ -386,6 +391,7 @@ struct Supervisor::Impl {
       record.exit_code = exit.exit_code;
     }
     record.ended_at = unix_time_now();
+    if (usage) record.max_rss_kb = std::max(record.max_rss_kb.value_or(0L), usage->ru_maxrss);  // Linux: kB
     runtime.last_end = record.status;
     runtime.last_end_text = failed_to_start ? "could not be started" : exit.describe();
 

@@ -28,3 +28,23 @@ if(TARGET shoal_physics_server_lib)
   add_test(NAME bench.physics_step COMMAND physics_step_bench)
   set_tests_properties(bench.physics_step PROPERTIES LABELS bench TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# The paper scenario end to end (issue 6): real-time factor in inprocess (one core) and
+# lockstep (both cores), the lockstep overhead per tick, peak RSS of every process. The suite
+# runs 20 simulated seconds so it keeps working; docs/performance.md gives the 120 s figures.
+if(TARGET shoal)
+  add_test(NAME bench.mission COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_bench.sh ${CMAKE_BINARY_DIR}/bin 20)
+  set_tests_properties(bench.mission PROPERTIES LABELS bench TIMEOUT 300 RUN_SERIAL TRUE
+    ENVIRONMENT "CYCLONEDDS_URI=file://${SHOAL_DDS_CONFIG}")
+endif()
+
+# shoal-comms over DDS on loopback: frames per second through the process, lockstep, five
+# agents sending MAX_FRAMES_PER_OUTPUT frames a tick (issue 5; target >= 10,000 frames/s).
+if(TARGET shoal-comms)
+  add_executable(comms_process_bench comms_process_bench.cpp)
+  target_link_libraries(comms_process_bench PRIVATE shoal_test_support shoal_common_dds CLI11::CLI11)
+  add_dependencies(comms_process_bench shoal-comms)
+  add_test(NAME bench.comms_process COMMAND comms_process_bench)
+  set_tests_properties(bench.comms_process PROPERTIES LABELS bench TIMEOUT 300 RUN_SERIAL TRUE
+    ENVIRONMENT "CYCLONEDDS_URI=file://${SHOAL_DDS_CONFIG}")
+endif()

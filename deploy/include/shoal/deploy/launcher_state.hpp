@@ -4,7 +4,8 @@
 // atomically (temp file + rename) on every change. Layout (version 1):
 //
 //   { "version": 1,
-//     "supervisor": {"pid": 4242, "start_ticks": 123456},   // start_ticks: /proc/<pid>/stat
+//     "supervisor": {"pid": 4242, "start_ticks": 123456,    // start_ticks: /proc/<pid>/stat
+//                    "max_rss_kb": 14200},                  // its own peak RSS so far [kB]
 //     "phase": "running",             // starting | running | stopping | finished
 //     "manifest": "/abs/run.yaml", "run_dir": "/abs/.shoal", "domain_id": 7,
 //     "grace_period_s": 5.0,
@@ -17,8 +18,16 @@
 //         "start_ticks": 123470,
 //         "exit_code": null, "signal": null, "restarts": 0,
 //         "started_at": 1718000000.5, "ended_at": null,
+//         "max_rss_kb": null,         // peak RSS [kB] (wait4's ru_maxrss), see below
 //         "log": "/abs/.shoal/logs/follower-3.log",
 //         "command": ["/abs/bin/shoal-vehicle", "--id", "3"] } ] }
+//
+// max_rss_kb of an instance is null until one of its starts has been reaped, then the largest
+// ru_maxrss over its starts. Linux carries the spawning process's high-water mark across
+// posix_spawn's exec into the child's ru_maxrss, so the figure is max(the instance's own peak,
+// the supervisor's peak when it started it): a value at or below supervisor.max_rss_kb is only
+// an upper bound of the instance's own peak. Both fields were added within version 1; a file
+// without them reads as null (instances) and 0 (supervisor).
 #include <sys/types.h>
 
 #include <cstdint>
@@ -47,6 +56,8 @@ struct InstanceRecord {
   int restarts = 0;
   std::optional<double> started_at;  // Unix time [s] of the latest start
   std::optional<double> ended_at;    // Unix time [s] of the latest end
+  // [kB] the largest ru_maxrss (wait4) of its reaped starts; unset until one was reaped
+  std::optional<long> max_rss_kb;
   std::filesystem::path log;
   std::vector<std::string> command;
 };
@@ -54,6 +65,7 @@ struct InstanceRecord {
 struct LauncherState {
   pid_t supervisor_pid = 0;
   std::uint64_t supervisor_start_ticks = 0;
+  long supervisor_max_rss_kb = 0;  // [kB] the supervisor's own peak RSS so far; 0 = unknown
   std::string phase = "starting";
   std::filesystem::path manifest;
   std::filesystem::path run_dir;

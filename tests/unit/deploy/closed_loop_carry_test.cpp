@@ -1,0 +1,165 @@
+// Closed-loop carry with the physics (issue 4, "What it must show"): the paper scenario without
+// its obstacle, 60 s, run by the in-process engine (every core: physics, channel, ROSV, four
+// vehicle agents) once with the arm task of DESIGN.md ("The arm": v_e undoes the vehicle's own
+// rotation, ArmTask::kRigidObject) and once with v_e = 0 (ArmTask::kZero: every arm a spring
+// held at its initial posture). From truth.csv, over every vehicle row of every tick: the
+// joint tracking error |q_ref − q| (`q_err_rad`, the worst joint of the vehicle) and the weld
+// force (`weld_force_n`), maximum and RMS; and the object's tilt (max |roll|, |pitch|).
+//
+// Two set-ups, each shared by both runs:
+//   calm:       the scenario as it is, no obstacle;
+//   turning:    every vehicle's IMU reads 2° off on each axis (sensors.imu.orientation_bias_deg),
+//               so each attitude PID turns its vehicle by about 2° in roll, pitch and yaw while
+//               it holds the object: the vehicles rotate relative to the object, where v_e matters.
+//
+// Measured over the whole 60 s with the paper scenario of 2026-12-13, seed 1 (seeds 2 and 3,
+// counted from t = 5 s, gave the same ratios within 20 %):
+//   set-up   arm task   q_err max / RMS [rad]   weld force max / RMS [N]   object tilt max [rad]
+//   calm     DESIGN     0.0055 / 0.0031          26.3 / 16.1                0.0036
+//   calm     v_e = 0    0.0112 / 0.0051          26.3 / 16.1                0.0192
+//   turning  DESIGN     0.0065 / 0.0033          27.7 / 16.1                0.0089
+//   turning  v_e = 0    0.0248 / 0.0077          26.7 / 16.2                0.0564
+// v_e = 0 doubles the joint error or worse and lets the hulls tilt the object five to six
+// times as much. The weld forces are NOT measurably worse with v_e = 0: weld_force_n is the
+// linear part of the weld's constraint force, mostly the object's net weight share (12.5 N)
+// and drag; an arm that fights its weld by turning it would load the weld's moment, which the
+// records do not carry (not measured here). Under stronger disturbances the DESIGN.md v_e,
+// which takes the object as not rotating, gave the higher weld force peaks: 81 N against 27 N
+// with a 5° IMU bias, 126 N against 85 N with a 0.3 m/s current across the track, 160 N
+// against 45 N with 3° IMU noise (and, in the last two, the higher joint error too); with a
+// 0.1 m/s current the two were equal. So the weld forces are held to bounds only.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "shoal/common/scenario.hpp"
+#include "shoal/deploy/inprocess_engine.hpp"
+#include "test_support.hpp"
+
+namespace shoal::deploy {
+namespace {
+
+// Bounds with the DESIGN.md v_e, from the figures above with margin.
+constexpr double kQErrMax_rad = 0.01;
+constexpr double kQErrRms_rad = 0.005;
+constexpr double kWeldForceMax_n = 40.0;
+constexpr double kWeldForceRms_n = 20.0;
+// How much worse v_e = 0 must be (measured: q_err max ×2.0–3.8, RMS ×1.6–2.3, tilt ×5–6).
+constexpr double kWorseQErrMax = 1.5;
+constexpr double kWorseQErrRms = 1.3;
+constexpr double kWorseTilt = 3.0;
+
+struct CarryFigures {
+  double q_err_max_rad = 0.0;
+  double q_err_rms_rad = 0.0;
+  double weld_force_max_n = 0.0;
+  double weld_force_rms_n = 0.0;
+  double object_tilt_max_rad = 0.0;  // max |roll|, |pitch| of the object
+};
+
+std::vector<std::string> csv_cells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::istringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+  return cells;
+}
+
+// The figures of a run's truth.csv (columns by their names in docs/records.md).
+CarryFigures carry_figures(const std::filesystem::path& truth_csv) {
+  std::ifstream in(truth_csv);
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error("no header in " + truth_csv.string());
+  const std::vector<std::string> header = csv_cells(line);
+  const auto column = [&](const std::string& name) {
+    const auto found = std::find(header.begin(), header.end(), name);
+    if (found == header.end()) throw std::runtime_error("no column " + name + " in " + truth_csv.string());
+    return static_cast<std::size_t>(found - header.begin());
+  };
+  const std::size_t body = column("body"), q_err = column("q_err_rad"), weld = column("weld_force_n"),
+                    roll = column("roll"), pitch = column("pitch");
+  CarryFigures figures;
+  double q_err_sq = 0.0, weld_sq = 0.0;
+  long vehicle_rows = 0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = csv_cells(line);
+    if (cells[body] == "object") {
+      figures.object_tilt_max_rad = std::max(
+          {figures.object_tilt_max_rad, std::abs(std::stod(cells[roll])), std::abs(std::stod(cells[pitch]))});
+    }
+    if (!vehicle_index(cells[body])) continue;
+    const double q_err_rad = std::stod(cells[q_err]);
+    const double weld_n = std::stod(cells[weld]);
+    figures.q_err_max_rad = std::max(figures.q_err_max_rad, q_err_rad);
+    figures.weld_force_max_n = std::max(figures.weld_force_max_n, weld_n);
+    q_err_sq += q_err_rad * q_err_rad;
+    weld_sq += weld_n * weld_n;
+    ++vehicle_rows;
+  }
+  if (vehicle_rows == 0) throw std::runtime_error("no vehicle rows in " + truth_csv.string());
+  figures.q_err_rms_rad = std::sqrt(q_err_sq / static_cast<double>(vehicle_rows));
+  figures.weld_force_rms_n = std::sqrt(weld_sq / static_cast<double>(vehicle_rows));
+  return figures;
+}
+
+const char* task_name(vehicle::ArmTask task) {
+  return task == vehicle::ArmTask::kZero ? "v_e = 0" : "DESIGN.md v_e";
+}
+
+// The paper scenario without obstacles for 60 s, plus `overrides`, carried with `task`.
+CarryFigures carry(const std::vector<std::string>& overrides, vehicle::ArmTask task) {
+  std::vector<std::string> sets = {"obstacles=[]", "run.duration_s=60"};
+  sets.insert(sets.end(), overrides.begin(), overrides.end());
+  const Scenario scenario = load_scenario(test::source_dir() / "deploy" / "scenarios" / "paper.yaml", sets);
+  test::TempDir records;
+  InprocessOptions options;
+  options.run_dir = records.path();
+  options.agent.arm_task = task;
+  run_inprocess(scenario, options);
+  const CarryFigures f = carry_figures(records.path() / "truth.csv");
+  std::printf("%-13s q_err max %.4f rms %.4f rad; weld force max %.1f rms %.1f N; object tilt max %.4f rad\n",
+              task_name(task), f.q_err_max_rad, f.q_err_rms_rad, f.weld_force_max_n, f.weld_force_rms_n,
+              f.object_tilt_max_rad);
+  return f;
+}
+
+void expect_within_bounds(const CarryFigures& f, vehicle::ArmTask task) {
+  SCOPED_TRACE(task_name(task));
+  EXPECT_LT(f.weld_force_max_n, kWeldForceMax_n);
+  EXPECT_LT(f.weld_force_rms_n, kWeldForceRms_n);
+  if (task == vehicle::ArmTask::kZero) return;  // its joint errors are the point of the comparison
+  EXPECT_LT(f.q_err_max_rad, kQErrMax_rad);
+  EXPECT_LT(f.q_err_rms_rad, kQErrRms_rad);
+}
+
+void expect_v_e_zero_worse(const CarryFigures& design, const CarryFigures& zero) {
+  EXPECT_GT(zero.q_err_max_rad, kWorseQErrMax * design.q_err_max_rad);
+  EXPECT_GT(zero.q_err_rms_rad, kWorseQErrRms * design.q_err_rms_rad);
+  EXPECT_GT(zero.object_tilt_max_rad, kWorseTilt * design.object_tilt_max_rad);
+}
+
+class ClosedLoopCarryTest : public test::ShoalTest {
+ protected:
+  void compare(const std::vector<std::string>& overrides) {
+    const CarryFigures design = carry(overrides, vehicle::ArmTask::kRigidObject);
+    const CarryFigures zero = carry(overrides, vehicle::ArmTask::kZero);
+    expect_within_bounds(design, vehicle::ArmTask::kRigidObject);
+    expect_within_bounds(zero, vehicle::ArmTask::kZero);
+    expect_v_e_zero_worse(design, zero);
+  }
+};
+
+TEST_F(ClosedLoopCarryTest, CalmCarryHoldsItsBoundsAndVeZeroDoublesTheJointError) { compare({}); }
+
+TEST_F(ClosedLoopCarryTest, VehiclesTurningAgainstTheObjectHoldTheBoundsAndVeZeroIsWorse) {
+  compare({"sensors.imu.orientation_bias_deg=2"});
+}
+
+}  // namespace
+}  // namespace shoal::deploy
