@@ -19,7 +19,7 @@ using lockstep::TickIndex;
 
 std::vector<std::string> truth_columns() {
   return {"k", "t", "body", "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "wx", "wy", "wz",
-          "weld_m", "weld_force_n", "q_err_rad", "live"};
+          "weld_m", "weld_force_n", "weld_torque_nm", "q_err_rad", "live"};
 }
 
 std::vector<std::string> command_columns(std::size_t thrusters) {
@@ -274,11 +274,12 @@ void PhysicsCore::record_truth(const TickSnapshot& snapshot) {
   };
   double worst_weld_m = 0.0;
   double worst_force_n = 0.0;
+  double worst_torque_nm = 0.0;
   for (const BodyTruth& body : snapshot.bodies) {
     switch (body.kind) {
       case BodyKind::kRosv: {
         CsvRow r = row(body, std::string(kRosvNode));
-        r.empty(3).add(snapshot.live.contains(0));
+        r.empty(4).add(snapshot.live.contains(0));
         truth_->row_cells(r.cells());
         break;
       }
@@ -288,11 +289,13 @@ void PhysicsCore::record_truth(const TickSnapshot& snapshot) {
         if (world_->has_object()) {
           const double weld_m = world_->weld_error_m(i);
           const double force_n = world_->weld_force_n(i);
+          const double torque_nm = world_->weld_torque_nm(i);
           worst_weld_m = std::max(worst_weld_m, weld_m);
           worst_force_n = std::max(worst_force_n, force_n);
-          r.add(weld_m).add(force_n);
+          worst_torque_nm = std::max(worst_torque_nm, torque_nm);
+          r.add(weld_m).add(force_n).add(torque_nm);
         } else {
-          r.empty(2);
+          r.empty(3);
         }
         r.add((world_->q_ref(i) - world_->q(i)).cwiseAbs().maxCoeff()).add(snapshot.live.contains(body.id));
         truth_->row_cells(r.cells());
@@ -300,7 +303,7 @@ void PhysicsCore::record_truth(const TickSnapshot& snapshot) {
       }
       case BodyKind::kObject: {
         CsvRow r = row(body, "object");
-        r.add(worst_weld_m).add(worst_force_n).empty().add(true);
+        r.add(worst_weld_m).add(worst_force_n).add(worst_torque_nm).empty().add(true);
         truth_->row_cells(r.cells());
         break;
       }

@@ -758,6 +758,15 @@ double World::weld_force_n(int vehicle) const {
   return impulse_W.norm() / impl_->h;
 }
 
+double World::weld_torque_nm(int vehicle) const {
+  impl_->vehicle(vehicle);  // the range check
+  if (!impl_->object || impl_->steps == 0) return 0.0;
+  // Rows 3..5 of btMultiBodyFixedConstraint are the angular ones.
+  btMultiBodyFixedConstraint& weld = *impl_->welds[static_cast<std::size_t>(vehicle)];
+  const Eigen::Vector3d impulse(weld.getAppliedImpulse(3), weld.getAppliedImpulse(4), weld.getAppliedImpulse(5));
+  return impulse.norm() / impl_->h;
+}
+
 double World::mechanical_energy() {
   Impl& w = *impl_;
   const double g = w.scenario.ocean.gravity_mps2;

@@ -144,6 +144,9 @@ class World {
   // constraint's applied impulse along x_W, y_W, z_W divided by h. 0 before the first step and
   // without the object.
   double weld_force_n(int vehicle) const;
+  // [N·m] magnitude of the angular part of the same weld's constraint over the last substep:
+  // the moment the gripper puts on the object (an arm that turns against its weld loads this).
+  double weld_torque_nm(int vehicle) const;
   // [J] mechanical energy: kinetic (Bullet masses, so the added mass's fluid energy counts),
   // hydrostatic potential (weight − buoyancy, z_W down) and the joint drives' springs
   // ½·K·(q_ref − q)², summed over every body.
