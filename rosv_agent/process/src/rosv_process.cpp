@@ -8,29 +8,7 @@
 namespace shoal::rosv {
 namespace {
 
-// Every DDS entity of the ROSV shell (the same in both modes).
-struct RosvLinks {
-  explicit RosvLinks(std::uint32_t domain_id)
-      : participant(domain_id),
-        tick_topic(participant),
-        sensor_topic(participant),
-        delivery_topic(participant),
-        output_topic(participant),
-        ticks(participant, tick_topic, dds::Qos::lockstep()),
-        sensors(participant, sensor_topic, dds::Qos::lockstep()),
-        deliveries(participant, delivery_topic, dds::Qos::lockstep()),
-        outputs(participant, output_topic, dds::Qos::lockstep()) {}
-
-  dds::Participant participant;
-  dds::Topic<shoal_msg_Tick> tick_topic;
-  dds::Topic<shoal_msg_RosvSensors> sensor_topic;
-  dds::Topic<shoal_msg_ModemDeliveries> delivery_topic;
-  dds::Topic<shoal_msg_AgentOutput> output_topic;
-  dds::Reader<shoal_msg_Tick> ticks;
-  dds::Reader<shoal_msg_RosvSensors> sensors;
-  dds::Reader<shoal_msg_ModemDeliveries> deliveries;
-  dds::Writer<shoal_msg_AgentOutput> outputs;
-};
+using RosvLinks = lockstep::AgentLinks<shoal_msg_RosvSensors>;
 
 // The ROSV core's sensor inputs of one tick. A fix of another vehicle is not one of the
 // reference: refused as if it had dropped out (warned once).

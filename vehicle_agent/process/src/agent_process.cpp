@@ -8,29 +8,7 @@
 namespace shoal::vehicle {
 namespace {
 
-// Every DDS entity of the agent shell (the same in both modes).
-struct AgentLinks {
-  explicit AgentLinks(std::uint32_t domain_id)
-      : participant(domain_id),
-        tick_topic(participant),
-        sensor_topic(participant),
-        delivery_topic(participant),
-        output_topic(participant),
-        ticks(participant, tick_topic, dds::Qos::lockstep()),
-        sensors(participant, sensor_topic, dds::Qos::lockstep()),
-        deliveries(participant, delivery_topic, dds::Qos::lockstep()),
-        outputs(participant, output_topic, dds::Qos::lockstep()) {}
-
-  dds::Participant participant;
-  dds::Topic<shoal_msg_Tick> tick_topic;
-  dds::Topic<shoal_msg_SensorFrame> sensor_topic;
-  dds::Topic<shoal_msg_ModemDeliveries> delivery_topic;
-  dds::Topic<shoal_msg_AgentOutput> output_topic;
-  dds::Reader<shoal_msg_Tick> ticks;
-  dds::Reader<shoal_msg_SensorFrame> sensors;
-  dds::Reader<shoal_msg_ModemDeliveries> deliveries;
-  dds::Writer<shoal_msg_AgentOutput> outputs;
-};
+using AgentLinks = lockstep::AgentLinks<shoal_msg_SensorFrame>;
 
 uint32_t run_lockstep(VehicleAgent& agent, const AgentLinks& links, lockstep::ProducerId id,
                       const AgentProcessOptions& options) {

@@ -178,6 +178,33 @@ class StartGate {
   std::map<std::string, ProducerId> seen_;
 };
 
+// Every DDS entity of an agent's shell (the ROSV's with RosvSensors, a vehicle's with
+// SensorFrame): the clock, its sensors, its deliveries in; its AgentOutput out. The same in
+// every mode.
+template <class Sensor>
+struct AgentLinks {
+  explicit AgentLinks(std::uint32_t domain_id)
+      : participant(domain_id),
+        tick_topic(participant),
+        sensor_topic(participant),
+        delivery_topic(participant),
+        output_topic(participant),
+        ticks(participant, tick_topic, dds::Qos::lockstep()),
+        sensors(participant, sensor_topic, dds::Qos::lockstep()),
+        deliveries(participant, delivery_topic, dds::Qos::lockstep()),
+        outputs(participant, output_topic, dds::Qos::lockstep()) {}
+
+  dds::Participant participant;
+  dds::Topic<shoal_msg_Tick> tick_topic;
+  dds::Topic<Sensor> sensor_topic;
+  dds::Topic<shoal_msg_ModemDeliveries> delivery_topic;
+  dds::Topic<shoal_msg_AgentOutput> output_topic;
+  dds::Reader<shoal_msg_Tick> ticks;
+  dds::Reader<Sensor> sensors;
+  dds::Reader<shoal_msg_ModemDeliveries> deliveries;
+  dds::Writer<shoal_msg_AgentOutput> outputs;
+};
+
 // ---- realtime (DESIGN.md, "Modes") ---------------------------------------------------------
 // Physics paces to the wall clock and waits for nobody; Tick carries the wall epoch
 // (CLOCK_REALTIME of t = 0), so every process on the host turns t_sim into wall time exactly.
