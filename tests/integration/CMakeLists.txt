@@ -62,3 +62,5 @@ shoal_integration_test(mission_ideal 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/missio
 shoal_integration_test(mission_paper 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_paper.sh ${mission_args})
 # 20 s of paper.yaml in realtime at 1x: last tick reached, jitter and delivery error reported.
 shoal_integration_test(realtime_mission 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/realtime_mission.sh ${mission_args})
+# 150 s with the obstacle at 8 m, realtime and inprocess: the same success (l within 0.3 m).
+shoal_integration_test(realtime_success 420 bash ${CMAKE_CURRENT_SOURCE_DIR}/realtime_success.sh ${mission_args})
