@@ -177,7 +177,7 @@ class SwarmStandIn {
         : id(static_cast<uint16_t>(n)),
           self{id},
           output(p, outputs, qos),
-          deliveries(p, deliveries_topic, qos),
+          deliveries(p, deliveries_topic, qos, lockstep::receiver_partition(id)),
           barrier(p, deliveries, nullptr, {"ModemDeliveries", kWatchdog}),
           payload(n == 0 ? kRosvBroadcastFrameBytes : kVehicleStateFrameBytes, static_cast<uint8_t>(n)) {}
 

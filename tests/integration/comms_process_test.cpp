@@ -86,7 +86,8 @@ class CommsProcessTest : public test::ShoalTest {
     event_reader_.emplace(p, *event_topic_, qos_);
     for (int n = 0; n < kNodes; ++n) {
       output_writers_.emplace_back(p, *output_topic_, qos_);
-      delivery_readers_.emplace_back(p, *deliveries_topic_, qos_);
+      delivery_readers_.emplace_back(p, *deliveries_topic_, qos_,
+                                     lockstep::receiver_partition(static_cast<lockstep::ProducerId>(n)));
     }
     for (int n = 0; n < kNodes; ++n) {
       bodies_[n].kind = n == 0 ? shoal_msg_BODY_ROSV : shoal_msg_BODY_VEHICLE;
@@ -117,11 +118,13 @@ class CommsProcessTest : public test::ShoalTest {
     }, 30s));
   }
 
-  // Takes what every agent's reader holds, keeping each agent's own dst only (the topic is
-  // keyless: every reader sees every receiver's sample).
+  // Takes what every agent's reader holds. Each reader is in its receiver's partition, as an
+  // agent's is, so it must never see another receiver's deliveries.
   void drain() {
     for (int n = 0; n < kNodes; ++n) {
       for (const auto& sample : delivery_readers_[static_cast<size_t>(n)].take()) {
+        EXPECT_EQ(sample->dst, n) << "the reader in " << lockstep::receiver_partition(static_cast<uint16_t>(n))
+                                  << " got ModemDeliveries for " << sample->dst;
         if (sample->dst != n) continue;
         ++messages_[sample->dst][sample->k];
         for (const shoal_msg_Delivery& d : dds::sequence_view(sample->deliveries)) {

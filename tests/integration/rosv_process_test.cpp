@@ -1,4 +1,5 @@
-// shoal-rosv over DDS: the test plays physics (Tick, RosvSensors) and the channel
+// shoal-rosv in lockstep over DDS: the test plays physics (RosvSensors, which carries `last`:
+// a lockstep agent reads no Tick) and the channel
 // (ModemDeliveries) and reads AgentOutput. The process must answer every tick once, in order,
 // as producer 0, with exactly what the same core computes in-process from the same inputs,
 // broadcast only in the ROSV's TDMA slot, and exit 0 after the last tick. A bad scenario is
@@ -57,15 +58,15 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   DomainLease domain = allocate_domain();
 
   dds::Participant physics(domain.id()), channel(domain.id());
-  dds::Topic<shoal_msg_Tick> tick_topic(physics);
   dds::Topic<shoal_msg_RosvSensors> sensor_topic(physics);
   dds::Topic<shoal_msg_AgentOutput> output_topic(physics), output_topic_c(channel);
   dds::Topic<shoal_msg_ModemDeliveries> delivery_topic(channel);
-  dds::Writer<shoal_msg_Tick> tick_writer(physics, tick_topic, dds::Qos::lockstep());
-  dds::Writer<shoal_msg_RosvSensors> sensor_writer(physics, sensor_topic, dds::Qos::lockstep());
+  dds::Writer<shoal_msg_RosvSensors> sensor_writer(physics, sensor_topic, dds::Qos::lockstep(),
+                                                  lockstep::receiver_partition(0));
   dds::Reader<shoal_msg_AgentOutput> outputs(physics, output_topic, dds::Qos::lockstep());
   dds::Reader<shoal_msg_AgentOutput> channel_outputs(channel, output_topic_c, dds::Qos::lockstep());
-  dds::Writer<shoal_msg_ModemDeliveries> delivery_writer(channel, delivery_topic, dds::Qos::lockstep());
+  dds::Writer<shoal_msg_ModemDeliveries> delivery_writer(channel, delivery_topic, dds::Qos::lockstep(),
+                                                          lockstep::receiver_partition(0));
   lockstep::Barrier<shoal_msg_AgentOutput> barrier(physics, outputs, nullptr, {"AgentOutput", 30s});
 
   test::Child rosv({(test::binary_dir() / "bin/shoal-rosv").string(), "--scenario", scenario_file.string(), "--domain",
@@ -76,7 +77,6 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   channel_gate.expect(channel_outputs, 1);
   channel_gate.announce_ready(30s);
   lockstep::StartGate gate(physics, "physics", 0, "physics");
-  gate.expect(tick_writer, 1);
   gate.expect(sensor_writer, 1);
   gate.expect(outputs, 1);
   gate.announce_ready(30s);
@@ -84,19 +84,13 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   EXPECT_EQ(producers.at("rosv"), rosv::kRosvNodeId);
 
   rosv::RosvAgent reference(scenario);
-  const std::vector<uint16_t> live{0};  // the ROSV's producer id
   const double broadcast_air_s = air_time_s(scenario.comms.modem, static_cast<int>(kRosvBroadcastFrameBytes));
   std::vector<lockstep::TickIndex> broadcast_ticks;
   uint64_t frames_rejected = 0;
   size_t channel_samples = 0;
   for (lockstep::TickIndex k = 0; k < ticks; ++k) {
-    shoal_msg_Tick tick{};
-    tick.k = k;
-    tick.t = k * scenario.run.tick_s;
-    tick.last = k + 1 == ticks;
-    dds::point_sequence(tick.live, std::span<const uint16_t>(live));
-    tick_writer.write(tick);
-    const shoal_msg_RosvSensors sensors = sensors_at(scenario, k);
+    shoal_msg_RosvSensors sensors = sensors_at(scenario, k);
+    sensors.last = k + 1 == ticks;
     sensor_writer.write(sensors);
 
     // A vehicle's state arrives at tick 20, a frame that does not decode at tick 40.
@@ -114,8 +108,8 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
       delivery.frame.src = 2;
       delivery.frame.dst = comms::kBroadcast;
       dds::point_sequence(delivery.frame.payload, std::span<uint8_t>(payload));
-      delivery.t_tx = tick.t - 0.1;
-      delivery.t_rx = tick.t;
+      delivery.t_tx = sensors.t - 0.1;
+      delivery.t_rx = sensors.t;
       dds::point_sequence(deliveries.deliveries, std::span<shoal_msg_Delivery>(&delivery, 1));
     }
     delivery_writer.write(deliveries);

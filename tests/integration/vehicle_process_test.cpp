@@ -1,5 +1,6 @@
-// shoal-vehicle in its run mode over DDS: the test plays physics (Tick, SensorFrame) and the
-// channel (ModemDeliveries) and reads AgentOutput. The process must answer every tick once,
+// shoal-vehicle in lockstep over DDS: the test plays physics (SensorFrame, which carries
+// `last`: a lockstep agent reads no Tick) and the channel (ModemDeliveries) and reads
+// AgentOutput. The process must answer every tick once,
 // in order, with exactly what the same core computes in-process from the same inputs, send
 // its state in its TDMA slot, and exit 0 after the last tick.
 #include <gtest/gtest.h>
@@ -27,15 +28,15 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   DomainLease domain = allocate_domain();
 
   dds::Participant physics(domain.id()), channel(domain.id());
-  dds::Topic<shoal_msg_Tick> tick_topic(physics);
   dds::Topic<shoal_msg_SensorFrame> sensor_topic(physics);
   dds::Topic<shoal_msg_AgentOutput> output_topic(physics), output_topic_c(channel);
   dds::Topic<shoal_msg_ModemDeliveries> delivery_topic(channel);
-  dds::Writer<shoal_msg_Tick> tick_writer(physics, tick_topic, dds::Qos::lockstep());
-  dds::Writer<shoal_msg_SensorFrame> sensor_writer(physics, sensor_topic, dds::Qos::lockstep());
+  dds::Writer<shoal_msg_SensorFrame> sensor_writer(physics, sensor_topic, dds::Qos::lockstep(),
+                                                   lockstep::receiver_partition(id));
   dds::Reader<shoal_msg_AgentOutput> outputs(physics, output_topic, dds::Qos::lockstep());
   dds::Reader<shoal_msg_AgentOutput> channel_outputs(channel, output_topic_c, dds::Qos::lockstep());
-  dds::Writer<shoal_msg_ModemDeliveries> delivery_writer(channel, delivery_topic, dds::Qos::lockstep());
+  dds::Writer<shoal_msg_ModemDeliveries> delivery_writer(channel, delivery_topic, dds::Qos::lockstep(),
+                                                          lockstep::receiver_partition(id));
   lockstep::Barrier<shoal_msg_AgentOutput> barrier(physics, outputs, nullptr, {"AgentOutput", 30s});
 
   test::Child vehicle({(test::binary_dir() / "bin/shoal-vehicle").string(), "--id", std::to_string(id), "--scenario",
@@ -43,7 +44,6 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
                        "--watchdog-s", "30"},
                       dir.path() / "vehicle.out");
   lockstep::StartGate gate(physics, "physics", 0, "physics");
-  gate.expect(tick_writer, 1);
   gate.expect(sensor_writer, 1);
   gate.expect(outputs, 1);
   gate.announce_ready(30s);
@@ -51,20 +51,13 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
 
   vehicle::VehicleAgent reference(scenario, id - 1);
   const Vector7d q = (Vector7d() << 0.3, 0.8, -0.2, -1.2, 0.4, 0.9, 0.1).finished();
-  const std::vector<uint16_t> live{static_cast<uint16_t>(id)};
   int frames_sent = 0;
   for (lockstep::TickIndex k = 0; k < ticks; ++k) {
-    shoal_msg_Tick tick{};
-    tick.k = k;
-    tick.t = k * scenario.run.tick_s;
-    tick.last = k + 1 == ticks;
-    dds::point_sequence(tick.live, std::span<const uint16_t>(live));
-    tick_writer.write(tick);
-
     shoal_msg_SensorFrame sensors{};
     sensors.vehicle = id;
     sensors.k = k;
-    sensors.t = tick.t;
+    sensors.t = k * scenario.run.tick_s;
+    sensors.last = k + 1 == ticks;
     sensors.imu_fresh = sensors.dvl_fresh = sensors.joints_fresh = true;
     sensors.rpy_W_V[0] = 0.01 * std::sin(0.1 * k);
     sensors.rpy_W_V[2] = initial_heading_rad(scenario.track);

@@ -72,6 +72,28 @@ Qos Qos::exits() {
 
 namespace {
 
+Qos partition_qos(const std::string& partition) {
+  Qos qos;
+  dds_qset_partition1(qos.get(), partition.c_str());
+  return qos;
+}
+
+}  // namespace
+
+Entity make_publisher(const Participant& participant, const std::string& partition) {
+  if (partition.empty()) return Entity{};
+  return Entity(check(dds_create_publisher(participant.get(), partition_qos(partition).get(), nullptr),
+                      "dds_create_publisher"));
+}
+
+Entity make_subscriber(const Participant& participant, const std::string& partition) {
+  if (partition.empty()) return Entity{};
+  return Entity(check(dds_create_subscriber(participant.get(), partition_qos(partition).get(), nullptr),
+                      "dds_create_subscriber"));
+}
+
+namespace {
+
 // Without CYCLONEDDS_URI, Cyclone would pick an interface by itself and use multicast on it.
 // A shoal process never does that: it creates the domain with the loopback configuration
 // first. The domain is made once per id and kept for the life of the process (deleting it

@@ -122,7 +122,7 @@ shoal_msg_FaultKind to_idl(FaultKind kind) {
 }
 
 // One ModemDeliveries{dst, k}; the sample points into `deliveries`, which must outlive the write.
-void write_deliveries(const dds::Writer<shoal_msg_ModemDeliveries>& writer, TickIndex k,
+void write_deliveries(const lockstep::ReceiverWriters<shoal_msg_ModemDeliveries>& writers, TickIndex k,
                       const ReceiverDeliveries& deliveries) {
   if (deliveries.deliveries.size() > shoal_msg_MAX_DELIVERIES) {
     throw std::invalid_argument("ModemDeliveries for " + node_name(deliveries.dst) + " at tick " +
@@ -144,7 +144,7 @@ void write_deliveries(const dds::Writer<shoal_msg_ModemDeliveries>& writer, Tick
   sample.dst = deliveries.dst;
   sample.k = k;
   dds::point_sequence(sample.deliveries, std::span<shoal_msg_Delivery>(out));
-  writer.write(sample);
+  writers.write(sample);
 }
 
 void write_fault_event(const dds::Writer<shoal_msg_FaultEvent>& writer, const FaultEventRecord& event) {
@@ -174,9 +174,16 @@ std::vector<FaultCommand> take_fault_commands(const dds::Reader<shoal_msg_FaultC
   return out;
 }
 
+// Node ids 0 (the ROSV) .. node_count - 1.
+std::vector<lockstep::ProducerId> node_ids(std::uint32_t node_count) {
+  std::vector<lockstep::ProducerId> ids;
+  for (std::uint32_t i = 0; i < node_count; ++i) ids.push_back(static_cast<lockstep::ProducerId>(i));
+  return ids;
+}
+
 // Every DDS entity of the channel shell (the same in both modes).
 struct ChannelLinks {
-  explicit ChannelLinks(std::uint32_t domain_id)
+  ChannelLinks(std::uint32_t domain_id, std::uint32_t node_count)
       : participant(domain_id),
         tick_topic(participant),
         truth_topic(participant),
@@ -189,7 +196,7 @@ struct ChannelLinks {
         truths(participant, truth_topic, qos),
         outputs(participant, output_topic, qos),
         commands(participant, command_topic, qos),
-        deliveries_writer(participant, deliveries_topic, qos),
+        deliveries_writers(participant, deliveries_topic, qos, node_ids(node_count)),
         event_writer(participant, event_topic, qos),
         exits(participant) {}
 
@@ -205,7 +212,7 @@ struct ChannelLinks {
   dds::Reader<shoal_msg_GroundTruth> truths;
   dds::Reader<shoal_msg_AgentOutput> outputs;
   dds::Reader<shoal_msg_FaultCommand> commands;
-  dds::Writer<shoal_msg_ModemDeliveries> deliveries_writer;
+  lockstep::ReceiverWriters<shoal_msg_ModemDeliveries> deliveries_writers;  // node i's in its partition
   dds::Writer<shoal_msg_FaultEvent> event_writer;
   lockstep::ExitMonitor exits;
 };
@@ -241,18 +248,19 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
   RunRecorder recorder(options.run_dir);
   CsvTable& comms_csv = recorder.table("comms", comms_csv_columns());
   for (TickIndex k = 0;; ++k) {
+    // GroundTruth{k} first: physics sends it before Tick{k}, so one wake-up finds both.
+    auto truth_result = truth_barrier.wait(k, lockstep::LiveSet{0});
     auto tick_result = tick_barrier.wait(k, lockstep::LiveSet{0});
     const shoal_msg_Tick& tick = *tick_result.samples.front();
     const lockstep::LiveSet live(dds::sequence_view(tick.live));
     // Tick 0: nothing can be due yet, so every receiver gets its empty deliveries at once.
     if (k == 0) {
       for (NodeId dst = 0; dst < node_count; ++dst) {
-        write_deliveries(links.deliveries_writer, k, {.dst = dst, .deliveries = {}});
+        write_deliveries(links.deliveries_writers, k, {.dst = dst, .deliveries = {}});
       }
     }
 
     ChannelInputs inputs;
-    auto truth_result = truth_barrier.wait(k, lockstep::LiveSet{0});
     inputs.positions = positions_of(*truth_result.samples.front(), static_cast<int>(node_count));
     if (k > 0) {
       for (const auto& output : output_barrier.wait(k - 1, live).samples) append_frames(*output, inputs.frames);
@@ -262,7 +270,7 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
     const ChannelOutputs out = channel.step(k, inputs);
     if (k > 0) {
       for (const ReceiverDeliveries& deliveries : out.deliveries) {
-        write_deliveries(links.deliveries_writer, k, deliveries);
+        write_deliveries(links.deliveries_writers, k, deliveries);
       }
     }
     record_step(links, recorder, comms_csv, out, tick.t);
@@ -290,7 +298,8 @@ class DeliveryTimer {
   std::int64_t next_due_ns() const { return queue_.begin()->first; }
 
   // Publishes every delivery due by now; each one's error (publish time − due time) goes to errors.
-  void publish_due(const dds::Writer<shoal_msg_ModemDeliveries>& writer, lockstep::LatenessLog& errors) {
+  void publish_due(const lockstep::ReceiverWriters<shoal_msg_ModemDeliveries>& writers,
+                   lockstep::LatenessLog& errors) {
     const std::int64_t now_ns = lockstep::wall_now_ns();
     std::map<std::pair<NodeId, TickIndex>, std::pair<ReceiverDeliveries, std::vector<std::int64_t>>> due;
     const auto end = queue_.upper_bound(now_ns);
@@ -302,7 +311,7 @@ class DeliveryTimer {
     }
     queue_.erase(queue_.begin(), end);
     for (const auto& [key, group] : due) {
-      write_deliveries(writer, key.second, group.first);
+      write_deliveries(writers, key.second, group.first);
       const std::int64_t sent_ns = lockstep::wall_now_ns();
       for (std::int64_t due_ns : group.second) errors.add(sent_ns - due_ns);
     }
@@ -351,7 +360,7 @@ class RealtimeChannel {
       if (take_samples()) last_progress = std::chrono::steady_clock::now();
       std::optional<std::int64_t> wake_ns;  // a wall time the loop must act at, besides samples
       while (step_ready(wake_ns)) step();
-      if (timer_) timer_->publish_due(links_.deliveries_writer, errors_);
+      if (timer_) timer_->publish_due(links_.deliveries_writers, errors_);
       if (finished()) break;
 
       if (timer_ && !timer_->empty()) wake_ns = wake_ns ? std::min(*wake_ns, timer_->next_due_ns()) : timer_->next_due_ns();
@@ -512,7 +521,7 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
   const auto node_count = static_cast<std::uint32_t>(scenario.vehicles.count) + 1;
   const auto watchdog = std::chrono::duration_cast<std::chrono::nanoseconds>(
       std::chrono::duration<double>(options.watchdog_s));
-  ChannelLinks links(options.domain_id);
+  ChannelLinks links(options.domain_id, node_count);
 
   // Step 0: physics and every agent (ROSV + vehicles) on the other ends. FaultCommand comes
   // from `shoal fault`, which may appear at any time, so it is not waited for.
@@ -520,7 +529,7 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
   gate.expect(links.ticks, 1);
   gate.expect(links.truths, 1);
   gate.expect(links.outputs, node_count);
-  gate.expect(links.deliveries_writer, node_count);
+  for (const auto& [node, writer] : links.deliveries_writers.writers()) gate.expect(writer, 1);
   gate.announce_ready(watchdog);
   spdlog::info("start gate passed: {} nodes on the {} channel; {}", node_count, to_string(scenario.comms.profile),
                to_string(scenario.run.mode));

@@ -20,12 +20,13 @@ using lockstep::LiveSet;
 using lockstep::ProducerId;
 using lockstep::TickIndex;
 
-shoal_msg_SensorFrame to_sample(ProducerId id, TickIndex k, double t_s, const VehicleMeasurements& m,
+shoal_msg_SensorFrame to_sample(ProducerId id, TickIndex k, double t_s, bool last, const VehicleMeasurements& m,
                                 std::vector<double>& obstacle_storage) {
   shoal_msg_SensorFrame s{};
   s.vehicle = id;
   s.k = static_cast<std::uint32_t>(k);
   s.t = t_s;
+  s.last = last;
   s.imu_fresh = m.imu_fresh;
   set_vector3(s.rpy_W_V, m.rpy_W_V);
   set_vector3(s.w_V, m.w_V);
@@ -42,10 +43,12 @@ shoal_msg_SensorFrame to_sample(ProducerId id, TickIndex k, double t_s, const Ve
   return s;
 }
 
-shoal_msg_RosvSensors to_sample(TickIndex k, double t_s, ProducerId usbl_target, const RosvMeasurements& m) {
+shoal_msg_RosvSensors to_sample(TickIndex k, double t_s, bool last, ProducerId usbl_target,
+                                const RosvMeasurements& m) {
   shoal_msg_RosvSensors s{};
   s.k = static_cast<std::uint32_t>(k);
   s.t = t_s;
+  s.last = last;
   s.gps_fresh = m.gps_fresh;
   set_vector3(s.p_W_gps, m.p_W_gps);
   s.heading_fresh = m.heading_fresh;
@@ -77,10 +80,17 @@ const char* fault_kind_name(shoal_msg_FaultKind kind) {
   return "unknown";
 }
 
+// Producer ids 1..vehicles.
+std::vector<ProducerId> vehicle_ids(std::size_t vehicles) {
+  std::vector<ProducerId> ids;
+  for (std::size_t i = 1; i <= vehicles; ++i) ids.push_back(static_cast<ProducerId>(i));
+  return ids;
+}
+
 // Every DDS entity of the physics shell (the same in both modes: the QoS must match the
 // other processes' whatever the mode).
 struct PhysicsLinks {
-  explicit PhysicsLinks(std::uint32_t domain_id)
+  PhysicsLinks(std::uint32_t domain_id, std::size_t vehicles)
       : participant(domain_id),
         tick_topic(participant),
         sensor_topic(participant),
@@ -90,8 +100,8 @@ struct PhysicsLinks {
         event_topic(participant),
         qos(dds::Qos::lockstep()),
         tick_writer(participant, tick_topic, qos),
-        sensor_writer(participant, sensor_topic, qos),
-        rosv_writer(participant, rosv_topic, qos),
+        sensor_writers(participant, sensor_topic, qos, vehicle_ids(vehicles)),
+        rosv_writer(participant, rosv_topic, qos, lockstep::receiver_partition(0)),
         truth_writer(participant, truth_topic, qos),
         outputs(participant, output_topic, qos),
         events(participant, event_topic, qos),
@@ -106,22 +116,23 @@ struct PhysicsLinks {
   dds::Topic<shoal_msg_FaultEvent> event_topic;
   dds::Qos qos;
   dds::Writer<shoal_msg_Tick> tick_writer;
-  dds::Writer<shoal_msg_SensorFrame> sensor_writer;
-  dds::Writer<shoal_msg_RosvSensors> rosv_writer;
+  lockstep::ReceiverWriters<shoal_msg_SensorFrame> sensor_writers;  // vehicle i's in its partition
+  dds::Writer<shoal_msg_RosvSensors> rosv_writer;                   // in the ROSV's partition
   dds::Writer<shoal_msg_GroundTruth> truth_writer;
   dds::Reader<shoal_msg_AgentOutput> outputs;
   dds::Reader<shoal_msg_FaultEvent> events;
   lockstep::ExitMonitor exits;
 };
 
-// Step 0: Tick goes to every agent and the channel; SensorFrame to the vehicles; RosvSensors
+// Step 0: Tick goes to the channel (and in realtime to every agent); SensorFrame to the vehicles; RosvSensors
 // to the ROSV; GroundTruth to the channel; AgentOutput comes from every agent; FaultEvent
 // from the channel. Returns once every peer's Ready is in.
 void pass_start_gate(const PhysicsLinks& links, const Scenario& scenario, const PhysicsProcessOptions& options) {
   const auto vehicles = static_cast<std::uint32_t>(scenario.vehicles.count);
   lockstep::StartGate gate(links.participant, options.name, ProducerId{0}, "physics");
-  gate.expect(links.tick_writer, vehicles + 2);
-  gate.expect(links.sensor_writer, vehicles);
+  // Tick: the channel; in realtime every agent too (AgentLinks).
+  gate.expect(links.tick_writer, scenario.run.mode == RunMode::kRealtime ? vehicles + 2 : 1);
+  for (const auto& [vehicle, writer] : links.sensor_writers.writers()) gate.expect(writer, 1);
   gate.expect(links.rosv_writer, 1);
   gate.expect(links.truth_writer, 1);
   gate.expect(links.outputs, vehicles + 1);
@@ -150,14 +161,11 @@ class TickPublisher {
     links_.tick_writer.write(tick);
   }
 
+  // GroundTruth first: the channel needs it for ModemDeliveries{k}, which every agent waits
+  // for, so the sooner the channel starts the sooner the tick ends. Then the sensors.
   void write_state(const TickSnapshot& snapshot) {
     const TickIndex k = snapshot.k;
     const double t_s = snapshot.t_s;
-    for (std::size_t i = 0; i < snapshot.vehicles.size(); ++i) {
-      links_.sensor_writer.write(
-          to_sample(static_cast<ProducerId>(i + 1), k, t_s, snapshot.vehicles[i], obstacle_storage_));
-    }
-    links_.rosv_writer.write(to_sample(k, t_s, snapshot.usbl_target, snapshot.rosv));
     bodies_.clear();
     for (const BodyTruth& body : snapshot.bodies) {
       shoal_msg_BodyState b{};
@@ -177,6 +185,11 @@ class TickPublisher {
     truth.t = t_s;
     dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));
     links_.truth_writer.write(truth);
+    for (std::size_t i = 0; i < snapshot.vehicles.size(); ++i) {
+      links_.sensor_writers.write(
+          to_sample(static_cast<ProducerId>(i + 1), k, t_s, snapshot.last, snapshot.vehicles[i], obstacle_storage_));
+    }
+    links_.rosv_writer.write(to_sample(k, t_s, snapshot.last, snapshot.usbl_target, snapshot.rosv));
   }
 
  private:
@@ -230,8 +243,8 @@ std::uint32_t run_lockstep(PhysicsCore& core, PhysicsLinks& links, const Physics
   std::vector<AgentReport> reports;
   for (TickIndex k = 0;; ++k) {
     const TickSnapshot& snapshot = core.begin_tick(k, live);
-    publisher.write_tick(snapshot, live, 0);
     publisher.write_state(snapshot);
+    publisher.write_tick(snapshot, live, 0);
 
     auto result = barrier.wait(k, live);
     reports.clear();
@@ -422,7 +435,7 @@ AgentReport to_report(const shoal_msg_AgentOutput& sample) {
 
 std::uint32_t run_physics_process(const Scenario& scenario, const PhysicsProcessOptions& options) {
   PhysicsCore core(scenario, options.run_dir);
-  PhysicsLinks links(options.domain_id);
+  PhysicsLinks links(options.domain_id, static_cast<std::size_t>(scenario.vehicles.count));
   pass_start_gate(links, scenario, options);
   spdlog::info("start gate passed: {} vehicles, ROSV and channel; {} ticks of {} s, substep {} s; {}",
                scenario.vehicles.count, core.last_tick() + 1, scenario.run.tick_s, scenario.run.substep_s,

@@ -41,7 +41,6 @@ uint32_t run_lockstep(RosvAgent& agent, const RosvLinks& links, const Scenario& 
   // Physics and the channel are infrastructure, not producers in the live set: waiting for
   // them needs no exit monitor; the watchdog ends a wait on a dead one. RosvSensors has one
   // producer (physics, 0), and ModemDeliveries{dst 0} is the ROSV's.
-  lockstep::Barrier<shoal_msg_Tick> tick_barrier(links.participant, links.ticks, nullptr, {"Tick", options.watchdog});
   lockstep::Barrier<shoal_msg_RosvSensors> sensor_barrier(links.participant, links.sensors, nullptr,
                                                           {"RosvSensors", options.watchdog});
   lockstep::Barrier<shoal_msg_ModemDeliveries> delivery_barrier(links.participant, links.deliveries, nullptr,
@@ -50,15 +49,16 @@ uint32_t run_lockstep(RosvAgent& agent, const RosvLinks& links, const Scenario& 
   const lockstep::LiveSet self{kRosvNodeId};
   SensorInput sensor_input(scenario);
   for (lockstep::TickIndex k = 0;; ++k) {
-    const auto tick = tick_barrier.wait(k, physics);
-    const auto sensor_result = sensor_barrier.wait(k, physics);
+    // ModemDeliveries{k} first, as in the vehicle agent: almost always the last to arrive.
     RosvInputs inputs;
-    inputs.sensors = sensor_input(k, *sensor_result.samples.front());
     inputs.deliveries = comms::to_deliveries(*delivery_barrier.wait(k, self).samples.front());
+    const auto sensor_result = sensor_barrier.wait(k, physics);
+    const shoal_msg_RosvSensors& sensors = *sensor_result.samples.front();
+    inputs.sensors = sensor_input(k, sensors);
     const RosvOutputs out = agent.step(k, inputs);
     const RosvOutputMessage message(k, k * scenario.run.tick_s, out);
     links.outputs.write(message.sample());
-    if (tick.samples.front()->last) {
+    if (sensors.last) {
       spdlog::info("{}: last tick {} done", options.name, k);
       return k + 1;
     }
@@ -68,7 +68,7 @@ uint32_t run_lockstep(RosvAgent& agent, const RosvLinks& links, const Scenario& 
 // Realtime (DESIGN.md, "Modes"): on each RosvSensors, with whatever deliveries have arrived.
 uint32_t run_realtime(RosvAgent& agent, const RosvLinks& links, const Scenario& scenario,
                       const RosvProcessOptions& options) {
-  lockstep::RealtimeFollower<shoal_msg_RosvSensors> follower(links.participant, links.ticks, links.sensors,
+  lockstep::RealtimeFollower<shoal_msg_RosvSensors> follower(links.participant, *links.ticks, links.sensors,
                                                              lockstep::ProducerId{0}, options.watchdog);
   SensorInput sensor_input(scenario);
   for (;;) {
@@ -94,19 +94,19 @@ uint32_t run_realtime(RosvAgent& agent, const RosvLinks& links, const Scenario& 
 
 uint32_t run_rosv_process(const Scenario& scenario, const RosvProcessOptions& options) {
   RosvAgent agent(scenario, options.codec);
-  const RosvLinks links(options.domain_id);
+  const bool realtime = scenario.run.mode == RunMode::kRealtime;
+  const RosvLinks links(options.domain_id, lockstep::ProducerId{0}, realtime);
 
-  // Step 0: Tick, RosvSensors and ModemDeliveries each have one writer (physics, physics, the
-  // channel); AgentOutput has two readers (physics and the channel).
+  // Step 0: RosvSensors, ModemDeliveries and (realtime) Tick each have one writer (physics, the
+  // channel, physics); AgentOutput has two readers (physics and the channel).
   lockstep::StartGate gate(links.participant, options.name, kRosvNodeId, "rosv");
-  gate.expect(links.ticks, 1);
+  if (links.ticks) gate.expect(*links.ticks, 1);
   gate.expect(links.sensors, 1);
   gate.expect(links.deliveries, 1);
   gate.expect(links.outputs, 2);
   gate.announce_ready(options.watchdog);
 
-  return scenario.run.mode == RunMode::kRealtime ? run_realtime(agent, links, scenario, options)
-                                                 : run_lockstep(agent, links, scenario, options);
+  return realtime ? run_realtime(agent, links, scenario, options) : run_lockstep(agent, links, scenario, options);
 }
 
 }  // namespace shoal::rosv

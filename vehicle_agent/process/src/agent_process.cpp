@@ -14,21 +14,24 @@ uint32_t run_lockstep(VehicleAgent& agent, const AgentLinks& links, lockstep::Pr
                       const AgentProcessOptions& options) {
   // Physics and the channel are infrastructure, not producers in the live set: waiting for
   // them needs no exit monitor; the watchdog ends a wait on a dead one.
-  lockstep::Barrier<shoal_msg_Tick> tick_barrier(links.participant, links.ticks, nullptr, {"Tick", options.watchdog});
   lockstep::Barrier<shoal_msg_SensorFrame> sensor_barrier(links.participant, links.sensors, nullptr,
                                                           {"SensorFrame", options.watchdog});
   lockstep::Barrier<shoal_msg_ModemDeliveries> delivery_barrier(links.participant, links.deliveries, nullptr,
                                                                 {"ModemDeliveries", options.watchdog});
   const lockstep::LiveSet self{id};
   for (lockstep::TickIndex k = 0;; ++k) {
-    const auto tick = tick_barrier.wait(k, lockstep::LiveSet{0});
+    // ModemDeliveries{k} first: the channel sends it once it has tick k's GroundTruth, which
+    // physics sends before the SensorFrames, so it is almost always the last to arrive, and
+    // waiting for it first wakes this thread once per tick, not twice.
     VehicleInputs inputs;
-    inputs.sensors = to_sensors(*sensor_barrier.wait(k, self).samples.front());
     inputs.deliveries = to_deliveries(*delivery_barrier.wait(k, self).samples.front());
+    const auto sensors = sensor_barrier.wait(k, self);
+    const shoal_msg_SensorFrame& frame = *sensors.samples.front();
+    inputs.sensors = to_sensors(frame);
     const VehicleOutputs out = agent.step(k, inputs);
     const AgentOutputMessage message(id, k, out);
     links.outputs.write(message.sample());
-    if (tick.samples.front()->last) {
+    if (frame.last) {
       spdlog::info("{}: last tick {} done", options.name, k);
       return k + 1;
     }
@@ -38,7 +41,7 @@ uint32_t run_lockstep(VehicleAgent& agent, const AgentLinks& links, lockstep::Pr
 // Realtime (DESIGN.md, "Modes"): on each SensorFrame, with whatever deliveries have arrived.
 uint32_t run_realtime(VehicleAgent& agent, const AgentLinks& links, lockstep::ProducerId id,
                       const AgentProcessOptions& options) {
-  lockstep::RealtimeFollower<shoal_msg_SensorFrame> follower(links.participant, links.ticks, links.sensors, id,
+  lockstep::RealtimeFollower<shoal_msg_SensorFrame> follower(links.participant, *links.ticks, links.sensors, id,
                                                              options.watchdog);
   for (;;) {
     auto step = follower.next();
@@ -64,19 +67,19 @@ uint32_t run_realtime(VehicleAgent& agent, const AgentLinks& links, lockstep::Pr
 uint32_t run_agent_process(const Scenario& scenario, const AgentProcessOptions& options) {
   const auto id = static_cast<lockstep::ProducerId>(options.id);
   VehicleAgent agent(scenario, options.id - 1, options.agent);
-  const AgentLinks links(options.domain_id);
+  const bool realtime = scenario.run.mode == RunMode::kRealtime;
+  const AgentLinks links(options.domain_id, id, realtime);
 
-  // Step 0: Tick, SensorFrame and ModemDeliveries each have one writer (physics, physics, the
-  // channel); AgentOutput has two readers (physics and the channel).
+  // Step 0: SensorFrame, ModemDeliveries and (realtime) Tick each have one writer (physics, the
+  // channel, physics); AgentOutput has two readers (physics and the channel).
   lockstep::StartGate gate(links.participant, options.name, id, "vehicle");
-  gate.expect(links.ticks, 1);
+  if (links.ticks) gate.expect(*links.ticks, 1);
   gate.expect(links.sensors, 1);
   gate.expect(links.deliveries, 1);
   gate.expect(links.outputs, 2);
   gate.announce_ready(options.watchdog);
 
-  return scenario.run.mode == RunMode::kRealtime ? run_realtime(agent, links, id, options)
-                                                 : run_lockstep(agent, links, id, options);
+  return realtime ? run_realtime(agent, links, id, options) : run_lockstep(agent, links, id, options);
 }
 
 }  // namespace shoal::vehicle

@@ -148,11 +148,21 @@ class Owned {
 uint32_t publication_matched(dds_entity_t writer);
 uint32_t subscription_matched(dds_entity_t reader);
 
+// The publisher or subscriber that puts an endpoint in one DDS partition; none (an empty
+// Entity: the endpoint goes straight on the participant, in the default partition) for "".
+// A writer and a reader match only when their partitions do, and a writer sends nothing to
+// the readers it does not match: one partition per receiver keeps a per-receiver sample off
+// every other receiver's socket. A reader's partition may be a pattern ("to-*").
+Entity make_publisher(const Participant& participant, const std::string& partition);
+Entity make_subscriber(const Participant& participant, const std::string& partition);
+
 template <class T>
 class Writer {
  public:
-  Writer(const Participant& participant, const Topic<T>& topic, const Qos& qos)
-      : entity_(check(dds_create_writer(participant.get(), topic.get(), qos.get(), nullptr),
+  Writer(const Participant& participant, const Topic<T>& topic, const Qos& qos, const std::string& partition = {})
+      : publisher_(make_publisher(participant, partition)),
+        entity_(check(dds_create_writer(publisher_ ? publisher_.get() : participant.get(), topic.get(), qos.get(),
+                                        nullptr),
                       "dds_create_writer")) {}
   void write(const T& sample) const { check(dds_write(entity_.get(), &sample), "dds_write"); }
   // Readers matched with this writer, local ones included.
@@ -160,14 +170,17 @@ class Writer {
   dds_entity_t get() const { return entity_.get(); }
 
  private:
+  Entity publisher_;  // before entity_: the writer goes first
   Entity entity_;
 };
 
 template <class T>
 class Reader {
  public:
-  Reader(const Participant& participant, const Topic<T>& topic, const Qos& qos)
-      : entity_(check(dds_create_reader(participant.get(), topic.get(), qos.get(), nullptr),
+  Reader(const Participant& participant, const Topic<T>& topic, const Qos& qos, const std::string& partition = {})
+      : subscriber_(make_subscriber(participant, partition)),
+        entity_(check(dds_create_reader(subscriber_ ? subscriber_.get() : participant.get(), topic.get(), qos.get(),
+                                        nullptr),
                       "dds_create_reader")),
         condition_(check(dds_create_readcondition(entity_.get(), DDS_ANY_STATE),
                          "dds_create_readcondition")) {}
@@ -205,6 +218,7 @@ class Reader {
   bool has_samples() const { return check(dds_triggered(condition_.get()), "dds_triggered") > 0; }
 
  private:
+  Entity subscriber_;  // before entity_: the reader goes first
   Entity entity_;
   Entity condition_;
 };

@@ -37,6 +37,38 @@ TickIndex tick_of(const T& s) {
   return s.k;
 }
 
+// The DDS partition of the samples meant for one receiver (SensorFrame for vehicle i,
+// ModemDeliveries for node i): each receiver subscribes to its own partition only, and
+// the writer of receiver i's samples publishes there, so no process is sent (and wakes up
+// for) another receiver's samples. A reader of every receiver's samples (a monitor, a
+// test) subscribes to every_receiver_partition.
+inline std::string receiver_partition(ProducerId receiver) { return "to-" + std::to_string(receiver); }
+inline const std::string every_receiver_partition = "to-*";
+
+// One writer per receiver, each in that receiver's partition; a sample goes out on the
+// writer of its receiver (producer_of: SensorFrame.vehicle, ModemDeliveries.dst).
+template <class T>
+class ReceiverWriters {
+ public:
+  ReceiverWriters(const dds::Participant& participant, const dds::Topic<T>& topic, const dds::Qos& qos,
+                  const std::vector<ProducerId>& receivers) {
+    for (ProducerId r : receivers) writers_.try_emplace(r, participant, topic, qos, receiver_partition(r));
+  }
+  // @throws std::invalid_argument for a receiver it has no writer for.
+  void write(const T& sample) const {
+    const auto it = writers_.find(producer_of(sample));
+    if (it == writers_.end()) {
+      throw std::invalid_argument(std::string(dds::TopicTraits<T>::name) + " for receiver " +
+                                  std::to_string(producer_of(sample)) + ", which has no writer");
+    }
+    it->second.write(sample);
+  }
+  const std::map<ProducerId, dds::Writer<T>>& writers() const { return writers_; }
+
+ private:
+  std::map<ProducerId, dds::Writer<T>> writers_;
+};
+
 // Knows every process by the Ready it published, and which of them have exited.
 class ExitMonitor {
  public:
@@ -179,19 +211,23 @@ class StartGate {
 };
 
 // Every DDS entity of an agent's shell (the ROSV's with RosvSensors, a vehicle's with
-// SensorFrame): the clock, its sensors, its deliveries in; its AgentOutput out. The same in
-// every mode.
+// SensorFrame): its sensors and its deliveries (both in its receiver partition) in, its
+// AgentOutput out, and in realtime the clock (Tick, for its wall epoch). In lockstep an agent
+// reads no Tick: its sensor sample carries `last`, and a reader it never needed would still
+// be sent every Tick.
 template <class Sensor>
 struct AgentLinks {
-  explicit AgentLinks(std::uint32_t domain_id)
+  AgentLinks(std::uint32_t domain_id, ProducerId self, bool realtime)
       : participant(domain_id),
         tick_topic(participant),
         sensor_topic(participant),
         delivery_topic(participant),
         output_topic(participant),
-        ticks(participant, tick_topic, dds::Qos::lockstep()),
-        sensors(participant, sensor_topic, dds::Qos::lockstep()),
-        deliveries(participant, delivery_topic, dds::Qos::lockstep()),
+        ticks(realtime ? std::optional<dds::Reader<shoal_msg_Tick>>(std::in_place, participant, tick_topic,
+                                                                     dds::Qos::lockstep())
+                       : std::nullopt),
+        sensors(participant, sensor_topic, dds::Qos::lockstep(), receiver_partition(self)),
+        deliveries(participant, delivery_topic, dds::Qos::lockstep(), receiver_partition(self)),
         outputs(participant, output_topic, dds::Qos::lockstep()) {}
 
   dds::Participant participant;
@@ -199,7 +235,7 @@ struct AgentLinks {
   dds::Topic<Sensor> sensor_topic;
   dds::Topic<shoal_msg_ModemDeliveries> delivery_topic;
   dds::Topic<shoal_msg_AgentOutput> output_topic;
-  dds::Reader<shoal_msg_Tick> ticks;
+  std::optional<dds::Reader<shoal_msg_Tick>> ticks;  // realtime only
   dds::Reader<Sensor> sensors;
   dds::Reader<shoal_msg_ModemDeliveries> deliveries;
   dds::Writer<shoal_msg_AgentOutput> outputs;
