@@ -108,6 +108,11 @@ PhysicsCore::PhysicsCore(const Scenario& scenario, const std::filesystem::path& 
 }
 
 PhysicsCore::~PhysicsCore() {
+  try {
+    record_pending();
+  } catch (const std::exception& e) {
+    spdlog::error("physics records: the last rows could not be written: {}", e.what());
+  }
   if (recorder_) recorder_->flush();
 }
 
@@ -182,10 +187,23 @@ const TickSnapshot& PhysicsCore::begin_tick(TickIndex k, const lockstep::LiveSet
   snapshot_.rosv = rosv_sensors_.sample(k, rosv);
 
   min_object_clearance_m_ = std::min(min_object_clearance_m_, object_clearance_m());
-  record_truth(snapshot_);
-  record_contacts(k, t_s);
-  if (recorder_) recorder_->on_time(t_s);
+  truth_pending_ = true;
   return snapshot_;
+}
+
+void PhysicsCore::record_pending() {
+  if (outputs_pending_) {
+    const auto& [k, outputs] = *outputs_pending_;
+    record_outputs(k, static_cast<double>(k) * scenario_.run.tick_s, outputs);
+    outputs_pending_.reset();
+  }
+  if (truth_pending_) {
+    // The World has not moved since begin_tick: contacts and welds are still those of t_k.
+    record_truth(snapshot_);
+    record_contacts(snapshot_.k, snapshot_.t_s);
+    if (recorder_) recorder_->on_time(snapshot_.t_s);
+    truth_pending_ = false;
+  }
 }
 
 void PhysicsCore::finish_tick(TickIndex k, std::span<const AgentReport> outputs) {
@@ -216,9 +234,13 @@ void PhysicsCore::finish_tick(TickIndex k, std::span<const AgentReport> outputs)
     if (has_output) continue;
     hold(id);
   }
-  record_outputs(k, static_cast<double>(k) * scenario_.run.tick_s, outputs);
+  record_pending();
   finished_current_ = true;
-  if (k == last_tick_) return;
+  if (k == last_tick_) {
+    record_outputs(k, static_cast<double>(k) * scenario_.run.tick_s, outputs);
+    return;
+  }
+  outputs_pending_.emplace(k, std::vector<AgentReport>(outputs.begin(), outputs.end()));
   for (const AgentReport& output : outputs) {
     if (output.id == 0) {
       world_->set_rosv_velocity(output.v_W_cmd, output.yaw_rate_cmd_rps);
@@ -247,6 +269,7 @@ void PhysicsCore::record_channel_fault(TickIndex k, double t_s, const std::strin
 }
 
 void PhysicsCore::flush() {
+  record_pending();
   if (recorder_) recorder_->flush();
 }
 

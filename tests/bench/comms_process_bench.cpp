@@ -1,9 +1,9 @@
 // shoal-comms over DDS on loopback, driven as hard as lockstep allows (issue 5, "Benchmark":
 // target >= 10,000 frames/s through the process). Like tests/integration/comms_process_test.cpp
-// this program plays physics (Tick, GroundTruth) and the five agents (one AgentOutput writer
+// this program plays physics (GroundTruth, with Tick's live set and last) and the five agents (one AgentOutput writer
 // and one ModemDeliveries reader each) on one participant, against the real process on a
 // domain of its own. Every agent puts MAX_FRAMES_PER_OUTPUT broadcast frames (of the codec's
-// sizes) in every AgentOutput, and Tick{k+1} is written only once every agent's barrier has
+// sizes) in every AgentOutput, and GroundTruth{k+1} is written only once every agent's barrier has
 // its ModemDeliveries{k}. Prints its figures; asserts nothing about speed, only that `ideal`
 // delivered every frame to the four other nodes (docs/performance.md says how it was run).
 //   comms_process_bench [--ticks N] [--warmup W] [--profile P]...
@@ -74,7 +74,7 @@ struct Figures {
   double wall_s = 0.0;                // [s] over the measured ticks
   uint64_t frames = 0;                // taken in by shoal-comms in them (AgentOutput{k−1} at tick k)
   uint64_t deliveries = 0;            // (frame, receiver) deliveries the agents got in them
-  std::vector<double> round_trip_us;  // [µs] Tick{k} written -> every ModemDeliveries{k} in; sorted
+  std::vector<double> round_trip_us;  // [µs] GroundTruth{k} written -> every ModemDeliveries{k} in; sorted
   double comms_cpu_s = 0.0;           // [s] the whole shoal-comms run, start gate included
   double bench_cpu_s = 0.0;           // [s] this process over the measured ticks
   uint64_t stale_dropped = 0;         // other receivers' ModemDeliveries the agents' barriers dropped late
@@ -90,11 +90,9 @@ class SwarmStandIn {
       : ticks_(ticks),
         scenario_(dir_.write("scenario.yaml", scenario_yaml(profile))),
         participant_(domain_.id()),
-        tick_topic_(participant_),
         truth_topic_(participant_),
         output_topic_(participant_),
         deliveries_topic_(participant_),
-        tick_writer_(participant_, tick_topic_, qos_),
         truth_writer_(participant_, truth_topic_, qos_) {
     for (int n = 0; n < kNodes; ++n) {
       agents_.push_back(std::make_unique<Agent>(participant_, output_topic_, deliveries_topic_, qos_, n));
@@ -117,25 +115,21 @@ class SwarmStandIn {
         log_path());
     gate.wait_for({"comms"}, 60s);
     const bool matched = test::eventually([&] {
-      if (tick_writer_.matched() < 1 || truth_writer_.matched() < 1) return false;
+      if (truth_writer_.matched() < 1) return false;
       return std::all_of(agents_.begin(), agents_.end(), [](const auto& a) { return a->output.matched() >= 1; });
     }, 30s);
     if (!matched) throw std::runtime_error("shoal-comms' readers never matched\n" + log());
   }
 
-  // Tick k as physics and the agents play it: Tick and GroundTruth, every agent's
+  // Tick k as physics and the agents play it: GroundTruth, every agent's
   // ModemDeliveries{k}, then every agent's AgentOutput{k}. Returns the deliveries the agents
   // got, each its own.
   uint64_t tick(uint32_t k) {
-    shoal_msg_Tick tick{};
-    tick.k = k;
-    tick.t = k * kTickS;
-    tick.last = k + 1 == ticks_;
-    dds::point_sequence(tick.live, std::span<const uint16_t>(kEveryone));
-    tick_writer_.write(tick);
     shoal_msg_GroundTruth truth{};
     truth.k = k;
-    truth.t = tick.t;
+    truth.t = k * kTickS;
+    truth.last = k + 1 == ticks_;
+    dds::point_sequence(truth.live, std::span<const uint16_t>(kEveryone));
     dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));
     truth_writer_.write(truth);
 
@@ -216,11 +210,9 @@ class SwarmStandIn {
   DomainLease domain_ = allocate_domain();
   dds::Qos qos_ = dds::Qos::lockstep();
   dds::Participant participant_;
-  dds::Topic<shoal_msg_Tick> tick_topic_;
   dds::Topic<shoal_msg_GroundTruth> truth_topic_;
   dds::Topic<shoal_msg_AgentOutput> output_topic_;
   dds::Topic<shoal_msg_ModemDeliveries> deliveries_topic_;
-  dds::Writer<shoal_msg_Tick> tick_writer_;
   dds::Writer<shoal_msg_GroundTruth> truth_writer_;
   std::vector<std::unique_ptr<Agent>> agents_;  // by producer id; Barrier holds its reader by reference
   std::array<shoal_msg_BodyState, kNodes> bodies_{};

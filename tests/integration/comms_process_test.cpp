@@ -1,4 +1,5 @@
-// shoal-comms over DDS on loopback: this test plays physics (Tick, GroundTruth) and the five
+// shoal-comms over DDS on loopback: this test plays physics (GroundTruth, which in lockstep
+// carries Tick's live set and last) and the five
 // agents (AgentOutput, ModemDeliveries) on its own allocated domain, against the real process.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -74,13 +75,11 @@ class CommsProcessTest : public test::ShoalTest {
     fs::create_directories(run_dir_);
     participant_.emplace(domain_.id());
     auto& p = *participant_;
-    tick_topic_.emplace(p);
     truth_topic_.emplace(p);
     output_topic_.emplace(p);
     deliveries_topic_.emplace(p);
     command_topic_.emplace(p);
     event_topic_.emplace(p);
-    tick_writer_.emplace(p, *tick_topic_, qos_);
     truth_writer_.emplace(p, *truth_topic_, qos_);
     command_writer_.emplace(p, *command_topic_, qos_);
     event_reader_.emplace(p, *event_topic_, qos_);
@@ -110,7 +109,7 @@ class CommsProcessTest : public test::ShoalTest {
         dir_.path() / "comms.log");
     ASSERT_NO_THROW(gate.wait_for({"comms"}, 60s)) << log();
     ASSERT_TRUE(test::eventually([&] {
-      if (tick_writer_->matched() < 1 || truth_writer_->matched() < 1 || command_writer_->matched() < 1) return false;
+      if (truth_writer_->matched() < 1 || command_writer_->matched() < 1) return false;
       for (const auto& w : output_writers_) {
         if (w.matched() < 1) return false;
       }
@@ -149,22 +148,18 @@ class CommsProcessTest : public test::ShoalTest {
     return true;
   }
 
-  // Runs ticks 0 .. kTicks−1 like physics and the agents: Tick and GroundTruth, wait for the
+  // Runs ticks 0 .. kTicks−1 like physics and the agents: GroundTruth, wait for the
   // live agents' deliveries, then `before_outputs(k)` and every live agent's AgentOutput{k}
-  // (vehicle kSender's at kSendTick with one 6-byte frame). live(k) is Tick{k}'s live set.
+  // (vehicle kSender's at kSendTick with one 6-byte frame). live(k) is tick k's live set.
   void run(const std::function<std::vector<uint16_t>(uint32_t)>& live,
            const std::function<void(uint32_t)>& before_outputs = [](uint32_t) {}) {
     for (uint32_t k = 0; k < kTicks; ++k) {
       std::vector<uint16_t> live_ids = live(k);
-      shoal_msg_Tick tick{};
-      tick.k = k;
-      tick.t = k * kTickS;
-      tick.last = k + 1 == kTicks;
-      dds::point_sequence(tick.live, std::span<uint16_t>(live_ids));
-      tick_writer_->write(tick);
       shoal_msg_GroundTruth truth{};
       truth.k = k;
-      truth.t = tick.t;
+      truth.t = k * kTickS;
+      truth.last = k + 1 == kTicks;
+      dds::point_sequence(truth.live, std::span<uint16_t>(live_ids));
       dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));
       truth_writer_->write(truth);
       ASSERT_TRUE(test::eventually([&] { return deliveries_in(k, live_ids); }, 30s))
@@ -274,13 +269,11 @@ class CommsProcessTest : public test::ShoalTest {
   DomainLease domain_ = allocate_domain();
   dds::Qos qos_ = dds::Qos::lockstep();
   std::optional<dds::Participant> participant_;
-  std::optional<dds::Topic<shoal_msg_Tick>> tick_topic_;
   std::optional<dds::Topic<shoal_msg_GroundTruth>> truth_topic_;
   std::optional<dds::Topic<shoal_msg_AgentOutput>> output_topic_;
   std::optional<dds::Topic<shoal_msg_ModemDeliveries>> deliveries_topic_;
   std::optional<dds::Topic<shoal_msg_FaultCommand>> command_topic_;
   std::optional<dds::Topic<shoal_msg_FaultEvent>> event_topic_;
-  std::optional<dds::Writer<shoal_msg_Tick>> tick_writer_;
   std::optional<dds::Writer<shoal_msg_GroundTruth>> truth_writer_;
   std::optional<dds::Writer<shoal_msg_FaultCommand>> command_writer_;
   std::optional<dds::Reader<shoal_msg_FaultEvent>> event_reader_;

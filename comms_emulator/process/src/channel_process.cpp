@@ -183,7 +183,8 @@ std::vector<lockstep::ProducerId> node_ids(std::uint32_t node_count) {
 
 // Every DDS entity of the channel shell (the same in both modes).
 struct ChannelLinks {
-  ChannelLinks(std::uint32_t domain_id, std::uint32_t node_count)
+  // Tick is read in realtime only (its wall epoch): in lockstep GroundTruth brings live and last.
+  ChannelLinks(std::uint32_t domain_id, std::uint32_t node_count, bool realtime)
       : participant(domain_id),
         tick_topic(participant),
         truth_topic(participant),
@@ -192,7 +193,8 @@ struct ChannelLinks {
         command_topic(participant),
         event_topic(participant),
         qos(dds::Qos::lockstep()),
-        ticks(participant, tick_topic, qos),
+        ticks(realtime ? std::optional<dds::Reader<shoal_msg_Tick>>(std::in_place, participant, tick_topic, qos)
+                       : std::nullopt),
         truths(participant, truth_topic, qos),
         outputs(participant, output_topic, qos),
         commands(participant, command_topic, qos),
@@ -208,7 +210,7 @@ struct ChannelLinks {
   dds::Topic<shoal_msg_FaultCommand> command_topic;
   dds::Topic<shoal_msg_FaultEvent> event_topic;
   dds::Qos qos;
-  dds::Reader<shoal_msg_Tick> ticks;
+  std::optional<dds::Reader<shoal_msg_Tick>> ticks;  // realtime only
   dds::Reader<shoal_msg_GroundTruth> truths;
   dds::Reader<shoal_msg_AgentOutput> outputs;
   dds::Reader<shoal_msg_FaultCommand> commands;
@@ -239,7 +241,6 @@ void log_counters(const ChannelCounters& counters, std::uint64_t duplicates, std
 void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOptions& options,
                   std::chrono::nanoseconds watchdog) {
   const auto node_count = static_cast<std::uint32_t>(scenario.vehicles.count) + 1;
-  lockstep::Barrier<shoal_msg_Tick> tick_barrier(links.participant, links.ticks, nullptr, {"Tick", watchdog});
   lockstep::Barrier<shoal_msg_GroundTruth> truth_barrier(links.participant, links.truths, nullptr,
                                                          {"GroundTruth", watchdog});
   lockstep::Barrier<shoal_msg_AgentOutput> output_barrier(links.participant, links.outputs, &links.exits,
@@ -248,11 +249,10 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
   RunRecorder recorder(options.run_dir);
   CsvTable& comms_csv = recorder.table("comms", comms_csv_columns());
   for (TickIndex k = 0;; ++k) {
-    // GroundTruth{k} first: physics sends it before Tick{k}, so one wake-up finds both.
+    // GroundTruth{k} carries Tick{k}'s live set and last.
     auto truth_result = truth_barrier.wait(k, lockstep::LiveSet{0});
-    auto tick_result = tick_barrier.wait(k, lockstep::LiveSet{0});
-    const shoal_msg_Tick& tick = *tick_result.samples.front();
-    const lockstep::LiveSet live(dds::sequence_view(tick.live));
+    const shoal_msg_GroundTruth& truth = *truth_result.samples.front();
+    const lockstep::LiveSet live(dds::sequence_view(truth.live));
     // Tick 0: nothing can be due yet, so every receiver gets its empty deliveries at once.
     if (k == 0) {
       for (NodeId dst = 0; dst < node_count; ++dst) {
@@ -261,7 +261,7 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
     }
 
     ChannelInputs inputs;
-    inputs.positions = positions_of(*truth_result.samples.front(), static_cast<int>(node_count));
+    inputs.positions = positions_of(truth, static_cast<int>(node_count));
     if (k > 0) {
       for (const auto& output : output_barrier.wait(k - 1, live).samples) append_frames(*output, inputs.frames);
     }
@@ -273,8 +273,8 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
         write_deliveries(links.deliveries_writers, k, deliveries);
       }
     }
-    record_step(links, recorder, comms_csv, out, tick.t);
-    if (tick.last) break;
+    record_step(links, recorder, comms_csv, out, truth.t);
+    if (truth.last) break;
   }
   recorder.flush();
   log_counters(channel.counters(), output_barrier.duplicates(), output_barrier.stale());
@@ -349,7 +349,7 @@ class RealtimeChannel {
         recorder_(options.run_dir),
         comms_csv_(recorder_.table("comms", comms_csv_columns())),
         waitset_(links.participant) {
-    waitset_.attach(links_.ticks.condition(), 1);
+    waitset_.attach(links_.ticks->condition(), 1);
     waitset_.attach(links_.truths.condition(), 2);
     waitset_.attach(links_.outputs.condition(), 3);
   }
@@ -410,7 +410,7 @@ class RealtimeChannel {
   // Takes whatever has arrived; returns whether anything did.
   bool take_samples() {
     bool any = false;
-    for (auto& tick : links_.ticks.take()) {
+    for (auto& tick : links_.ticks->take()) {
       any = true;
       if (!timer_) {
         epoch_ns_ = tick->wall_epoch_ns;
@@ -521,12 +521,13 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
   const auto node_count = static_cast<std::uint32_t>(scenario.vehicles.count) + 1;
   const auto watchdog = std::chrono::duration_cast<std::chrono::nanoseconds>(
       std::chrono::duration<double>(options.watchdog_s));
-  ChannelLinks links(options.domain_id, node_count);
+  const bool realtime = scenario.run.mode == RunMode::kRealtime;
+  ChannelLinks links(options.domain_id, node_count, realtime);
 
   // Step 0: physics and every agent (ROSV + vehicles) on the other ends. FaultCommand comes
   // from `shoal fault`, which may appear at any time, so it is not waited for.
   lockstep::StartGate gate(links.participant, options.name, shoal_msg_NO_PRODUCER, "comms");
-  gate.expect(links.ticks, 1);
+  if (links.ticks) gate.expect(*links.ticks, 1);
   gate.expect(links.truths, 1);
   gate.expect(links.outputs, node_count);
   for (const auto& [node, writer] : links.deliveries_writers.writers()) gate.expect(writer, 1);
@@ -534,7 +535,7 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
   spdlog::info("start gate passed: {} nodes on the {} channel; {}", node_count, to_string(scenario.comms.profile),
                to_string(scenario.run.mode));
 
-  if (scenario.run.mode == RunMode::kRealtime) {
+  if (realtime) {
     RealtimeChannel(links, scenario, options, watchdog).run();
   } else {
     run_lockstep(links, scenario, options, watchdog);

@@ -124,14 +124,14 @@ struct PhysicsLinks {
   lockstep::ExitMonitor exits;
 };
 
-// Step 0: Tick goes to the channel (and in realtime to every agent); SensorFrame to the vehicles; RosvSensors
+// Step 0: Tick goes (in realtime only) to every agent and the channel; SensorFrame to the vehicles; RosvSensors
 // to the ROSV; GroundTruth to the channel; AgentOutput comes from every agent; FaultEvent
 // from the channel. Returns once every peer's Ready is in.
 void pass_start_gate(const PhysicsLinks& links, const Scenario& scenario, const PhysicsProcessOptions& options) {
   const auto vehicles = static_cast<std::uint32_t>(scenario.vehicles.count);
   lockstep::StartGate gate(links.participant, options.name, ProducerId{0}, "physics");
-  // Tick: the channel; in realtime every agent too (AgentLinks).
-  gate.expect(links.tick_writer, scenario.run.mode == RunMode::kRealtime ? vehicles + 2 : 1);
+  // Tick: read in realtime only, by the channel and every agent (AgentLinks).
+  if (scenario.run.mode == RunMode::kRealtime) gate.expect(links.tick_writer, vehicles + 2);
   for (const auto& [vehicle, writer] : links.sensor_writers.writers()) gate.expect(writer, 1);
   gate.expect(links.rosv_writer, 1);
   gate.expect(links.truth_writer, 1);
@@ -183,6 +183,8 @@ class TickPublisher {
     shoal_msg_GroundTruth truth{};
     truth.k = static_cast<std::uint32_t>(k);
     truth.t = t_s;
+    truth.last = snapshot.last;
+    dds::point_sequence(truth.live, std::span<const std::uint16_t>(snapshot.live.ids()));
     dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));
     links_.truth_writer.write(truth);
     for (std::size_t i = 0; i < snapshot.vehicles.size(); ++i) {
@@ -245,6 +247,7 @@ std::uint32_t run_lockstep(PhysicsCore& core, PhysicsLinks& links, const Physics
     const TickSnapshot& snapshot = core.begin_tick(k, live);
     publisher.write_state(snapshot);
     publisher.write_tick(snapshot, live, 0);
+    core.record_pending();  // while the channel and the agents work on tick k
 
     auto result = barrier.wait(k, live);
     reports.clear();
@@ -352,6 +355,7 @@ std::uint32_t run_realtime(PhysicsCore& core, PhysicsLinks& links, const Scenari
     publisher.write_tick(*snapshot, live, epoch_ns);
     lateness.add(lockstep::wall_now_ns() - due_ns);
     publisher.write_state(*snapshot);
+    core.record_pending();
 
     // Outputs as they come, until every live one of tick k is in or the integration must start.
     const std::int64_t integrate_by_ns = due_ns + tick_ns - cost.reserve_ns(tick_ns);

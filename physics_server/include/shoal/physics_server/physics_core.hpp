@@ -6,13 +6,17 @@
 //
 // Per tick k (t_k = k·run.tick_s, k = 0 … last_tick()):
 //   begin_tick(k, live): the state at t_k → every vehicle's sensors, the ROSV's sensors and
-//     the ground truth; truth.csv and contacts.csv rows of t_k; an agent that left the live set
-//     since the last tick is held (zero thrust, joints at their last reference) and logged in
-//     faults.csv.
+//     the ground truth; an agent that left the live set since the last tick is held (zero
+//     thrust, joints at their last reference) and logged in faults.csv.
+//   record_pending(): writes the rows tick k still owes — truth.csv and contacts.csv of t_k,
+//     commands.csv and estimates.csv of tick k−1. Optional: finish_tick calls it when the shell
+//     has not. shoal-physics calls it once tick k's samples are out, so the writing overlaps
+//     the channel's and the agents' work instead of delaying their samples.
 //   finish_tick(k, outputs): every live agent's output of tick k (sorted by producer id) →
-//     commands.csv and estimates.csv rows; the commands go to the World, which integrates
-//     [t_k, t_{k+1}] in run.tick_s / run.substep_s substeps. After the last tick nothing is
-//     integrated.
+//     commands.csv and estimates.csv rows (written by the next record_pending, at once on the
+//     last tick); the commands go to the World, which integrates [t_k, t_{k+1}] in
+//     run.tick_s / run.substep_s substeps. After the last tick nothing is integrated.
+// The rows are the same, in the same order per file, whenever record_pending is called.
 // Producer ids: the ROSV is 0, vehicle index i is i + 1 (comms/nodes.hpp).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -21,6 +25,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <span>
 #include <string>
 #include <vector>
@@ -101,6 +106,8 @@ class PhysicsCore {
   // agent without one died during the tick: its vehicle holds from now on.
   // @throws std::invalid_argument on a duplicate or foreign output or a wrong thrust count.
   void finish_tick(lockstep::TickIndex k, std::span<const AgentReport> outputs);
+  // Between begin_tick(k) and finish_tick(k): writes the rows not yet written (see above).
+  void record_pending();
 
   // A channel fault took effect (active) or ended: one faults.csv row, flushed at once.
   void record_channel_fault(lockstep::TickIndex k, double t_s, const std::string& kind, std::uint32_t fault_id,
@@ -139,6 +146,8 @@ class PhysicsCore {
   TickSnapshot snapshot_;
   double min_object_clearance_m_;
   std::uint64_t contact_rows_ = 0;
+  bool truth_pending_ = false;  // truth and contacts of snapshot_
+  std::optional<std::pair<lockstep::TickIndex, std::vector<AgentReport>>> outputs_pending_;
 
   std::unique_ptr<RunRecorder> recorder_;
   CsvTable* truth_ = nullptr;
