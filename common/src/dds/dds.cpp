@@ -143,23 +143,6 @@ std::vector<dds_attach_t> WaitSet::wait(std::chrono::nanoseconds timeout) {
   return {triggered, triggered + std::min<dds_return_t>(n, 16)};
 }
 
-DataAvailableListener::DataAvailableListener(dds_entity_t reader, Callback on_data, void* arg) : reader_(reader) {
-  dds_listener_t* listener = dds_create_listener(arg);
-  if (listener == nullptr) throw DdsError("dds_create_listener", DDS_RETCODE_OUT_OF_RESOURCES);
-  dds_lset_data_available(listener, on_data);
-  const dds_return_t rc = dds_set_listener(reader_, listener);
-  dds_delete_listener(listener);
-  check(rc, "dds_set_listener");
-}
-
-DataAvailableListener::~DataAvailableListener() {
-  // Cyclone waits here for a listener call in progress to return.
-  const dds_return_t rc = dds_set_listener(reader_, nullptr);
-  if (rc < 0 && rc != DDS_RETCODE_BAD_PARAMETER && rc != DDS_RETCODE_ALREADY_DELETED) {
-    spdlog::warn("dds_set_listener({}, none) failed: {}", reader_, dds_strretcode(rc));
-  }
-}
-
 void WaitSet::wake() { check(dds_waitset_set_trigger(entity_.get(), true), "dds_waitset_set_trigger"); }
 
 }  // namespace shoal::dds

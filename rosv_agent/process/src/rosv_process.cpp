@@ -38,25 +38,31 @@ class SensorInput {
 
 uint32_t run_lockstep(RosvAgent& agent, const RosvLinks& links, const Scenario& scenario,
                       const RosvProcessOptions& options) {
-  // As in the vehicle agent: no exit monitor (physics and the channel are infrastructure), and
-  // the step runs in DDS's receive thread once RosvSensors{k} (producer 0, physics) and
-  // ModemDeliveries{k} (dst 0, the ROSV's) are both in.
-  static_assert(kRosvNodeId == 0, "RosvSensors and the ROSV's deliveries share producer id 0");
-  lockstep::ListenerLockstep<shoal_msg_RosvSensors> lockstep(links.sensors, links.deliveries, kRosvNodeId,
-                                                             options.watchdog);
+  // Physics and the channel are infrastructure, not producers in the live set: waiting for
+  // them needs no exit monitor; the watchdog ends a wait on a dead one. RosvSensors has one
+  // producer (physics, 0), and ModemDeliveries{dst 0} is the ROSV's.
+  lockstep::Barrier<shoal_msg_RosvSensors> sensor_barrier(links.participant, links.sensors, nullptr,
+                                                          {"RosvSensors", options.watchdog});
+  lockstep::Barrier<shoal_msg_ModemDeliveries> delivery_barrier(links.participant, links.deliveries, nullptr,
+                                                                {"ModemDeliveries", options.watchdog});
+  const lockstep::LiveSet physics{0};
+  const lockstep::LiveSet self{kRosvNodeId};
   SensorInput sensor_input(scenario);
-  const lockstep::TickIndex ticks = lockstep.run(
-      [&](lockstep::TickIndex k, const shoal_msg_RosvSensors& sensors, const shoal_msg_ModemDeliveries& deliveries) {
-        RosvInputs inputs;
-        inputs.deliveries = comms::to_deliveries(deliveries);
-        inputs.sensors = sensor_input(k, sensors);
-        const RosvOutputs out = agent.step(k, inputs);
-        const RosvOutputMessage message(k, k * scenario.run.tick_s, out);
-        links.outputs.write(message.sample());
-        return static_cast<bool>(sensors.last);
-      });
-  spdlog::info("{}: last tick {} done", options.name, ticks - 1);
-  return ticks;
+  for (lockstep::TickIndex k = 0;; ++k) {
+    // ModemDeliveries{k} first, as in the vehicle agent: almost always the last to arrive.
+    RosvInputs inputs;
+    inputs.deliveries = comms::to_deliveries(*delivery_barrier.wait(k, self).samples.front());
+    const auto sensor_result = sensor_barrier.wait(k, physics);
+    const shoal_msg_RosvSensors& sensors = *sensor_result.samples.front();
+    inputs.sensors = sensor_input(k, sensors);
+    const RosvOutputs out = agent.step(k, inputs);
+    const RosvOutputMessage message(k, k * scenario.run.tick_s, out);
+    links.outputs.write(message.sample());
+    if (sensors.last) {
+      spdlog::info("{}: last tick {} done", options.name, k);
+      return k + 1;
+    }
+  }
 }
 
 // Realtime (DESIGN.md, "Modes"): on each RosvSensors, with whatever deliveries have arrived.

@@ -13,21 +13,29 @@ using AgentLinks = lockstep::AgentLinks<shoal_msg_SensorFrame>;
 uint32_t run_lockstep(VehicleAgent& agent, const AgentLinks& links, lockstep::ProducerId id,
                       const AgentProcessOptions& options) {
   // Physics and the channel are infrastructure, not producers in the live set: waiting for
-  // them needs no exit monitor; the watchdog ends a wait on a dead one. The step runs in DDS's
-  // receive thread once SensorFrame{k} and ModemDeliveries{k} are both in.
-  lockstep::ListenerLockstep<shoal_msg_SensorFrame> lockstep(links.sensors, links.deliveries, id, options.watchdog);
-  const lockstep::TickIndex ticks = lockstep.run(
-      [&](lockstep::TickIndex k, const shoal_msg_SensorFrame& frame, const shoal_msg_ModemDeliveries& deliveries) {
-        VehicleInputs inputs;
-        inputs.sensors = to_sensors(frame);
-        inputs.deliveries = to_deliveries(deliveries);
-        const VehicleOutputs out = agent.step(k, inputs);
-        const AgentOutputMessage message(id, k, out);
-        links.outputs.write(message.sample());
-        return static_cast<bool>(frame.last);
-      });
-  spdlog::info("{}: last tick {} done", options.name, ticks - 1);
-  return ticks;
+  // them needs no exit monitor; the watchdog ends a wait on a dead one.
+  lockstep::Barrier<shoal_msg_SensorFrame> sensor_barrier(links.participant, links.sensors, nullptr,
+                                                          {"SensorFrame", options.watchdog});
+  lockstep::Barrier<shoal_msg_ModemDeliveries> delivery_barrier(links.participant, links.deliveries, nullptr,
+                                                                {"ModemDeliveries", options.watchdog});
+  const lockstep::LiveSet self{id};
+  for (lockstep::TickIndex k = 0;; ++k) {
+    // ModemDeliveries{k} first: the channel sends it once it has tick k's GroundTruth, which
+    // physics sends before the SensorFrames, so it is almost always the last to arrive, and
+    // waiting for it first wakes this thread once per tick, not twice.
+    VehicleInputs inputs;
+    inputs.deliveries = to_deliveries(*delivery_barrier.wait(k, self).samples.front());
+    const auto sensors = sensor_barrier.wait(k, self);
+    const shoal_msg_SensorFrame& frame = *sensors.samples.front();
+    inputs.sensors = to_sensors(frame);
+    const VehicleOutputs out = agent.step(k, inputs);
+    const AgentOutputMessage message(id, k, out);
+    links.outputs.write(message.sample());
+    if (frame.last) {
+      spdlog::info("{}: last tick {} done", options.name, k);
+      return k + 1;
+    }
+  }
 }
 
 // Realtime (DESIGN.md, "Modes"): on each SensorFrame, with whatever deliveries have arrived.

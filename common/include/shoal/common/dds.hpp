@@ -223,21 +223,6 @@ class Reader {
   Entity condition_;
 };
 
-// Calls on_data(reader, arg) in DDS's receive thread whenever samples arrive at `reader`, for
-// as long as it lives. Its destructor removes the listener and returns only once a call in
-// progress has finished, so `arg` may die right after it.
-class DataAvailableListener {
- public:
-  using Callback = void (*)(dds_entity_t reader, void* arg);
-  DataAvailableListener(dds_entity_t reader, Callback on_data, void* arg);
-  ~DataAvailableListener();
-  DataAvailableListener(const DataAvailableListener&) = delete;
-  DataAvailableListener& operator=(const DataAvailableListener&) = delete;
-
- private:
-  dds_entity_t reader_;
-};
-
 // Waits on the conditions attached to it; the attach value says which one fired.
 class WaitSet {
  public:

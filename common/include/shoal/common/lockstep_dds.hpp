@@ -5,13 +5,9 @@
 // sample on wall time: a stalled but living producer is waited for, and only the long
 // watchdog ends the wait, by aborting the run with the names of the missing producers.
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
-#include <exception>
 #include <filesystem>
-#include <functional>
 #include <map>
-#include <mutex>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -243,118 +239,6 @@ struct AgentLinks {
   dds::Reader<Sensor> sensors;
   dds::Reader<shoal_msg_ModemDeliveries> deliveries;
   dds::Writer<shoal_msg_AgentOutput> outputs;
-};
-
-// An agent's lockstep (DESIGN.md, step 3) run from DDS's receive thread: once its sensor sample
-// and its ModemDeliveries of tick k are both in, the step runs at once, in the thread that
-// received the second of them (a listener on both readers), instead of waking the agent's own
-// thread for it — one thread wake-up fewer per agent and tick on the lockstep's critical path.
-// The same samples reach the same step in the same order as through two Barriers; the calling
-// thread only waits, for the last tick, a step's exception or the watchdog.
-template <class Sensor>
-class ListenerLockstep {
- public:
-  // Runs tick k on its inputs (an AgentOutput written before it returns); returns whether k was
-  // the last tick.
-  using Step = std::function<bool(TickIndex k, const Sensor& sensors, const shoal_msg_ModemDeliveries& deliveries)>;
-
-  ListenerLockstep(const dds::Reader<Sensor>& sensors, const dds::Reader<shoal_msg_ModemDeliveries>& deliveries,
-                   ProducerId self, std::chrono::nanoseconds watchdog)
-      : sensors_(sensors), deliveries_(deliveries), self_(self), watchdog_(watchdog) {}
-
-  // Runs every tick from 0 through the last; returns how many ran.
-  // @throws WatchdogExpired after `watchdog` without a tick; whatever a step threw.
-  TickIndex run(Step step) {
-    {
-      std::lock_guard lock(mutex_);
-      step_ = std::move(step);
-    }
-    {
-      const dds::DataAvailableListener on_sensors(sensors_.get(), &ListenerLockstep::on_data, this);
-      const dds::DataAvailableListener on_deliveries(deliveries_.get(), &ListenerLockstep::on_data, this);
-      std::unique_lock lock(mutex_);
-      advance();  // what arrived before the listeners were in place
-      TickIndex seen = next_k_;
-      auto last_progress = std::chrono::steady_clock::now();
-      while (!done_ && !error_) {
-        const auto waited = std::chrono::steady_clock::now() - last_progress;
-        if (next_k_ != seen) {
-          seen = next_k_;
-          last_progress = std::chrono::steady_clock::now();
-        } else if (waited >= watchdog_) {
-          error_ = std::make_exception_ptr(WatchdogExpired(watchdog_message(waited)));
-          break;
-        }
-        cv_.wait_for(lock, std::min<std::chrono::nanoseconds>(std::chrono::milliseconds(500), watchdog_ - waited));
-      }
-      // The listeners go (at the end of this block, each waiting for a call in progress) with
-      // the lock released: a call in progress may be waiting for it.
-    }
-    if (error_) std::rethrow_exception(error_);
-    return next_k_;
-  }
-
-  uint64_t duplicates() const { return sensor_samples_.duplicates() + delivery_samples_.duplicates(); }
-
- private:
-  static void on_data(dds_entity_t, void* arg) {
-    auto* self = static_cast<ListenerLockstep*>(arg);
-    std::lock_guard lock(self->mutex_);
-    self->advance();
-  }
-
-  // Under mutex_: takes what has arrived, then runs every tick whose inputs are complete.
-  void advance() {
-    collect(sensors_, sensor_samples_);
-    collect(deliveries_, delivery_samples_);
-    const LiveSet self{self_};
-    while (!done_ && !error_ && sensor_samples_.complete(next_k_, self) && delivery_samples_.complete(next_k_, self)) {
-      auto sensors = sensor_samples_.take(next_k_, self);
-      auto deliveries = delivery_samples_.take(next_k_, self);
-      try {
-        done_ = step_(next_k_, *sensors.front().second, *deliveries.front().second);
-      } catch (...) {
-        error_ = std::current_exception();
-      }
-      ++next_k_;
-      cv_.notify_all();
-    }
-  }
-
-  template <class T>
-  void collect(const dds::Reader<T>& reader, SampleCollector<dds::Owned<T>>& into) {
-    for (auto& sample : reader.take()) {
-      if (producer_of(*sample) != self_) continue;  // not in this agent's partition: cannot happen
-      const TickIndex k = tick_of(*sample);
-      if (into.add(self_, k, std::move(sample)) == SampleCollector<dds::Owned<T>>::Admission::duplicate) {
-        error_ = std::make_exception_ptr(std::logic_error(std::string("a second ") + dds::TopicTraits<T>::name +
-                                                          " for tick " + std::to_string(k)));
-      }
-    }
-  }
-
-  std::string watchdog_message(std::chrono::nanoseconds waited) const {
-    const LiveSet self{self_};
-    std::string missing;
-    if (!sensor_samples_.complete(next_k_, self)) missing = dds::TopicTraits<Sensor>::name;
-    if (!delivery_samples_.complete(next_k_, self)) missing += std::string(missing.empty() ? "" : " and ") + "ModemDeliveries";
-    return "agent lockstep at tick " + std::to_string(next_k_) + ": no progress for " +
-           std::to_string(std::chrono::duration_cast<std::chrono::seconds>(waited).count()) + " s, still missing " +
-           missing;
-  }
-
-  const dds::Reader<Sensor>& sensors_;
-  const dds::Reader<shoal_msg_ModemDeliveries>& deliveries_;
-  const ProducerId self_;
-  const std::chrono::nanoseconds watchdog_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  Step step_;
-  SampleCollector<dds::Owned<Sensor>> sensor_samples_;
-  SampleCollector<dds::Owned<shoal_msg_ModemDeliveries>> delivery_samples_;
-  TickIndex next_k_ = 0;
-  bool done_ = false;
-  std::exception_ptr error_;
 };
 
 // ---- realtime (DESIGN.md, "Modes") ---------------------------------------------------------
