@@ -1,9 +1,9 @@
 // shoal-comms over DDS on loopback, driven as hard as lockstep allows (issue 5, "Benchmark":
 // target >= 10,000 frames/s through the process). Like tests/integration/comms_process_test.cpp
-// this program plays physics (GroundTruth, with Tick's live set and last) and the five agents (one AgentOutput writer
+// this program plays physics (GroundTruth, with Tick's last and the agents that transmitted) and the five agents (one ModemTransmission writer
 // and one ModemDeliveries reader each) on one participant, against the real process on a
 // domain of its own. Every agent puts MAX_FRAMES_PER_OUTPUT broadcast frames (of the codec's
-// sizes) in every AgentOutput, and GroundTruth{k+1} is written only once every agent's barrier has
+// sizes) in every ModemTransmission, and GroundTruth{k+1} is written only once every agent's barrier has
 // its ModemDeliveries{k}. Prints its figures; asserts nothing about speed, only that `ideal`
 // delivered every frame to the four other nodes (docs/performance.md says how it was run).
 //   comms_process_bench [--ticks N] [--warmup W] [--profile P]...
@@ -72,7 +72,7 @@ struct Figures {
   std::string profile;
   uint32_t ticks = 0;                 // measured, after the warm-up
   double wall_s = 0.0;                // [s] over the measured ticks
-  uint64_t frames = 0;                // taken in by shoal-comms in them (AgentOutput{k−1} at tick k)
+  uint64_t frames = 0;                // taken in by shoal-comms in them (ModemTransmission{k−1} at tick k)
   uint64_t deliveries = 0;            // (frame, receiver) deliveries the agents got in them
   std::vector<double> round_trip_us;  // [µs] GroundTruth{k} written -> every ModemDeliveries{k} in; sorted
   double comms_cpu_s = 0.0;           // [s] the whole shoal-comms run, start gate included
@@ -121,15 +121,16 @@ class SwarmStandIn {
     if (!matched) throw std::runtime_error("shoal-comms' readers never matched\n" + log());
   }
 
-  // Tick k as physics and the agents play it: GroundTruth, every agent's
-  // ModemDeliveries{k}, then every agent's AgentOutput{k}. Returns the deliveries the agents
+  // Tick k as physics and the agents play it in lockstep: GroundTruth, every agent's
+  // ModemDeliveries{k}, then every agent's ModemTransmission{k}. Returns the deliveries the agents
   // got, each its own.
   uint64_t tick(uint32_t k) {
     shoal_msg_GroundTruth truth{};
     truth.k = k;
     truth.t = k * kTickS;
     truth.last = k + 1 == ticks_;
-    dds::point_sequence(truth.live, std::span<const uint16_t>(kEveryone));
+    // Every agent transmitted in tick k − 1.
+    if (k > 0) dds::point_sequence(truth.transmitted, std::span<const uint16_t>(kEveryone));
     dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));
     truth_writer_.write(truth);
 
@@ -141,7 +142,7 @@ class SwarmStandIn {
     return delivered;
   }
 
-  // Frames in one tick's AgentOutputs, all agents together.
+  // Frames in one tick's ModemTransmissions, all agents together.
   static uint64_t frames_per_tick() { return static_cast<uint64_t>(kNodes) * kFramesPerOutput; }
 
   // Waits for shoal-comms to exit 0 after the last tick; returns its "channel done" line.
@@ -166,7 +167,7 @@ class SwarmStandIn {
   // One agent's endpoints and its modem's frames: the ROSV sends RosvBroadcast-sized frames,
   // the vehicles VehicleState-sized ones (acoustic_codec.hpp), content irrelevant here.
   struct Agent {
-    Agent(const dds::Participant& p, const dds::Topic<shoal_msg_AgentOutput>& outputs,
+    Agent(const dds::Participant& p, const dds::Topic<shoal_msg_ModemTransmission>& outputs,
           const dds::Topic<shoal_msg_ModemDeliveries>& deliveries_topic, const dds::Qos& qos, int n)
         : id(static_cast<uint16_t>(n)),
           self{id},
@@ -183,8 +184,8 @@ class SwarmStandIn {
         f.seq = k * kFramesPerOutput + static_cast<uint32_t>(i);
         dds::point_sequence(f.payload, std::span<uint8_t>(payload));
       }
-      shoal_msg_AgentOutput out{};
-      out.id = id;
+      shoal_msg_ModemTransmission out{};
+      out.src = id;
       out.k = k;
       dds::point_sequence(out.frames, std::span<shoal_msg_ModemFrame>(frames));
       output.write(out);
@@ -192,7 +193,7 @@ class SwarmStandIn {
 
     const uint16_t id;
     const lockstep::LiveSet self;
-    dds::Writer<shoal_msg_AgentOutput> output;
+    dds::Writer<shoal_msg_ModemTransmission> output;
     dds::Reader<shoal_msg_ModemDeliveries> deliveries;
     lockstep::Barrier<shoal_msg_ModemDeliveries> barrier;
     std::vector<uint8_t> payload;
@@ -211,7 +212,7 @@ class SwarmStandIn {
   dds::Qos qos_ = dds::Qos::lockstep();
   dds::Participant participant_;
   dds::Topic<shoal_msg_GroundTruth> truth_topic_;
-  dds::Topic<shoal_msg_AgentOutput> output_topic_;
+  dds::Topic<shoal_msg_ModemTransmission> output_topic_;
   dds::Topic<shoal_msg_ModemDeliveries> deliveries_topic_;
   dds::Writer<shoal_msg_GroundTruth> truth_writer_;
   std::vector<std::unique_ptr<Agent>> agents_;  // by producer id; Barrier holds its reader by reference
@@ -220,7 +221,7 @@ class SwarmStandIn {
 };
 
 // One run of `ticks` ticks on `profile`; the first `warmup` ticks are not measured. Tick k's
-// deliveries are the frames of AgentOutput{k−1} (k >= 1; none at tick 0).
+// deliveries are the frames of ModemTransmission{k−1} (k >= 1; none at tick 0).
 Figures run(const std::string& profile, uint32_t ticks, uint32_t warmup) {
   const double comms_cpu_before = cpu_s(RUSAGE_CHILDREN);
   SwarmStandIn swarm(profile, ticks);

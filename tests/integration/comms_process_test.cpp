@@ -1,6 +1,6 @@
-// shoal-comms over DDS on loopback: this test plays physics (GroundTruth, which in lockstep
-// carries Tick's live set and last) and the five
-// agents (AgentOutput, ModemDeliveries) on its own allocated domain, against the real process.
+// shoal-comms in lockstep over DDS on loopback: this test plays physics (GroundTruth, which
+// carries Tick's last and names the agents that transmitted) and the five agents
+// (ModemTransmission, ModemDeliveries) on its own allocated domain, against the real process.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -13,6 +13,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "shoal/common/domain_allocator.hpp"
@@ -64,9 +65,9 @@ CsvFile read_csv(const fs::path& path) {
   return csv;
 }
 
-// Physics and the five agents on one participant, with as many endpoints as the real swarm
-// (one AgentOutput writer and one ModemDeliveries reader per agent), and shoal-comms started
-// against them on a domain of the test's own.
+// Physics and the five agents on one participant, with as many endpoints as the real swarm in
+// lockstep (one ModemTransmission writer and one ModemDeliveries reader per agent), and
+// shoal-comms started against them on a domain of the test's own.
 class CommsProcessTest : public test::ShoalTest {
  protected:
   void SetUp() override {
@@ -76,7 +77,7 @@ class CommsProcessTest : public test::ShoalTest {
     participant_.emplace(domain_.id());
     auto& p = *participant_;
     truth_topic_.emplace(p);
-    output_topic_.emplace(p);
+    transmission_topic_.emplace(p);
     deliveries_topic_.emplace(p);
     command_topic_.emplace(p);
     event_topic_.emplace(p);
@@ -84,7 +85,7 @@ class CommsProcessTest : public test::ShoalTest {
     command_writer_.emplace(p, *command_topic_, qos_);
     event_reader_.emplace(p, *event_topic_, qos_);
     for (int n = 0; n < kNodes; ++n) {
-      output_writers_.emplace_back(p, *output_topic_, qos_);
+      transmission_writers_.emplace_back(p, *transmission_topic_, qos_);
       delivery_readers_.emplace_back(p, *deliveries_topic_, qos_,
                                      lockstep::receiver_partition(static_cast<lockstep::ProducerId>(n)));
     }
@@ -110,7 +111,7 @@ class CommsProcessTest : public test::ShoalTest {
     ASSERT_NO_THROW(gate.wait_for({"comms"}, 60s)) << log();
     ASSERT_TRUE(test::eventually([&] {
       if (truth_writer_->matched() < 1 || command_writer_->matched() < 1) return false;
-      for (const auto& w : output_writers_) {
+      for (const auto& w : transmission_writers_) {
         if (w.matched() < 1) return false;
       }
       return true;
@@ -139,46 +140,53 @@ class CommsProcessTest : public test::ShoalTest {
     }
   }
 
-  // Every live agent has its ModemDeliveries{k}.
-  bool deliveries_in(uint32_t k, const std::vector<uint16_t>& live) {
+  void write_transmission() {
+    shoal_msg_ModemFrame frame{};
+    frame.src = kSender;
+    frame.dst = shoal_msg_BROADCAST;
+    frame.seq = kSeq;
+    dds::point_sequence(frame.payload, std::span<uint8_t>(payload_));
+    shoal_msg_ModemTransmission transmission{};
+    transmission.src = kSender;
+    transmission.k = kSendTick;
+    dds::point_sequence(transmission.frames, std::span<shoal_msg_ModemFrame>(&frame, 1));
+    transmission_writers_[kSender].write(transmission);
+  }
+
+  // Every agent in `nodes` has its ModemDeliveries{k}.
+  template <class Nodes>
+  bool deliveries_in(uint32_t k, const Nodes& nodes) {
     drain();
-    for (uint16_t dst : live) {
+    for (uint16_t dst : nodes) {
       if (messages_[dst][k] < 1) return false;
     }
     return true;
   }
 
-  // Runs ticks 0 .. kTicks−1 like physics and the agents: GroundTruth, wait for the
-  // live agents' deliveries, then `before_outputs(k)` and every live agent's AgentOutput{k}
-  // (vehicle kSender's at kSendTick with one 6-byte frame). live(k) is tick k's live set.
-  void run(const std::function<std::vector<uint16_t>(uint32_t)>& live,
-           const std::function<void(uint32_t)>& before_outputs = [](uint32_t) {}) {
+  // Runs ticks 0 .. kTicks−1 like physics and the agents in lockstep: GroundTruth{k} (naming
+  // kSender at kSendTick + 1), wait for every agent's deliveries, then `before_outputs(k)` and
+  // vehicle kSender's ModemTransmission{kSendTick} with one 6-byte frame — at once, or with
+  // `late_transmission` only once GroundTruth{kSendTick + 1} is out, after `while_waiting()`.
+  void run(const std::function<void(uint32_t)>& before_outputs = [](uint32_t) {}, bool late_transmission = false,
+           const std::function<void()>& while_waiting = [] {}) {
     for (uint32_t k = 0; k < kTicks; ++k) {
-      std::vector<uint16_t> live_ids = live(k);
+      std::vector<uint16_t> transmitted;
+      if (k == kSendTick + 1) transmitted.push_back(kSender);
       shoal_msg_GroundTruth truth{};
       truth.k = k;
       truth.t = k * kTickS;
       truth.last = k + 1 == kTicks;
-      dds::point_sequence(truth.live, std::span<uint16_t>(live_ids));
+      dds::point_sequence(truth.transmitted, std::span<uint16_t>(transmitted));
       dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));
       truth_writer_->write(truth);
-      ASSERT_TRUE(test::eventually([&] { return deliveries_in(k, live_ids); }, 30s))
+      if (late_transmission && k == kSendTick + 1) {
+        while_waiting();
+        write_transmission();
+      }
+      ASSERT_TRUE(test::eventually([&] { return deliveries_in(k, kEveryone); }, 30s))
           << "ModemDeliveries of tick " << k << "\n" << log();
       before_outputs(k);
-      for (uint16_t id : live_ids) {
-        shoal_msg_AgentOutput out{};
-        out.id = id;
-        out.k = k;
-        shoal_msg_ModemFrame frame{};
-        if (id == kSender && k == kSendTick) {
-          frame.src = kSender;
-          frame.dst = shoal_msg_BROADCAST;
-          frame.seq = kSeq;
-          dds::point_sequence(frame.payload, std::span<uint8_t>(payload_));
-          dds::point_sequence(out.frames, std::span<shoal_msg_ModemFrame>(&frame, 1));
-        }
-        output_writers_[id].write(out);
-      }
+      if (k == kSendTick && !late_transmission) write_transmission();
     }
     const auto status = child_->wait(30s);
     ASSERT_TRUE(status.has_value()) << "shoal-comms did not exit after the last tick\n" << log();
@@ -232,7 +240,7 @@ class CommsProcessTest : public test::ShoalTest {
   // Runs every tick with everyone live; `commands` are written at tick 1, and their
   // `events` FaultEvents are in before the frame is handed over (it leaves at t_4).
   void run_with_commands(const std::vector<shoal_msg_FaultCommand>& commands, size_t events) {
-    run([](uint32_t) { return kEveryone; }, [&](uint32_t k) {
+    run([&](uint32_t k) {
       if (k == 1) {
         for (const auto& c : commands) command_writer_->write(c);
       }
@@ -270,14 +278,14 @@ class CommsProcessTest : public test::ShoalTest {
   dds::Qos qos_ = dds::Qos::lockstep();
   std::optional<dds::Participant> participant_;
   std::optional<dds::Topic<shoal_msg_GroundTruth>> truth_topic_;
-  std::optional<dds::Topic<shoal_msg_AgentOutput>> output_topic_;
+  std::optional<dds::Topic<shoal_msg_ModemTransmission>> transmission_topic_;
   std::optional<dds::Topic<shoal_msg_ModemDeliveries>> deliveries_topic_;
   std::optional<dds::Topic<shoal_msg_FaultCommand>> command_topic_;
   std::optional<dds::Topic<shoal_msg_FaultEvent>> event_topic_;
   std::optional<dds::Writer<shoal_msg_GroundTruth>> truth_writer_;
   std::optional<dds::Writer<shoal_msg_FaultCommand>> command_writer_;
   std::optional<dds::Reader<shoal_msg_FaultEvent>> event_reader_;
-  std::vector<dds::Writer<shoal_msg_AgentOutput>> output_writers_;
+  std::vector<dds::Writer<shoal_msg_ModemTransmission>> transmission_writers_;
   std::vector<dds::Reader<shoal_msg_ModemDeliveries>> delivery_readers_;
   std::array<shoal_msg_BodyState, kNodes> bodies_{};
   std::array<uint8_t, 6> payload_{1, 2, 3, 4, 5, 6};
@@ -290,7 +298,7 @@ class CommsProcessTest : public test::ShoalTest {
 
 TEST_F(CommsProcessTest, IdealFrameArrivesOneTickLaterAtEveryOtherNodeOnceAndIsRecorded) {
   ASSERT_NO_FATAL_FAILURE(start());
-  ASSERT_NO_FATAL_FAILURE(run([](uint32_t) { return kEveryone; }));
+  ASSERT_NO_FATAL_FAILURE(run());
 
   // One ModemDeliveries per receiver and tick, nothing twice; tick 0's are all empty.
   for (uint16_t dst = 0; dst < kNodes; ++dst) {
@@ -377,14 +385,18 @@ TEST_F(CommsProcessTest, LossOverrideOnEveryLinkLosesTheFrameEverywhere) {
   }
 }
 
-// An agent that leaves the live set (vehicle 4 from tick 2 on) is no longer waited for: the
-// channel carries on with the others' AgentOutputs and still exits 0 after the last tick.
-TEST_F(CommsProcessTest, AgentOutOfTheLiveSetIsNotWaitedFor) {
+// The channel waits for the ModemTransmission that GroundTruth names, however late it comes:
+// no ModemDeliveries{kSendTick + 1} goes out before it, and then the frame is delivered as if it
+// had come in time. In every other tick nobody is named and nothing is waited for.
+TEST_F(CommsProcessTest, WaitsForTheTransmissionGroundTruthNames) {
   ASSERT_NO_FATAL_FAILURE(start());
-  const std::vector<uint16_t> without_last{0, 1, 2, 3};
-  ASSERT_NO_FATAL_FAILURE(run([&](uint32_t k) { return k < 2 ? kEveryone : without_last; }));
-  for (uint16_t dst : without_last) EXPECT_EQ(messages_[dst].size(), kTicks) << "dst " << dst;
-  // Vehicle 4 still gets its deliveries (the channel serves every node), here the frame too.
+  bool sent_early = false;
+  ASSERT_NO_FATAL_FAILURE(run([](uint32_t) {}, true, [&] {
+    std::this_thread::sleep_for(300ms);
+    sent_early = deliveries_in(kSendTick + 1, std::array<uint16_t, 1>{0});
+  }));
+  EXPECT_FALSE(sent_early) << "ModemDeliveries{" << kSendTick + 1 << "} went out before the transmission it waits for";
+  for (uint16_t dst = 0; dst < kNodes; ++dst) EXPECT_EQ(messages_[dst].size(), kTicks) << "dst " << dst;
   expect_frame_at({0, 2, 3, 4});
 }
 

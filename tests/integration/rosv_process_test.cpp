@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <thread>
+
 #include <cmath>
 #include <vector>
 
@@ -59,12 +61,13 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
 
   dds::Participant physics(domain.id()), channel(domain.id());
   dds::Topic<shoal_msg_RosvSensors> sensor_topic(physics);
-  dds::Topic<shoal_msg_AgentOutput> output_topic(physics), output_topic_c(channel);
+  dds::Topic<shoal_msg_AgentOutput> output_topic(physics);
+  dds::Topic<shoal_msg_ModemTransmission> transmission_topic(channel);
   dds::Topic<shoal_msg_ModemDeliveries> delivery_topic(channel);
   dds::Writer<shoal_msg_RosvSensors> sensor_writer(physics, sensor_topic, dds::Qos::lockstep(),
                                                   lockstep::receiver_partition(0));
   dds::Reader<shoal_msg_AgentOutput> outputs(physics, output_topic, dds::Qos::lockstep());
-  dds::Reader<shoal_msg_AgentOutput> channel_outputs(channel, output_topic_c, dds::Qos::lockstep());
+  dds::Reader<shoal_msg_ModemTransmission> transmissions(channel, transmission_topic, dds::Qos::lockstep());
   dds::Writer<shoal_msg_ModemDeliveries> delivery_writer(channel, delivery_topic, dds::Qos::lockstep(),
                                                           lockstep::receiver_partition(0));
   lockstep::Barrier<shoal_msg_AgentOutput> barrier(physics, outputs, nullptr, {"AgentOutput", 30s});
@@ -74,7 +77,7 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
                    dir.path() / "rosv.out");
   lockstep::StartGate channel_gate(channel, "comms", shoal_msg_NO_PRODUCER, "comms");
   channel_gate.expect(delivery_writer, 1);
-  channel_gate.expect(channel_outputs, 1);
+  channel_gate.expect(transmissions, 1);
   channel_gate.announce_ready(30s);
   lockstep::StartGate gate(physics, "physics", 0, "physics");
   gate.expect(sensor_writer, 1);
@@ -87,7 +90,7 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   const double broadcast_air_s = air_time_s(scenario.comms.modem, static_cast<int>(kRosvBroadcastFrameBytes));
   std::vector<lockstep::TickIndex> broadcast_ticks;
   uint64_t frames_rejected = 0;
-  size_t channel_samples = 0;
+  std::vector<lockstep::TickIndex> transmission_ticks;
   for (lockstep::TickIndex k = 0; k < ticks; ++k) {
     shoal_msg_RosvSensors sensors = sensors_at(scenario, k);
     sensors.last = k + 1 == ticks;
@@ -148,7 +151,7 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
           << "broadcast at tick " << k << " outside the ROSV's slot";
       broadcast_ticks.push_back(k);
     }
-    channel_samples += channel_outputs.take().size();
+    for (const auto& t : transmissions.take()) transmission_ticks.push_back(t->k);
   }
   // The default slots are the shortest allowed, so a frame may leave only at a slot's start:
   // the first cycle's starts at t = 0, which no frame leaves at (t_tx = t_{k+1}), so the one
@@ -158,11 +161,14 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   EXPECT_EQ(broadcast_ticks, std::vector<lockstep::TickIndex>{second_slot_tick});
   EXPECT_EQ(frames_rejected, 1u) << "the frame of tick 40";
   EXPECT_EQ(barrier.duplicates(), 0u);
-  // The channel hears every AgentOutput too.
+  // The channel gets the broadcast once more, as the ModemTransmission of its tick, and nothing else.
   EXPECT_TRUE(test::eventually([&] {
-    channel_samples += channel_outputs.take().size();
-    return channel_samples == ticks;
+    for (const auto& t : transmissions.take()) transmission_ticks.push_back(t->k);
+    return transmission_ticks.size() >= 1;
   }));
+  std::this_thread::sleep_for(100ms);
+  for (const auto& t : transmissions.take()) transmission_ticks.push_back(t->k);
+  EXPECT_EQ(transmission_ticks, broadcast_ticks);
   const auto status = rosv.wait(15s);
   ASSERT_TRUE(status.has_value()) << "shoal-rosv did not exit after the last tick";
   EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << test::read_file(dir.path() / "rosv.out");

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <thread>
+
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/lockstep_dds.hpp"
 #include "shoal/vehicle/agent_messages.hpp"
@@ -29,12 +31,13 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
 
   dds::Participant physics(domain.id()), channel(domain.id());
   dds::Topic<shoal_msg_SensorFrame> sensor_topic(physics);
-  dds::Topic<shoal_msg_AgentOutput> output_topic(physics), output_topic_c(channel);
+  dds::Topic<shoal_msg_AgentOutput> output_topic(physics);
+  dds::Topic<shoal_msg_ModemTransmission> transmission_topic(channel);
   dds::Topic<shoal_msg_ModemDeliveries> delivery_topic(channel);
   dds::Writer<shoal_msg_SensorFrame> sensor_writer(physics, sensor_topic, dds::Qos::lockstep(),
                                                    lockstep::receiver_partition(id));
   dds::Reader<shoal_msg_AgentOutput> outputs(physics, output_topic, dds::Qos::lockstep());
-  dds::Reader<shoal_msg_AgentOutput> channel_outputs(channel, output_topic_c, dds::Qos::lockstep());
+  dds::Reader<shoal_msg_ModemTransmission> transmissions(channel, transmission_topic, dds::Qos::lockstep());
   dds::Writer<shoal_msg_ModemDeliveries> delivery_writer(channel, delivery_topic, dds::Qos::lockstep(),
                                                           lockstep::receiver_partition(id));
   lockstep::Barrier<shoal_msg_AgentOutput> barrier(physics, outputs, nullptr, {"AgentOutput", 30s});
@@ -52,6 +55,8 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   vehicle::VehicleAgent reference(scenario, id - 1);
   const Vector7d q = (Vector7d() << 0.3, 0.8, -0.2, -1.2, 0.4, 0.9, 0.1).finished();
   int frames_sent = 0;
+  lockstep::TickIndex transmitted_at = 0;
+  std::vector<uint8_t> transmitted_payload;
   for (lockstep::TickIndex k = 0; k < ticks; ++k) {
     shoal_msg_SensorFrame sensors{};
     sensors.vehicle = id;
@@ -107,6 +112,8 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
       EXPECT_EQ(std::vector<uint8_t>(frame.payload._buffer, frame.payload._buffer + frame.payload._length),
                 expected.frames[f].payload);
       ++frames_sent;
+      transmitted_at = k;
+      transmitted_payload = expected.frames[f].payload;
     }
     EXPECT_EQ(got.diag.f_total_W[0], expected.diag.forces.total.x());
     if (k > 20) {
@@ -114,6 +121,22 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
     }
   }
   EXPECT_EQ(frames_sent, 1) << "one VehicleState in one TDMA cycle";
+  // The channel gets that frame once more, as the ModemTransmission of its tick, and nothing else.
+  std::vector<dds::Owned<shoal_msg_ModemTransmission>> heard;
+  EXPECT_TRUE(test::eventually([&] {
+    for (auto& t : transmissions.take()) heard.push_back(std::move(t));
+    return heard.size() >= 1;
+  }));
+  std::this_thread::sleep_for(100ms);
+  for (auto& t : transmissions.take()) heard.push_back(std::move(t));
+  ASSERT_EQ(heard.size(), 1u);
+  EXPECT_EQ(heard.front()->src, id);
+  EXPECT_EQ(heard.front()->k, transmitted_at);
+  ASSERT_EQ(heard.front()->frames._length, 1u);
+  EXPECT_EQ(std::vector<uint8_t>(heard.front()->frames._buffer[0].payload._buffer,
+                                 heard.front()->frames._buffer[0].payload._buffer +
+                                     heard.front()->frames._buffer[0].payload._length),
+            transmitted_payload);
   EXPECT_EQ(barrier.duplicates(), 0u);
   const auto status = vehicle.wait(15s);
   ASSERT_TRUE(status.has_value()) << "shoal-vehicle did not exit after the last tick";

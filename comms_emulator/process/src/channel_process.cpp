@@ -43,10 +43,11 @@ std::vector<NodePosition> positions_of(const shoal_msg_GroundTruth& truth, int n
   return out;
 }
 
-// Every frame of the agents' AgentOutput{k−1}, by producer (the barrier's order), each
-// sender's frames in the order it sent them.
-void append_frames(const shoal_msg_AgentOutput& output, std::vector<ModemFrame>& frames) {
-  for (const shoal_msg_ModemFrame& f : dds::sequence_view(output.frames)) {
+// Every frame of the agents' AgentOutput{k−1} (realtime) or ModemTransmission{k−1} (lockstep),
+// by producer (the barrier's order), each sender's frames in the order it sent them.
+template <class Sample>
+void append_frames(const Sample& sample, std::vector<ModemFrame>& frames) {
+  for (const shoal_msg_ModemFrame& f : dds::sequence_view(sample.frames)) {
     const auto payload = dds::sequence_view(f.payload);
     frames.push_back({.src = f.src, .dst = f.dst, .seq = f.seq, .payload = {payload.begin(), payload.end()}});
   }
@@ -183,7 +184,8 @@ std::vector<lockstep::ProducerId> node_ids(std::uint32_t node_count) {
 
 // Every DDS entity of the channel shell (the same in both modes).
 struct ChannelLinks {
-  // Tick is read in realtime only (its wall epoch): in lockstep GroundTruth brings live and last.
+  // Realtime reads Tick (its wall epoch) and every AgentOutput as it comes; lockstep reads
+  // neither: GroundTruth brings last and names the agents whose ModemTransmission to wait for.
   ChannelLinks(std::uint32_t domain_id, std::uint32_t node_count, bool realtime)
       : participant(domain_id),
         tick_topic(participant),
@@ -196,11 +198,16 @@ struct ChannelLinks {
         ticks(realtime ? std::optional<dds::Reader<shoal_msg_Tick>>(std::in_place, participant, tick_topic, qos)
                        : std::nullopt),
         truths(participant, truth_topic, qos),
-        outputs(participant, output_topic, qos),
+        outputs(realtime ? std::optional<dds::Reader<shoal_msg_AgentOutput>>(std::in_place, participant, output_topic,
+                                                                              qos)
+                         : std::nullopt),
+        transmission_topic(participant),
+        transmissions(realtime ? std::nullopt
+                               : std::optional<dds::Reader<shoal_msg_ModemTransmission>>(
+                                     std::in_place, participant, transmission_topic, qos)),
         commands(participant, command_topic, qos),
         deliveries_writers(participant, deliveries_topic, qos, node_ids(node_count)),
-        event_writer(participant, event_topic, qos),
-        exits(participant) {}
+        event_writer(participant, event_topic, qos) {}
 
   dds::Participant participant;
   dds::Topic<shoal_msg_Tick> tick_topic;
@@ -212,11 +219,12 @@ struct ChannelLinks {
   dds::Qos qos;
   std::optional<dds::Reader<shoal_msg_Tick>> ticks;  // realtime only
   dds::Reader<shoal_msg_GroundTruth> truths;
-  dds::Reader<shoal_msg_AgentOutput> outputs;
+  std::optional<dds::Reader<shoal_msg_AgentOutput>> outputs;  // realtime only
+  dds::Topic<shoal_msg_ModemTransmission> transmission_topic;
+  std::optional<dds::Reader<shoal_msg_ModemTransmission>> transmissions;  // lockstep only
   dds::Reader<shoal_msg_FaultCommand> commands;
   lockstep::ReceiverWriters<shoal_msg_ModemDeliveries> deliveries_writers;  // node i's in its partition
   dds::Writer<shoal_msg_FaultEvent> event_writer;
-  lockstep::ExitMonitor exits;
 };
 
 // What one channel step leaves behind, the same in both modes: comms.csv rows, FaultEvents
@@ -229,11 +237,11 @@ void record_step(const ChannelLinks& links, RunRecorder& recorder, CsvTable& com
   recorder.on_time(t_s);
 }
 
-void log_counters(const ChannelCounters& counters, std::uint64_t duplicates, std::uint64_t stale) {
+void log_counters(const ChannelCounters& counters, const char* what, std::uint64_t duplicates, std::uint64_t stale) {
   spdlog::info("channel done: {} frames submitted, {} sent, {} delivered of {} decisions; {} duplicate and {} "
-               "stale AgentOutput samples refused",
+               "stale {} samples refused",
                counters.frames_submitted, counters.frames_sent, counters.count(Fate::kDelivered),
-               counters.decisions(), duplicates, stale);
+               counters.decisions(), duplicates, stale, what);
 }
 
 // ---- lockstep ------------------------------------------------------------------------------
@@ -243,16 +251,18 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
   const auto node_count = static_cast<std::uint32_t>(scenario.vehicles.count) + 1;
   lockstep::Barrier<shoal_msg_GroundTruth> truth_barrier(links.participant, links.truths, nullptr,
                                                          {"GroundTruth", watchdog});
-  lockstep::Barrier<shoal_msg_AgentOutput> output_barrier(links.participant, links.outputs, &links.exits,
-                                                          {"AgentOutput", watchdog});
+  // No exit monitor: GroundTruth{k} names only agents whose AgentOutput{k−1} physics has, and
+  // each wrote its ModemTransmission{k−1} before that.
+  lockstep::Barrier<shoal_msg_ModemTransmission> transmission_barrier(links.participant, *links.transmissions, nullptr,
+                                                                      {"ModemTransmission", watchdog});
   AcousticChannel channel(scenario);
   RunRecorder recorder(options.run_dir);
   CsvTable& comms_csv = recorder.table("comms", comms_csv_columns());
   for (TickIndex k = 0;; ++k) {
-    // GroundTruth{k} carries Tick{k}'s live set and last.
+    // GroundTruth{k} carries Tick{k}'s last and who transmitted in tick k − 1.
     auto truth_result = truth_barrier.wait(k, lockstep::LiveSet{0});
     const shoal_msg_GroundTruth& truth = *truth_result.samples.front();
-    const lockstep::LiveSet live(dds::sequence_view(truth.live));
+    const lockstep::LiveSet senders(dds::sequence_view(truth.transmitted));
     // Tick 0: nothing can be due yet, so every receiver gets its empty deliveries at once.
     if (k == 0) {
       for (NodeId dst = 0; dst < node_count; ++dst) {
@@ -263,7 +273,10 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
     ChannelInputs inputs;
     inputs.positions = positions_of(truth, static_cast<int>(node_count));
     if (k > 0) {
-      for (const auto& output : output_barrier.wait(k - 1, live).samples) append_frames(*output, inputs.frames);
+      // Usually nobody transmitted: then the wait returns at once.
+      for (const auto& transmission : transmission_barrier.wait(k - 1, senders).samples) {
+        append_frames(*transmission, inputs.frames);
+      }
     }
     inputs.fault_commands = take_fault_commands(links.commands, k);
 
@@ -277,7 +290,8 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
     if (truth.last) break;
   }
   recorder.flush();
-  log_counters(channel.counters(), output_barrier.duplicates(), output_barrier.stale());
+  log_counters(channel.counters(), "ModemTransmission", transmission_barrier.duplicates(),
+               transmission_barrier.stale());
 }
 
 // ---- realtime ------------------------------------------------------------------------------
@@ -351,7 +365,7 @@ class RealtimeChannel {
         waitset_(links.participant) {
     waitset_.attach(links_.ticks->condition(), 1);
     waitset_.attach(links_.truths.condition(), 2);
-    waitset_.attach(links_.outputs.condition(), 3);
+    waitset_.attach(links_.outputs->condition(), 3);
   }
 
   void run() {
@@ -385,7 +399,7 @@ class RealtimeChannel {
       waitset_.wait(timeout);
     }
     recorder_.flush();
-    log_counters(channel_.counters(), 0, stale_outputs_);
+    log_counters(channel_.counters(), "AgentOutput", 0, stale_outputs_);
     const lockstep::LatenessSummary summary = errors_.summary();
     spdlog::info("realtime delivery error (publish − (epoch + t_rx)): {}; {} steps, {} AgentOutputs late for their "
                  "step",
@@ -423,7 +437,7 @@ class RealtimeChannel {
       any = true;
       if (!truth_ || truth->k > (*truth_)->k) truth_ = std::move(truth);
     }
-    for (auto& output : links_.outputs.take()) {
+    for (auto& output : links_.outputs->take()) {
       any = true;
       auto& newest = newest_output_[output->id];
       newest = std::max(newest, static_cast<std::int64_t>(output->k));
@@ -529,7 +543,9 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
   lockstep::StartGate gate(links.participant, options.name, shoal_msg_NO_PRODUCER, "comms");
   if (links.ticks) gate.expect(*links.ticks, 1);
   gate.expect(links.truths, 1);
-  gate.expect(links.outputs, node_count);
+  // AgentOutput (realtime) or ModemTransmission (lockstep): one writer per agent.
+  if (links.outputs) gate.expect(*links.outputs, node_count);
+  if (links.transmissions) gate.expect(*links.transmissions, node_count);
   for (const auto& [node, writer] : links.deliveries_writers.writers()) gate.expect(writer, 1);
   gate.announce_ready(watchdog);
   spdlog::info("start gate passed: {} nodes on the {} channel; {}", node_count, to_string(scenario.comms.profile),

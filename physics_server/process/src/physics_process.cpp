@@ -150,6 +150,14 @@ class TickPublisher {
  public:
   explicit TickPublisher(const PhysicsLinks& links) : links_(links) {}
 
+  // Lockstep: the agents whose AgentOutput{k} carried frames, for GroundTruth{k+1}.
+  void note_transmitted(const std::vector<dds::Owned<shoal_msg_AgentOutput>>& outputs) {
+    transmitted_.clear();
+    for (const auto& output : outputs) {
+      if (output->frames._length > 0) transmitted_.push_back(output->id);
+    }
+  }
+
   // wall_epoch_ns: 0 in lockstep.
   void write_tick(const TickSnapshot& snapshot, const LiveSet& live, std::int64_t wall_epoch_ns) const {
     shoal_msg_Tick tick{};
@@ -184,7 +192,7 @@ class TickPublisher {
     truth.k = static_cast<std::uint32_t>(k);
     truth.t = t_s;
     truth.last = snapshot.last;
-    dds::point_sequence(truth.live, std::span<const std::uint16_t>(snapshot.live.ids()));
+    dds::point_sequence(truth.transmitted, std::span<const std::uint16_t>(transmitted_));
     dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));
     links_.truth_writer.write(truth);
     for (std::size_t i = 0; i < snapshot.vehicles.size(); ++i) {
@@ -198,6 +206,7 @@ class TickPublisher {
   const PhysicsLinks& links_;
   std::vector<double> obstacle_storage_;
   std::vector<shoal_msg_BodyState> bodies_;
+  std::vector<std::uint16_t> transmitted_;
 };
 
 // The channel's FaultEvents that have arrived → faults.csv.
@@ -250,6 +259,7 @@ std::uint32_t run_lockstep(PhysicsCore& core, PhysicsLinks& links, const Physics
     core.record_pending();  // while the channel and the agents work on tick k
 
     auto result = barrier.wait(k, live);
+    publisher.note_transmitted(result.samples);
     reports.clear();
     for (const auto& sample : result.samples) reports.push_back(to_report(*sample));
     for (ProducerId dead : result.exited) {

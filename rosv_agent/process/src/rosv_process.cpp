@@ -57,7 +57,7 @@ uint32_t run_lockstep(RosvAgent& agent, const RosvLinks& links, const Scenario& 
     inputs.sensors = sensor_input(k, sensors);
     const RosvOutputs out = agent.step(k, inputs);
     const RosvOutputMessage message(k, k * scenario.run.tick_s, out);
-    links.outputs.write(message.sample());
+    links.write(message.sample());
     if (sensors.last) {
       spdlog::info("{}: last tick {} done", options.name, k);
       return k + 1;
@@ -82,7 +82,7 @@ uint32_t run_realtime(RosvAgent& agent, const RosvLinks& links, const Scenario& 
     }
     const RosvOutputs out = agent.step(step.k, inputs);
     const RosvOutputMessage message(step.k, step.k * scenario.run.tick_s, out);
-    links.outputs.write(message.sample());
+    links.write(message.sample());
     if (step.last) {
       spdlog::info("{}: last tick {} done (realtime: {} tick(s) skipped)", options.name, step.k, follower.skipped());
       return step.k + 1;
@@ -97,13 +97,9 @@ uint32_t run_rosv_process(const Scenario& scenario, const RosvProcessOptions& op
   const bool realtime = scenario.run.mode == RunMode::kRealtime;
   const RosvLinks links(options.domain_id, lockstep::ProducerId{0}, realtime);
 
-  // Step 0: RosvSensors, ModemDeliveries and (realtime) Tick each have one writer (physics, the
-  // channel, physics); AgentOutput has two readers (physics and the channel).
+  // Step 0 (AgentLinks::expect).
   lockstep::StartGate gate(links.participant, options.name, kRosvNodeId, "rosv");
-  if (links.ticks) gate.expect(*links.ticks, 1);
-  gate.expect(links.sensors, 1);
-  gate.expect(links.deliveries, 1);
-  gate.expect(links.outputs, 2);
+  links.expect(gate);
   gate.announce_ready(options.watchdog);
 
   return realtime ? run_realtime(agent, links, scenario, options) : run_lockstep(agent, links, scenario, options);

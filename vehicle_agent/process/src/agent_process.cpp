@@ -30,7 +30,7 @@ uint32_t run_lockstep(VehicleAgent& agent, const AgentLinks& links, lockstep::Pr
     inputs.sensors = to_sensors(frame);
     const VehicleOutputs out = agent.step(k, inputs);
     const AgentOutputMessage message(id, k, out);
-    links.outputs.write(message.sample());
+    links.write(message.sample());
     if (frame.last) {
       spdlog::info("{}: last tick {} done", options.name, k);
       return k + 1;
@@ -54,7 +54,7 @@ uint32_t run_realtime(VehicleAgent& agent, const AgentLinks& links, lockstep::Pr
     }
     const VehicleOutputs out = agent.step(step.k, inputs);
     const AgentOutputMessage message(id, step.k, out);
-    links.outputs.write(message.sample());
+    links.write(message.sample());
     if (step.last) {
       spdlog::info("{}: last tick {} done (realtime: {} tick(s) skipped)", options.name, step.k, follower.skipped());
       return step.k + 1;
@@ -70,13 +70,9 @@ uint32_t run_agent_process(const Scenario& scenario, const AgentProcessOptions& 
   const bool realtime = scenario.run.mode == RunMode::kRealtime;
   const AgentLinks links(options.domain_id, id, realtime);
 
-  // Step 0: SensorFrame, ModemDeliveries and (realtime) Tick each have one writer (physics, the
-  // channel, physics); AgentOutput has two readers (physics and the channel).
+  // Step 0 (AgentLinks::expect).
   lockstep::StartGate gate(links.participant, options.name, id, "vehicle");
-  if (links.ticks) gate.expect(*links.ticks, 1);
-  gate.expect(links.sensors, 1);
-  gate.expect(links.deliveries, 1);
-  gate.expect(links.outputs, 2);
+  links.expect(gate);
   gate.announce_ready(options.watchdog);
 
   return realtime ? run_realtime(agent, links, id, options) : run_lockstep(agent, links, id, options);

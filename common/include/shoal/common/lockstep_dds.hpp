@@ -29,6 +29,7 @@ class WatchdogExpired : public std::runtime_error {
 inline ProducerId producer_of(const shoal_msg_AgentOutput& s) { return s.id; }
 inline ProducerId producer_of(const shoal_msg_SensorFrame& s) { return s.vehicle; }
 inline ProducerId producer_of(const shoal_msg_ModemDeliveries& s) { return s.dst; }
+inline ProducerId producer_of(const shoal_msg_ModemTransmission& s) { return s.src; }
 inline ProducerId producer_of(const shoal_msg_Tick&) { return 0; }
 inline ProducerId producer_of(const shoal_msg_RosvSensors&) { return 0; }
 inline ProducerId producer_of(const shoal_msg_GroundTruth&) { return 0; }
@@ -123,13 +124,14 @@ class Barrier {
     for (;;) {
       for (auto& sample : reader_.take()) {
         const ProducerId producer = producer_of(*sample);
-        // Keyless topics bring every producer's samples (e.g. every receiver's deliveries):
-        // those of producers this barrier does not wait for are not its business.
-        if (!expected.contains(producer)) {
+        const TickIndex tick = tick_of(*sample);
+        // A producer this tick does not wait for may still be waited for in a later tick (the
+        // senders of ModemTransmission change from tick to tick): only its samples of this tick
+        // or earlier are none of this barrier's business.
+        if (!expected.contains(producer) && tick <= k) {
           ++foreign_;
           continue;
         }
-        const TickIndex tick = tick_of(*sample);
         const auto admission = collector_.add(producer, tick, std::move(sample));
         if (admission != SampleCollector<dds::Owned<T>>::Admission::accepted) note_refused(admission);
       }
@@ -155,7 +157,8 @@ class Barrier {
 
   uint64_t duplicates() const { return collector_.duplicates(); }
   uint64_t stale() const { return collector_.stale(); }
-  // Samples of producers outside the expected set, dropped unread.
+  // Samples of producers outside the expected set of their tick (or an earlier one), dropped
+  // unread.
   uint64_t foreign() const { return foreign_; }
 
  private:
@@ -212,9 +215,10 @@ class StartGate {
 
 // Every DDS entity of an agent's shell (the ROSV's with RosvSensors, a vehicle's with
 // SensorFrame): its sensors and its deliveries (both in its receiver partition) in, its
-// AgentOutput out, and in realtime the clock (Tick, for its wall epoch). In lockstep an agent
-// reads no Tick: its sensor sample carries `last`, and a reader it never needed would still
-// be sent every Tick.
+// AgentOutput out; in realtime the clock too (Tick, for its wall epoch), in lockstep its
+// ModemTransmission out instead. In lockstep an agent reads no Tick (its sensor sample carries
+// `last`) and the channel reads no AgentOutput (only the ModemTransmissions GroundTruth names):
+// a reader that is not needed would still be sent every sample.
 template <class Sensor>
 struct AgentLinks {
   AgentLinks(std::uint32_t domain_id, ProducerId self, bool realtime)
@@ -228,7 +232,36 @@ struct AgentLinks {
                        : std::nullopt),
         sensors(participant, sensor_topic, dds::Qos::lockstep(), receiver_partition(self)),
         deliveries(participant, delivery_topic, dds::Qos::lockstep(), receiver_partition(self)),
-        outputs(participant, output_topic, dds::Qos::lockstep()) {}
+        outputs(participant, output_topic, dds::Qos::lockstep()),
+        transmission_topic(participant),
+        transmissions(realtime ? std::nullopt
+                               : std::optional<dds::Writer<shoal_msg_ModemTransmission>>(
+                                     std::in_place, participant, transmission_topic, dds::Qos::lockstep())) {}
+
+  // Step 0: what the agent's endpoints must match before it says Ready — one writer of Tick
+  // (realtime), of its sensors and of its deliveries; AgentOutput read by physics (and in
+  // realtime by the channel), ModemTransmission (lockstep) by the channel.
+  void expect(StartGate& gate) const {
+    if (ticks) gate.expect(*ticks, 1);
+    gate.expect(sensors, 1);
+    gate.expect(deliveries, 1);
+    gate.expect(outputs, ticks ? 2 : 1);
+    if (transmissions) gate.expect(*transmissions, 1);
+  }
+
+  // Step 3: tick k's AgentOutput, after its frames as a ModemTransmission when there are any
+  // (lockstep), so the channel has them by the time physics names the agent in GroundTruth.
+  void write(const shoal_msg_AgentOutput& output) const {
+    if (transmissions && output.frames._length > 0) {
+      shoal_msg_ModemTransmission transmission{};
+      transmission.src = output.id;
+      transmission.k = output.k;
+      transmission.frames = output.frames;  // points at the output's frames, owns nothing
+      transmission.frames._release = false;
+      transmissions->write(transmission);
+    }
+    outputs.write(output);
+  }
 
   dds::Participant participant;
   dds::Topic<shoal_msg_Tick> tick_topic;
@@ -239,6 +272,8 @@ struct AgentLinks {
   dds::Reader<Sensor> sensors;
   dds::Reader<shoal_msg_ModemDeliveries> deliveries;
   dds::Writer<shoal_msg_AgentOutput> outputs;
+  dds::Topic<shoal_msg_ModemTransmission> transmission_topic;
+  std::optional<dds::Writer<shoal_msg_ModemTransmission>> transmissions;  // lockstep only
 };
 
 // ---- realtime (DESIGN.md, "Modes") ---------------------------------------------------------

@@ -21,6 +21,7 @@ SHOAL_TOPIC(shoal_msg_SensorFrame, "shoal_SensorFrame");
 SHOAL_TOPIC(shoal_msg_RosvSensors, "shoal_RosvSensors");
 SHOAL_TOPIC(shoal_msg_AgentOutput, "shoal_AgentOutput");
 SHOAL_TOPIC(shoal_msg_ModemDeliveries, "shoal_ModemDeliveries");
+SHOAL_TOPIC(shoal_msg_ModemTransmission, "shoal_ModemTransmission");
 SHOAL_TOPIC(shoal_msg_GroundTruth, "shoal_GroundTruth");
 SHOAL_TOPIC(shoal_msg_FaultCommand, "shoal_FaultCommand");
 SHOAL_TOPIC(shoal_msg_FaultEvent, "shoal_FaultEvent");
