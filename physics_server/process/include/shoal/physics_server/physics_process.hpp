@@ -1,9 +1,10 @@
 #pragma once
 // The DDS shell of the physics server (DESIGN.md, "Time and the lockstep protocol"): the
 // leader of the lockstep. Start gate: its own endpoints matched, then every other process's
-// Ready. Per tick k: PhysicsCore::begin_tick → Tick{k, live, last}, one SensorFrame per
-// vehicle, RosvSensors, GroundTruth; then every live AgentOutput{k} (the barrier, sorted by
-// producer) → PhysicsCore::finish_tick. A ProcessExit of an agent shrinks the live set from the
+// Ready. Per tick k: PhysicsCore::begin_tick → GroundTruth{k} (with last and the agents whose
+// AgentOutput{k−1} had frames), one SensorFrame per vehicle and RosvSensors (each in its
+// receiver's partition), Tick{k, live, last}; PhysicsCore::record_pending; then every live
+// AgentOutput{k} (the barrier, sorted by producer) → PhysicsCore::finish_tick (docs/lockstep.md). A ProcessExit of an agent shrinks the live set from the
 // next tick; the channel's FaultEvents go to faults.csv. After the tick with `last` it returns.
 //
 // run.mode realtime (DESIGN.md, "Modes"): after the start gate it takes a wall epoch
