@@ -129,6 +129,7 @@ class SwarmStandIn {
     truth.k = k;
     truth.t = k * kTickS;
     truth.last = k + 1 == ticks_;
+    dds::point_sequence(truth.live, std::span<const uint16_t>(kEveryone));
     // Every agent transmitted in tick k − 1.
     if (k > 0) dds::point_sequence(truth.transmitted, std::span<const uint16_t>(kEveryone));
     dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));

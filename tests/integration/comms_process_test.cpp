@@ -167,15 +167,19 @@ class CommsProcessTest : public test::ShoalTest {
   // kSender at kSendTick + 1), wait for every agent's deliveries, then `before_outputs(k)` and
   // vehicle kSender's ModemTransmission{kSendTick} with one 6-byte frame — at once, or with
   // `late_transmission` only once GroundTruth{kSendTick + 1} is out, after `while_waiting()`.
+  // live(k): tick k's live set (GroundTruth{k}.live), whose agents are waited for.
   void run(const std::function<void(uint32_t)>& before_outputs = [](uint32_t) {}, bool late_transmission = false,
-           const std::function<void()>& while_waiting = [] {}) {
+           const std::function<void()>& while_waiting = [] {},
+           const std::function<std::vector<uint16_t>(uint32_t)>& live = [](uint32_t) { return kEveryone; }) {
     for (uint32_t k = 0; k < kTicks; ++k) {
+      std::vector<uint16_t> live_ids = live(k);
       std::vector<uint16_t> transmitted;
       if (k == kSendTick + 1) transmitted.push_back(kSender);
       shoal_msg_GroundTruth truth{};
       truth.k = k;
       truth.t = k * kTickS;
       truth.last = k + 1 == kTicks;
+      dds::point_sequence(truth.live, std::span<uint16_t>(live_ids));
       dds::point_sequence(truth.transmitted, std::span<uint16_t>(transmitted));
       dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));
       truth_writer_->write(truth);
@@ -183,7 +187,7 @@ class CommsProcessTest : public test::ShoalTest {
         while_waiting();
         write_transmission();
       }
-      ASSERT_TRUE(test::eventually([&] { return deliveries_in(k, kEveryone); }, 30s))
+      ASSERT_TRUE(test::eventually([&] { return deliveries_in(k, live_ids); }, 30s))
           << "ModemDeliveries of tick " << k << "\n" << log();
       before_outputs(k);
       if (k == kSendTick && !late_transmission) write_transmission();
@@ -398,6 +402,22 @@ TEST_F(CommsProcessTest, WaitsForTheTransmissionGroundTruthNames) {
   EXPECT_FALSE(sent_early) << "ModemDeliveries{" << kSendTick + 1 << "} went out before the transmission it waits for";
   for (uint16_t dst = 0; dst < kNodes; ++dst) EXPECT_EQ(messages_[dst].size(), kTicks) << "dst " << dst;
   expect_frame_at({0, 2, 3, 4});
+}
+
+// An agent out of the live set (vehicle 4 from tick 2 on, as after its ProcessExit) is sent no
+// more ModemDeliveries — its reader stays matched until its lease runs out, and samples it
+// cannot acknowledge would fill the writer's history — while comms.csv still has its fates.
+TEST_F(CommsProcessTest, NoDeliveriesToAnAgentOutOfTheLiveSet) {
+  ASSERT_NO_FATAL_FAILURE(start());
+  const std::vector<uint16_t> without_last{0, 1, 2, 3};
+  ASSERT_NO_FATAL_FAILURE(run([](uint32_t) {}, false, [] {},
+                              [&](uint32_t k) { return k < 2 ? kEveryone : without_last; }));
+  for (uint16_t dst : without_last) EXPECT_EQ(messages_[dst].size(), kTicks) << "dst " << dst;
+  EXPECT_EQ(messages_[4].size(), 2u) << "ModemDeliveries of ticks 0 and 1 only";
+  expect_frame_at({0, 2, 3});
+  const auto rows = comms_rows();
+  ASSERT_TRUE(rows.contains("v3")) << "comms.csv records the frame's fate at v3 (node 4) too";
+  expect_delivered(rows.at("v3"));
 }
 
 }  // namespace

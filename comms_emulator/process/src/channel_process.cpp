@@ -263,10 +263,14 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
     auto truth_result = truth_barrier.wait(k, lockstep::LiveSet{0});
     const shoal_msg_GroundTruth& truth = *truth_result.samples.front();
     const lockstep::LiveSet senders(dds::sequence_view(truth.transmitted));
+    // Deliveries go to live agents only: a dead agent's reader stays matched until its
+    // participant's lease runs out, and what it cannot acknowledge would fill the writer's
+    // history until a write blocks. (comms.csv still records every node's fates.)
+    const lockstep::LiveSet live(dds::sequence_view(truth.live));
     // Tick 0: nothing can be due yet, so every receiver gets its empty deliveries at once.
     if (k == 0) {
       for (NodeId dst = 0; dst < node_count; ++dst) {
-        write_deliveries(links.deliveries_writers, k, {.dst = dst, .deliveries = {}});
+        if (live.contains(dst)) write_deliveries(links.deliveries_writers, k, {.dst = dst, .deliveries = {}});
       }
     }
 
@@ -283,7 +287,7 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
     const ChannelOutputs out = channel.step(k, inputs);
     if (k > 0) {
       for (const ReceiverDeliveries& deliveries : out.deliveries) {
-        write_deliveries(links.deliveries_writers, k, deliveries);
+        if (live.contains(deliveries.dst)) write_deliveries(links.deliveries_writers, k, deliveries);
       }
     }
     record_step(links, recorder, comms_csv, out, truth.t);
@@ -476,7 +480,11 @@ class RealtimeChannel {
     if (j > 0) take_frames(j, inputs.frames);
     inputs.fault_commands = take_fault_commands(links_.commands, j);
     const ChannelOutputs out = channel_.step(j, inputs);
-    for (const ReceiverDeliveries& deliveries : out.deliveries) timer_->add(j, deliveries);
+    // As in lockstep, nothing goes to an agent out of the live set (its reader would hold on).
+    const lockstep::LiveSet* live = j > 0 ? &ticks_.at(j - 1).live : nullptr;
+    for (const ReceiverDeliveries& deliveries : out.deliveries) {
+      if (live == nullptr || live->contains(deliveries.dst)) timer_->add(j, deliveries);
+    }
     record_step(links_, recorder_, comms_csv_, out, t_j);
     ticks_.erase(ticks_.begin(), ticks_.lower_bound(j));
     ++next_step_;

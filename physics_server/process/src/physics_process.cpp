@@ -192,14 +192,21 @@ class TickPublisher {
     truth.k = static_cast<std::uint32_t>(k);
     truth.t = t_s;
     truth.last = snapshot.last;
+    dds::point_sequence(truth.live, std::span<const std::uint16_t>(snapshot.live.ids()));
     dds::point_sequence(truth.transmitted, std::span<const std::uint16_t>(transmitted_));
     dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));
     links_.truth_writer.write(truth);
+    // Sensors only to live agents: a dead agent's reader stays matched until its participant's
+    // lease runs out (10 s), and the samples it cannot acknowledge would fill the writer's
+    // history until a write blocks.
     for (std::size_t i = 0; i < snapshot.vehicles.size(); ++i) {
-      links_.sensor_writers.write(
-          to_sample(static_cast<ProducerId>(i + 1), k, t_s, snapshot.last, snapshot.vehicles[i], obstacle_storage_));
+      const auto id = static_cast<ProducerId>(i + 1);
+      if (!snapshot.live.contains(id)) continue;
+      links_.sensor_writers.write(to_sample(id, k, t_s, snapshot.last, snapshot.vehicles[i], obstacle_storage_));
     }
-    links_.rosv_writer.write(to_sample(k, t_s, snapshot.last, snapshot.usbl_target, snapshot.rosv));
+    if (snapshot.live.contains(0)) {
+      links_.rosv_writer.write(to_sample(k, t_s, snapshot.last, snapshot.usbl_target, snapshot.rosv));
+    }
   }
 
  private:
