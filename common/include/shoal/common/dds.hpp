@@ -152,7 +152,7 @@ uint32_t subscription_matched(dds_entity_t reader);
 // Entity: the endpoint goes straight on the participant, in the default partition) for "".
 // A writer and a reader match only when their partitions do, and a writer sends nothing to
 // the readers it does not match: one partition per receiver keeps a per-receiver sample off
-// every other receiver's socket. A reader's partition may be a pattern ("to-*").
+// every other receiver's socket.
 Entity make_publisher(const Participant& participant, const std::string& partition);
 Entity make_subscriber(const Participant& participant, const std::string& partition);
 

@@ -41,10 +41,8 @@ TickIndex tick_of(const T& s) {
 // The DDS partition of the samples meant for one receiver (SensorFrame for vehicle i,
 // ModemDeliveries for node i): each receiver subscribes to its own partition only, and
 // the writer of receiver i's samples publishes there, so no process is sent (and wakes up
-// for) another receiver's samples. A reader of every receiver's samples (a monitor, a
-// test) subscribes to every_receiver_partition.
+// for) another receiver's samples.
 inline std::string receiver_partition(ProducerId receiver) { return "to-" + std::to_string(receiver); }
-inline const std::string every_receiver_partition = "to-*";
 
 // One writer per receiver, each in that receiver's partition; a sample goes out on the
 // writer of its receiver (producer_of: SensorFrame.vehicle, ModemDeliveries.dst).
