@@ -175,13 +175,6 @@ std::vector<FaultCommand> take_fault_commands(const dds::Reader<shoal_msg_FaultC
   return out;
 }
 
-// Node ids 0 (the ROSV) .. node_count - 1.
-std::vector<lockstep::ProducerId> node_ids(std::uint32_t node_count) {
-  std::vector<lockstep::ProducerId> ids;
-  for (std::uint32_t i = 0; i < node_count; ++i) ids.push_back(static_cast<lockstep::ProducerId>(i));
-  return ids;
-}
-
 // Every DDS entity of the channel shell (the same in both modes).
 struct ChannelLinks {
   // Realtime reads Tick (its wall epoch) and every AgentOutput as it comes; lockstep reads
@@ -206,7 +199,8 @@ struct ChannelLinks {
                                : std::optional<dds::Reader<shoal_msg_ModemTransmission>>(
                                      std::in_place, participant, transmission_topic, qos)),
         commands(participant, command_topic, qos),
-        deliveries_writers(participant, deliveries_topic, qos, node_ids(node_count)),
+        deliveries_writers(participant, deliveries_topic, qos,
+                           lockstep::producer_ids(0, static_cast<lockstep::ProducerId>(node_count - 1))),
         event_writer(participant, event_topic, qos) {}
 
   dds::Participant participant;
@@ -259,7 +253,7 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
   RunRecorder recorder(options.run_dir);
   CsvTable& comms_csv = recorder.table("comms", comms_csv_columns());
   for (TickIndex k = 0;; ++k) {
-    // GroundTruth{k} carries Tick{k}'s last and who transmitted in tick k − 1.
+    // GroundTruth{k} carries Tick{k}'s live set and last, and who transmitted in tick k − 1.
     auto truth_result = truth_barrier.wait(k, lockstep::LiveSet{0});
     const shoal_msg_GroundTruth& truth = *truth_result.samples.front();
     const lockstep::LiveSet senders(dds::sequence_view(truth.transmitted));

@@ -80,13 +80,6 @@ const char* fault_kind_name(shoal_msg_FaultKind kind) {
   return "unknown";
 }
 
-// Producer ids 1..vehicles.
-std::vector<ProducerId> vehicle_ids(std::size_t vehicles) {
-  std::vector<ProducerId> ids;
-  for (std::size_t i = 1; i <= vehicles; ++i) ids.push_back(static_cast<ProducerId>(i));
-  return ids;
-}
-
 // Every DDS entity of the physics shell (the same in both modes: the QoS must match the
 // other processes' whatever the mode).
 struct PhysicsLinks {
@@ -100,7 +93,7 @@ struct PhysicsLinks {
         event_topic(participant),
         qos(dds::Qos::lockstep()),
         tick_writer(participant, tick_topic, qos),
-        sensor_writers(participant, sensor_topic, qos, vehicle_ids(vehicles)),
+        sensor_writers(participant, sensor_topic, qos, lockstep::producer_ids(1, static_cast<ProducerId>(vehicles))),
         rosv_writer(participant, rosv_topic, qos, lockstep::receiver_partition(0)),
         truth_writer(participant, truth_topic, qos),
         outputs(participant, output_topic, qos),
@@ -124,9 +117,9 @@ struct PhysicsLinks {
   lockstep::ExitMonitor exits;
 };
 
-// Step 0: Tick goes (in realtime only) to every agent and the channel; SensorFrame to the vehicles; RosvSensors
-// to the ROSV; GroundTruth to the channel; AgentOutput comes from every agent; FaultEvent
-// from the channel. Returns once every peer's Ready is in.
+// Step 0: Tick goes (in realtime only) to every agent and the channel; SensorFrame to the
+// vehicles; RosvSensors to the ROSV; GroundTruth to the channel; AgentOutput comes from every
+// agent; FaultEvent from the channel. Returns once every peer's Ready is in.
 void pass_start_gate(const PhysicsLinks& links, const Scenario& scenario, const PhysicsProcessOptions& options) {
   const auto vehicles = static_cast<std::uint32_t>(scenario.vehicles.count);
   lockstep::StartGate gate(links.participant, options.name, ProducerId{0}, "physics");

@@ -44,6 +44,13 @@ TickIndex tick_of(const T& s) {
 // for) another receiver's samples.
 inline std::string receiver_partition(ProducerId receiver) { return "to-" + std::to_string(receiver); }
 
+// Producer ids first, first + 1, …, last (none when last < first).
+inline std::vector<ProducerId> producer_ids(ProducerId first, ProducerId last) {
+  std::vector<ProducerId> ids;
+  for (unsigned id = first; id <= last; ++id) ids.push_back(static_cast<ProducerId>(id));
+  return ids;
+}
+
 // One writer per receiver, each in that receiver's partition; a sample goes out on the
 // writer of its receiver (producer_of: SensorFrame.vehicle, ModemDeliveries.dst).
 template <class T>
