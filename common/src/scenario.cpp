@@ -39,6 +39,13 @@ constexpr Table<FaultKind, 5> kFaultKinds{{{"cut_link", FaultKind::kCutLink},
                                            {"set_latency", FaultKind::kSetLatency},
                                            {"partition", FaultKind::kPartition}}};
 
+constexpr Table<ArmTask, 4> kArmTasks{{{"compliant", ArmTask::kCompliant},
+                                        {"rigid", ArmTask::kRigid},
+                                        {"object_twist", ArmTask::kObjectTwist},
+                                        {"zero", ArmTask::kZero}}};
+constexpr Table<ControlMode, 2> kControlModes{
+    {{"force", ControlMode::kForce}, {"guidance", ControlMode::kGuidance}}};
+
 const Range kProbability = Range::closed(0.0, 1.0);
 
 // ---- the two visitors ---------------------------------------------------------------------
@@ -244,6 +251,7 @@ void fields(V& v, DhRow& c) {
 
 template <class V>
 void fields(V& v, ArmConfig& c) {
+  v.choice("task", c.task, kArmTasks);
   v.section("mount", c.mount);
   v.list("dh", c.dh);
   v.field("joint_lower_deg", c.joint_lower_deg, Range::closed(-360.0, 360.0));
@@ -252,6 +260,8 @@ void fields(V& v, ArmConfig& c) {
   v.field("link_diameter_m", c.link_diameter_m, Range::positive());
   v.field("joint_stiffness_nm_per_rad", c.joint_stiffness_nm_per_rad, Range::positive());
   v.field("joint_damping_nms_per_rad", c.joint_damping_nms_per_rad, Range::non_negative());
+  v.field("compliant_stiffness_nm_per_rad", c.compliant_stiffness_nm_per_rad, Range::positive());
+  v.field("compliant_damping_nms_per_rad", c.compliant_damping_nms_per_rad, Range::non_negative());
   v.field("max_joint_torque_nm", c.max_joint_torque_nm, Range::positive());
   v.field("max_joint_speed_dps", c.max_joint_speed_dps, Range::positive());
 }
@@ -469,6 +479,23 @@ void fields(V& v, CommsConfig& c) {
 }
 
 template <class V>
+void fields(V& v, GuidanceConfig& c) {
+  v.field("speed_per_force_mps_per_n", c.speed_per_force_mps_per_n, Range::positive());
+  v.field("max_speed_mps", c.max_speed_mps, Range::positive());
+  v.field("velocity_gain_n_s_per_m", c.velocity_gain_n_s_per_m, Range::positive());
+  v.field("integral_gain_n_per_m", c.integral_gain_n_per_m, Range::non_negative());
+  v.field("integral_limit_m", c.integral_limit_m, Range::positive());
+  v.field("depth_gain_per_s", c.depth_gain_per_s, Range::positive());
+  v.field("max_depth_speed_mps", c.max_depth_speed_mps, Range::positive());
+}
+
+template <class V>
+void fields(V& v, ControlConfig& c) {
+  v.choice("mode", c.mode, kControlModes);
+  v.section("guidance", c.guidance);
+}
+
+template <class V>
 void fields(V& v, RosvConfig& c) {
   v.field("depth_offset_m", c.depth_offset_m, Range::positive());
   v.field("p_gain_per_s", c.p_gain_per_s, Range::non_negative());
@@ -520,6 +547,7 @@ void fields(V& v, MetricsConfig& c) {
   v.field("epsilon_m", c.epsilon_m, Range::non_negative());
   v.field("back_on_track_error_m", c.back_on_track_error_m, Range::positive());
   v.field("back_on_track_within_s", c.back_on_track_within_s, Range::positive());
+  v.field("back_on_track_per_deflection_s_per_m", c.back_on_track_per_deflection_s_per_m, Range::non_negative());
 }
 
 template <class V>
@@ -532,6 +560,7 @@ void fields(V& v, Scenario& c) {
   v.list("obstacles", c.obstacles);
   v.section("track", c.track);
   v.section("potentials", c.potentials);
+  v.section("control", c.control);
   v.section("sensors", c.sensors);
   v.section("comms", c.comms);
   v.section("rosv", c.rosv);
@@ -978,6 +1007,10 @@ std::string_view to_string(ObstacleSensing mode) {
 std::string_view to_string(ModemProfile profile) {
   return choice_name(profile, Choices<ModemProfile>(kModemProfiles));
 }
+std::string_view to_string(ArmTask task) { return choice_name(task, Choices<ArmTask>(kArmTasks)); }
+std::string_view to_string(ControlMode mode) {
+  return choice_name(mode, Choices<ControlMode>(kControlModes));
+}
 std::string_view to_string(LossModel model) {
   return choice_name(model, Choices<LossModel>(kLossModels));
 }
@@ -1069,6 +1102,13 @@ ModemConfig modem_profile(ModemProfile profile) {
               .max_message_bytes = 32768};
   }
   throw std::logic_error("modem_profile: unknown profile");
+}
+
+JointDriveGains joint_drive_gains(const ArmConfig& arm) {
+  if (arm.task == ArmTask::kCompliant) {
+    return {arm.compliant_stiffness_nm_per_rad, arm.compliant_damping_nms_per_rad};
+  }
+  return {arm.joint_stiffness_nm_per_rad, arm.joint_damping_nms_per_rad};
 }
 
 double air_time_s(const ModemConfig& modem, int bytes) {

@@ -26,6 +26,8 @@ vehicle::VehicleSensors to_vehicle_sensors(const physics::VehicleMeasurements& m
   s.w_V = m.w_V;
   s.dvl_fresh = m.dvl_fresh;
   s.v_V = m.v_V;
+  s.depth_fresh = m.depth_fresh;
+  s.depth_m = m.depth_m;
   s.joints_fresh = m.joints_fresh;
   s.q = m.q;
   s.obstacle_fresh = m.obstacle_fresh;
@@ -66,6 +68,8 @@ physics::AgentReport to_report(ProducerId id, const vehicle::VehicleOutputs& out
   r.thrust_scale = out.diag.thrust_scale;
   r.thrust_saturated = out.diag.thrust_saturated;
   r.frames_rejected = static_cast<std::uint32_t>(out.diag.frames_rejected);
+  r.v_ref_W = out.diag.v_ref_W;
+  r.speed_limited = out.diag.speed_limited;
   return r;
 }
 

@@ -29,8 +29,8 @@ void ThrusterBank::advance(double h_s) {
 }
 
 JointImpedance::JointImpedance(const ArmConfig& arm, const Vector7d& q0_rad)
-    : stiffness_(arm.joint_stiffness_nm_per_rad),
-      damping_(arm.joint_damping_nms_per_rad),
+    : stiffness_(joint_drive_gains(arm).stiffness_nm_per_rad),
+      damping_(joint_drive_gains(arm).damping_nms_per_rad),
       max_torque_(arm.max_joint_torque_nm),
       max_speed_(arm.max_joint_speed_dps * std::numbers::pi / 180.0),
       lower_(arm.joint_lower_deg * std::numbers::pi / 180.0),

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -19,7 +20,8 @@ using lockstep::TickIndex;
 
 std::vector<std::string> truth_columns() {
   return {"k", "t", "body", "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "wx", "wy", "wz",
-          "weld_m", "weld_force_n", "weld_torque_nm", "q_err_rad", "live"};
+          "weld_m", "weld_force_n", "weld_torque_nm", "q_err_rad", "live",
+          "q_margin_1", "q_margin_2", "q_margin_3", "q_margin_4", "q_margin_5", "q_margin_6", "q_margin_7"};
 }
 
 std::vector<std::string> command_columns(std::size_t thrusters) {
@@ -36,7 +38,9 @@ std::vector<std::string> estimate_columns() {
   for (const char* force : {"f_swarm", "f_obstacle", "f_total"}) {
     for (const char* axis : {"_x", "_y", "_z"}) columns.push_back(std::string(force) + axis);
   }
-  for (const char* c : {"thrust_scale", "saturated", "frames_rejected"}) columns.emplace_back(c);
+  for (const char* c : {"thrust_scale", "saturated", "frames_rejected", "v_ref_x", "v_ref_y", "v_ref_z", "speed_limited"}) {
+    columns.emplace_back(c);
+  }
   return columns;
 }
 
@@ -93,7 +97,10 @@ PhysicsCore::PhysicsCore(const Scenario& scenario, const std::filesystem::path& 
       substeps_per_tick_(static_cast<int>(std::llround(scenario.run.tick_s / scenario.run.substep_s))),
       live_(all_producers()),
       exit_reasons_(static_cast<std::size_t>(scenario.vehicles.count) + 1),
-      min_object_clearance_m_(std::numeric_limits<double>::infinity()) {
+      min_object_clearance_m_(std::numeric_limits<double>::infinity()),
+      joint_lower_rad_(scenario.vehicles.arm.joint_lower_deg * (std::numbers::pi / 180.0)),
+      joint_upper_rad_(scenario.vehicles.arm.joint_upper_deg * (std::numbers::pi / 180.0)),
+      at_joint_limit_(static_cast<std::size_t>(scenario.vehicles.count), std::array<bool, 7>{}) {
   vehicle_sensors_.reserve(static_cast<std::size_t>(scenario.vehicles.count));
   for (int i = 0; i < scenario.vehicles.count; ++i) vehicle_sensors_.emplace_back(scenario, i);
   snapshot_.vehicles.resize(static_cast<std::size_t>(scenario.vehicles.count));
@@ -302,7 +309,7 @@ void PhysicsCore::record_truth(const TickSnapshot& snapshot) {
     switch (body.kind) {
       case BodyKind::kRosv: {
         CsvRow r = row(body, std::string(kRosvNode));
-        r.empty(4).add(snapshot.live.contains(0));
+        r.empty(4).add(snapshot.live.contains(0)).empty(World::kArmJoints);
         truth_->row_cells(r.cells());
         break;
       }
@@ -320,16 +327,37 @@ void PhysicsCore::record_truth(const TickSnapshot& snapshot) {
         } else {
           r.empty(3);
         }
-        r.add((world_->q_ref(i) - world_->q(i)).cwiseAbs().maxCoeff()).add(snapshot.live.contains(body.id));
+        const Vector7d q = world_->q(i);
+        r.add((world_->q_ref(i) - q).cwiseAbs().maxCoeff()).add(snapshot.live.contains(body.id));
+        const Vector7d margin = joint_margins_rad(q);
+        for (int j = 0; j < World::kArmJoints; ++j) r.add(margin[j]);
+        record_limit_hits(snapshot.k, snapshot.t_s, i, margin);
         truth_->row_cells(r.cells());
         break;
       }
       case BodyKind::kObject: {
         CsvRow r = row(body, "object");
-        r.add(worst_weld_m).add(worst_force_n).add(worst_torque_nm).empty().add(true);
+        r.add(worst_weld_m).add(worst_force_n).add(worst_torque_nm).empty().add(true).empty(World::kArmJoints);
         truth_->row_cells(r.cells());
         break;
       }
+    }
+  }
+}
+
+Vector7d PhysicsCore::joint_margins_rad(const Vector7d& q) const {
+  return (q - joint_lower_rad_).cwiseMin(joint_upper_rad_ - q);
+}
+
+void PhysicsCore::record_limit_hits(TickIndex k, double t_s, int vehicle, const Vector7d& margin_rad) {
+  std::array<bool, 7>& at_limit = at_joint_limit_[static_cast<std::size_t>(vehicle)];
+  for (int j = 0; j < World::kArmJoints; ++j) {
+    const bool now = margin_rad[j] <= 0.0;
+    if (now == at_limit[static_cast<std::size_t>(j)]) continue;
+    at_limit[static_cast<std::size_t>(j)] = now;
+    if (faults_) {
+      faults_->row(k, t_s, "physics", "joint_limit", vehicle_node(vehicle) + ".joint" + std::to_string(j + 1),
+                   now ? "reached its limit" : "left its limit");
     }
   }
 }
@@ -373,6 +401,7 @@ void PhysicsCore::record_outputs(TickIndex k, double t_s, std::span<const AgentR
     add_vector(estimate, output.f_obstacle_W);
     add_vector(estimate, output.f_total_W);
     estimate.add(output.thrust_scale).add(output.thrust_saturated).add(output.frames_rejected);
+    add_vector(estimate, output.v_ref_W).add(output.speed_limited);
     estimates_->row_cells(estimate.cells());
   }
 }

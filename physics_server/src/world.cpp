@@ -16,6 +16,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyFixedConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <set>
@@ -95,26 +96,43 @@ class PairFilter : public btOverlapFilterCallback {
   std::set<const btCollisionObject*> grippers;
 };
 
-// The torques of one arm's joint drives, implicit over the coming step h for the whole arm at
-// once. The law is JointImpedance's (τ = K(q_ref − q) + D(q̇_ref − q̇), limited to ±max torque,
-// static stiffness K), which evaluates it one joint at a time with a scalar inertia; here the
-// joints are coupled through A [rad/(N·m·s²)], the joint block of the arm's inverse mass matrix,
-// and τ_ext [N·m], the distal links' known loads. With q̇' = q̇ + h·A·(τ + τ_ext) and
-// τ = K(q_ref − q − h·q̇') + D(q̇_ref − q̇'):
-//   (𝟙 + c·A)·τ = K(q_ref − q − h·q̇) + D(q̇_ref − q̇) − c·A·τ_ext,   c = K·h² + D·h,
-// (𝟙 the 7×7 identity), which for a diagonal A = 1/I is JointImpedance::torques. One joint at a time, the drives of the
-// nearly collinear joints 1, 3, 5, 7 pushed each other: at a 5 ms substep the unpowered welded
-// swarm gained up to 0.7 mJ in a step (0.05 J over 20 s); coupled, it never gains.
+// A joint past its limit meets a mechanical end stop: a stiff spring-damper towards the limit,
+// added to the drive's gains on that joint (the stiff drive's figures, so an end stop holds as
+// the rigid arm does). The drives alone keep only their references inside the limits; with the
+// compliant task a pushed arm could otherwise turn through them.
+constexpr double kEndStopStiffness_nm_per_rad = 2000.0;
+constexpr double kEndStopDamping_nms_per_rad = 100.0;
+
+// The torques of one arm's joint drives and end stops, implicit over the coming step h for the
+// whole arm at once. The drive law is JointImpedance's (τ = K(q_ref − q) + D(q̇_ref − q̇), limited
+// to ±max torque, static stiffness K), which evaluates it one joint at a time with a scalar
+// inertia; here the joints are coupled through A [rad/(N·m·s²)], the joint block of the arm's
+// inverse mass matrix, and τ_ext [N·m], the distal links' known loads. Joint j past a limit q_lim
+// adds K_s(q_lim − q) − D_s q̇. With q̇' = q̇ + h·A·(τ + τ_ext) and every spring evaluated at
+// q + h·q̇', every damper at q̇':
+//   (𝟙 + C·A)·τ = τ_explicit − C·A·τ_ext,   C = diag(K_j·h² + D_j·h),
+// (𝟙 the 7×7 identity; K_j, D_j the joint's drive gains plus its end stop's when engaged), which
+// for a diagonal A = 1/I and no end stop is JointImpedance::torques. One joint at a time, the
+// drives of the nearly collinear joints 1, 3, 5, 7 pushed each other: at a 5 ms substep the
+// unpowered welded swarm gained up to 0.7 mJ in a step (0.05 J over 20 s); coupled, it never
+// gains.
 Vector7d coupled_drive_torques(const ArmConfig& arm, const JointImpedance& drive,
                                const Vector7d& q, const Vector7d& qdot, const Matrix7d& A,
                                const Vector7d& load, double h) {
-  const double K = arm.joint_stiffness_nm_per_rad;
-  const double D = arm.joint_damping_nms_per_rad;
-  const double c = K * h * h + D * h;
-  const Vector7d explicit_tau =
+  const double K = drive.stiffness();
+  const double D = drive.damping();
+  Vector7d explicit_tau =
       K * (drive.reference() - q - h * qdot) + D * (drive.reference_rate() - qdot);
-  const Matrix7d lhs = Matrix7d::Identity() + c * A;
-  const Vector7d tau = lhs.partialPivLu().solve(explicit_tau - c * A * load);
+  Vector7d c = Vector7d::Constant(K * h * h + D * h);
+  for (int j = 0; j < 7; ++j) {
+    const double q_lim = std::clamp(q[j], drive.lower_limits()[j], drive.upper_limits()[j]);
+    if (q_lim == q[j]) continue;
+    explicit_tau[j] += kEndStopStiffness_nm_per_rad * (q_lim - q[j] - h * qdot[j]) -
+                       kEndStopDamping_nms_per_rad * qdot[j];
+    c[j] += kEndStopStiffness_nm_per_rad * h * h + kEndStopDamping_nms_per_rad * h;
+  }
+  const Matrix7d lhs = Matrix7d::Identity() + c.asDiagonal() * A;
+  const Vector7d tau = lhs.partialPivLu().solve(explicit_tau - c.asDiagonal() * (A * load));
   return tau.cwiseMax(-arm.max_joint_torque_nm).cwiseMin(arm.max_joint_torque_nm);
 }
 
@@ -798,8 +816,8 @@ double World::mechanical_energy() {
     return t;
   };
   double energy = 0.0;
-  const double K = w.scenario.vehicles.arm.joint_stiffness_nm_per_rad;
   for (const Impl::Vehicle& v : w.vehicles) {
+    const double K = v.joints.stiffness();
     energy += kinetic(*v.mb) + potential(*v.mb, v.bodies);
     for (int j = 0; j < kArmJoints; ++j) {
       const double e = v.joints.reference()[j] - v.mb->getJointPos(j);

@@ -37,10 +37,13 @@ VehicleAgent::VehicleAgent(const Scenario& scenario, int index, VehicleAgentOpti
       state_air_time_s_(air_time_s(scenario.comms.modem, static_cast<int>(kVehicleStateFrameBytes))),
       X_V_B_(to_isometry(scenario.vehicles.arm.mount)),
       yaw_ref_rad_(initial_heading_rad(scenario.track)),
+      arm_task_(scenario.vehicles.arm.task),
+      control_mode_(scenario.control.mode),
       arm_(scenario.vehicles.arm),
       allocator_(scenario.vehicles.thrusters),
       field_(scenario.potentials, scenario.vehicles.ws_min_m),
-      estimator_(scenario, index) {}
+      estimator_(scenario, index),
+      guidance_(scenario.control.guidance) {}
 
 VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& inputs) {
   if (last_k_ && k <= *last_k_) throw std::logic_error("vehicle agent: tick " + std::to_string(k) + " after " + std::to_string(*last_k_));
@@ -83,11 +86,13 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
   out.diag.forces = field_.forces(field_inputs);
 
   // 4. The wrench in V, allocated to the thrusters (τ = H·S).
-  out.diag.wrench_V << own.R_W_V.transpose() * out.diag.forces.total, attitude_moment(dt_s);
+  out.diag.wrench_V << own.R_W_V.transpose() * translation_force_W(estimate, own.R_W_V, dt_s, out.diag),
+      attitude_moment(dt_s);
   const ThrustAllocation thrust = allocator_.allocate(out.diag.wrench_V);
   out.thrusts_n = thrust.thrusts_n;
   out.diag.thrust_scale = thrust.scale;
   out.diag.thrust_saturated = thrust.scale < 1.0;
+  last_saturated_ = out.diag.thrust_saturated;
 
   // 5. The arm follows the object (DESIGN.md, "The arm").
   out.diag.v_e_B = arm_task_twist(estimate);
@@ -141,6 +146,10 @@ void VehicleAgent::hold(double t_s, const VehicleSensors& sensors) {
     held_.v_V = sensors.v_V;
     dvl_t_s_ = t_s;
   }
+  if (sensors.depth_fresh && std::isfinite(sensors.depth_m)) {
+    held_.depth_m = sensors.depth_m;
+    depth_seen_ = true;
+  }
   if (sensors.joints_fresh && sensors.q.allFinite()) {
     held_.q = sensors.q;
     joints_t_s_ = t_s;
@@ -163,18 +172,38 @@ Eigen::Vector3d VehicleAgent::attitude_moment(double dt_s) {
   return options_.attitude_kp * error + options_.attitude_ki * attitude_integral_ - options_.attitude_kd * held_.w_V;
 }
 
+Eigen::Vector3d VehicleAgent::translation_force_W(const LocalisationEstimate& estimate, const Eigen::Matrix3d& R_W_V,
+                                                  double dt_s, VehicleDiagnostics& diag) {
+  if (control_mode_ == ControlMode::kForce) return diag.forces.total;
+  // The depth reference: the start depth relative to G_d, from the first estimate (the
+  // scenario's initial pose, age 0).
+  if (!depth_offset_m_) depth_offset_m_ = estimate.p_W_V.value.z() - estimate.p_W_Gd.value.z();
+  GuidanceInputs in;
+  in.f_W = diag.forces.total;
+  in.v_W_Gd = estimate.v_W_Gd;
+  in.v_W = R_W_V * held_.v_V;
+  in.depth_m = depth_seen_ ? held_.depth_m : estimate.p_W_V.value.z();
+  in.depth_ref_m = estimate.p_W_Gd.value.z() + *depth_offset_m_;
+  in.dt_s = dt_s;
+  const GuidanceCommand command = guidance_.step(in, last_saturated_);
+  diag.v_ref_W = command.v_ref_W;
+  diag.speed_limited = command.speed_limited;
+  return command.f_cmd_W;
+}
+
 // v_e: the grasp moves with the object. Relative to the arm base, in B:
 //   v = R_B_V (R_V_W v_W_obj − v_V − ω_V × p_V_EE),   ω = R_B_V (R_V_W ω_W_obj − ω_V),
-// with the object's velocity ≈ G_d's (a rigid swarm) and its rotation ≈ 0.
+// with the object's velocity the vehicle's own (compliant, rigid: the reference keeps the
+// posture in V) or G_d's (object_twist), and its rotation ≈ 0.
 Vector6d VehicleAgent::arm_task_twist(const LocalisationEstimate& estimate) const {
   Vector6d v_e = Vector6d::Zero();
-  if (options_.arm_task == ArmTask::kZero) return v_e;
+  if (arm_task_ == ArmTask::kZero) return v_e;
   const Eigen::Matrix3d R_V_W = rotation(held_.rpy_W_V).transpose();
   const Eigen::Matrix3d R_B_V = X_V_B_.linear().transpose();
   const Eigen::Vector3d p_V_EE = X_V_B_ * arm_.end_effector(held_.q).translation();
   // The object's velocity at the grasp, in V (see ArmTask).
   const Eigen::Vector3d v_V_obj =
-      options_.arm_task == ArmTask::kRigidObject ? held_.v_V : Eigen::Vector3d(R_V_W * estimate.v_W_Gd);
+      arm_task_ == ArmTask::kObjectTwist ? Eigen::Vector3d(R_V_W * estimate.v_W_Gd) : held_.v_V;
   v_e.head<3>() = R_B_V * (v_V_obj - held_.v_V - held_.w_V.cross(p_V_EE));
   v_e.tail<3>() = R_B_V * (-held_.w_V);
   return v_e;

@@ -444,6 +444,8 @@ AgentReport to_report(const shoal_msg_AgentOutput& sample) {
   r.thrust_scale = d.thrust_scale;
   r.thrust_saturated = d.thrust_saturated;
   r.frames_rejected = d.frames_rejected;
+  r.v_ref_W = to_vector3(d.v_ref_W);
+  r.speed_limited = d.speed_limited;
   return r;
 }
 

@@ -1,8 +1,8 @@
 // Closed-loop carry with the physics (issue 4, "What it must show"): the paper scenario without
 // its obstacle, 60 s, run by the in-process engine (every core: physics, channel, ROSV, four
-// vehicle agents) once with the arm task of DESIGN.md ("The arm": v_e undoes the vehicle's own
-// rotation, ArmTask::kRigidObject) and once with v_e = 0 (ArmTask::kZero: every arm a spring
-// held at its initial posture). From truth.csv, over every vehicle row of every tick: the
+// vehicle agents) in force mode with the stiff drives, once with the arm task of DESIGN.md ("The
+// arm": v_e undoes the vehicle's own rotation, vehicles.arm.task = rigid) and once with v_e = 0
+// (zero: every arm a spring held at its initial posture). From truth.csv, over every vehicle row of every tick: the
 // joint tracking error |q_ref − q| (`q_err_rad`, the worst joint of the vehicle) and the weld
 // force (`weld_force_n`), maximum and RMS; and the object's tilt (max |roll|, |pitch|).
 //
@@ -117,19 +117,17 @@ CarryFigures carry_figures(const std::filesystem::path& truth_csv) {
   return figures;
 }
 
-const char* task_name(vehicle::ArmTask task) {
-  return task == vehicle::ArmTask::kZero ? "v_e = 0" : "DESIGN.md v_e";
-}
+const char* task_name(ArmTask task) { return task == ArmTask::kZero ? "v_e = 0" : "DESIGN.md v_e"; }
 
 // The paper scenario without obstacles for 60 s, plus `overrides`, carried with `task`.
-CarryFigures carry(const std::vector<std::string>& overrides, vehicle::ArmTask task) {
-  std::vector<std::string> sets = {"obstacles=[]", "run.duration_s=60"};
+CarryFigures carry(const std::vector<std::string>& overrides, ArmTask task) {
+  std::vector<std::string> sets = {"obstacles=[]", "run.duration_s=60", "control.mode=force",
+                                   "vehicles.arm.task=" + std::string(to_string(task))};
   sets.insert(sets.end(), overrides.begin(), overrides.end());
   const Scenario scenario = load_scenario(test::source_dir() / "deploy" / "scenarios" / "paper.yaml", sets);
   test::TempDir records;
   InprocessOptions options;
   options.run_dir = records.path();
-  options.agent.arm_task = task;
   run_inprocess(scenario, options);
   const CarryFigures f = carry_figures(records.path() / "truth.csv");
   std::printf("%-13s q_err max %.4f rms %.4f rad; weld force max %.1f rms %.1f N; weld torque max %.1f rms %.1f "
@@ -139,11 +137,11 @@ CarryFigures carry(const std::vector<std::string>& overrides, vehicle::ArmTask t
   return f;
 }
 
-void expect_within_bounds(const CarryFigures& f, vehicle::ArmTask task) {
+void expect_within_bounds(const CarryFigures& f, ArmTask task) {
   SCOPED_TRACE(task_name(task));
   EXPECT_LT(f.weld_force_max_n, kWeldForceMax_n);
   EXPECT_LT(f.weld_force_rms_n, kWeldForceRms_n);
-  if (task == vehicle::ArmTask::kZero) return;  // its joint errors are the point of the comparison
+  if (task == ArmTask::kZero) return;  // its joint errors are the point of the comparison
   EXPECT_LT(f.q_err_max_rad, kQErrMax_rad);
   EXPECT_LT(f.q_err_rms_rad, kQErrRms_rad);
   EXPECT_LT(f.weld_torque_max_nm, kWeldTorqueMax_nm);
@@ -161,10 +159,10 @@ void expect_v_e_zero_worse(const CarryFigures& design, const CarryFigures& zero)
 class ClosedLoopCarryTest : public test::ShoalTest {
  protected:
   void compare(const std::vector<std::string>& overrides) {
-    const CarryFigures design = carry(overrides, vehicle::ArmTask::kRigidObject);
-    const CarryFigures zero = carry(overrides, vehicle::ArmTask::kZero);
-    expect_within_bounds(design, vehicle::ArmTask::kRigidObject);
-    expect_within_bounds(zero, vehicle::ArmTask::kZero);
+    const CarryFigures design = carry(overrides, ArmTask::kRigid);
+    const CarryFigures zero = carry(overrides, ArmTask::kZero);
+    expect_within_bounds(design, ArmTask::kRigid);
+    expect_within_bounds(zero, ArmTask::kZero);
     expect_v_e_zero_worse(design, zero);
   }
 };

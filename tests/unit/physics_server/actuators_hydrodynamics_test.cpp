@@ -31,12 +31,20 @@ TEST_F(ActuatorsHydrodynamicsTest, ThrustersSaturateAndFollowAFirstOrderLag) {
 
 TEST_F(ActuatorsHydrodynamicsTest, JointDriveKeepsItsStaticStiffnessAndLimits) {
   ArmConfig arm;
+  // At rest, deflected by e against an external load K·e: the drive holds exactly −load, with
+  // the stiffness of its task (issue 11: the compliant task's soft drives, the others' stiff).
+  for (const ArmTask task : {ArmTask::kCompliant, ArmTask::kRigid}) {
+    arm.task = task;
+    const double K = task == ArmTask::kCompliant ? arm.compliant_stiffness_nm_per_rad : arm.joint_stiffness_nm_per_rad;
+    const JointImpedance drive(arm, Vector7d::Zero());
+    EXPECT_EQ(drive.stiffness(), K);
+    const Vector7d q = Vector7d::Constant(-0.01);
+    const Vector7d load = Vector7d::Constant(-K * 0.01);
+    const Vector7d tau = drive.torques(q, Vector7d::Zero(), Vector7d::Constant(0.05), load, 0.002);
+    EXPECT_TRUE(tau.isApprox(-load, 1e-12)) << to_string(task);
+  }
+  arm.task = ArmTask::kRigid;
   JointImpedance drive(arm, Vector7d::Zero());
-  // At rest, deflected by e against an external load K·e: the drive holds exactly −load.
-  const Vector7d q = Vector7d::Constant(-0.01);
-  const Vector7d load = Vector7d::Constant(-arm.joint_stiffness_nm_per_rad * 0.01);
-  const Vector7d tau = drive.torques(q, Vector7d::Zero(), Vector7d::Constant(0.05), load, 0.002);
-  EXPECT_TRUE(tau.isApprox(-load, 1e-12));
   // Commanded speeds are clipped, references stop at the joint limits.
   drive.command(Vector7d::Constant(10.0));
   for (int s = 0; s < 10000; ++s) drive.advance(0.002);

@@ -88,7 +88,8 @@ TEST(PhysicsCoreTest, TicksGiveSensorsTruthAndOneTruthRowPerBody) {
   const auto truth = read_rows(dir.path() / "truth.csv");
   ASSERT_EQ(truth.size(), 1u + 51u * 4u);
   EXPECT_EQ(truth[0].front(), "k");
-  EXPECT_EQ(truth[0].back(), "live");
+  EXPECT_EQ(truth[0][19], "live");
+  EXPECT_EQ(truth[0].back(), "q_margin_7");
   EXPECT_EQ(truth[1][2], "rosv");
   EXPECT_EQ(truth[2][2], "v0");
   EXPECT_EQ(truth[4][2], "object");
@@ -143,7 +144,7 @@ TEST(PhysicsCoreTest, AnAgentThatLeavesIsHeldAndLogged) {
   bool saw_dead = false;
   for (const auto& row : read_rows(dir.path() / "truth.csv")) {
     if (row[2] != "v1" || row[0] == "k") continue;
-    const bool live_cell = row.back() == "1";
+    const bool live_cell = row[19] == "1";  // `live`
     EXPECT_EQ(live_cell, std::stoul(row[0]) < 11) << "tick " << row[0];
     saw_dead = saw_dead || !live_cell;
   }

@@ -1,7 +1,9 @@
 // The substep is chosen by a convergence test (issue 3; DESIGN.md, "Bullet notes"): over the
 // 300 s carry under the test controller, the object's track at the default run.substep_s stays
 // within 1 cm of its track at a quarter of it. Both runs command at the same ticks
-// (run.tick_s), so only the integration differs.
+// (run.tick_s), so only the integration differs. The arms are the compliant ones (issue 11: the
+// default task; the soft drives let vehicles move relative to the object, where the stiff ones
+// held the swarm as one body).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,7 +24,7 @@ class WorldCarryConvergenceTest : public shoal::test::ShoalTest {};
 // The object's position at every tick of the 300 s carry with the given substep.
 std::vector<Eigen::Vector3d> carried_object_track(double substep_s) {
   const Scenario scenario = load_scenario_from_string(
-      "name: carry\nobstacles: []\n", "carry.yaml",
+      "name: carry\nobstacles: []\nvehicles: {arm: {task: compliant}}\n", "carry.yaml",
       {"run.substep_s=" + std::to_string(substep_s)});
   World world(scenario);
   const test::CarryController controller(scenario, world);

@@ -27,8 +27,11 @@ double roll_of(const Eigen::Matrix3d& R) { return std::atan2(R(2, 1), R(2, 2)); 
 
 class WorldHydrostaticsTest : public shoal::test::ShoalTest {};
 
+// With the stiff drives: the trim is computed at the start posture, and the compliant arm's soft
+// drives let the arm sag under its links' net weight, which moves the centre of gravity (measured
+// with the compliant task: 4.3 mm drift and 0.007 rad tilt over 60 s, issue 11).
 TEST_F(WorldHydrostaticsTest, TrimmedVehicleWithArmAndZeroThrustStaysPut) {
-  const Scenario scenario = test::single_vehicle_scenario();
+  const Scenario scenario = test::single_vehicle_scenario({"vehicles.arm.task=rigid"});
   World world(scenario, test::free_vehicles());
   const VehicleTrim& trim = world.trim(0);
   // Trimmed in force: buoyancy of hull + arm = weight of hull + arm.

@@ -81,9 +81,10 @@ TEST_F(VehicleAgentTest, ArmCarriesOutItsTaskExactly) {
     EXPECT_LT((arm.jacobian(q_) * out.joint_velocity_radps - out.diag.v_e_B).norm(), 1e-9);
   }
   VehicleAgentOptions zero;
-  zero.arm_task = ArmTask::kZero;
   zero.null_space_gain = 0;
-  VehicleAgent springy(scenario_, 0, zero);
+  Scenario springy_scenario = scenario_;
+  springy_scenario.vehicles.arm.task = ArmTask::kZero;
+  VehicleAgent springy(springy_scenario, 0, zero);
   const auto out = springy.step(0, inputs());
   EXPECT_EQ(out.diag.v_e_B.norm(), 0.0);
   EXPECT_EQ(out.joint_velocity_radps.norm(), 0.0);

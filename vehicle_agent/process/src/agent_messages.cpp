@@ -17,6 +17,8 @@ VehicleSensors to_sensors(const shoal_msg_SensorFrame& frame) {
   s.w_V = to_vector3(frame.w_V);
   s.dvl_fresh = frame.dvl_fresh;
   s.v_V = to_vector3(frame.v_V);
+  s.depth_fresh = frame.depth_fresh;
+  s.depth_m = frame.depth;
   s.joints_fresh = frame.joints_fresh;
   for (int i = 0; i < 7; ++i) s.q(i) = frame.q[i];
   s.obstacle_fresh = frame.obstacle_fresh;
@@ -66,6 +68,8 @@ AgentOutputMessage::AgentOutputMessage(uint16_t id, lockstep::TickIndex k, const
   d.thrust_saturated = out.diag.thrust_saturated;
   d.thrust_scale = out.diag.thrust_scale;
   d.frames_rejected = static_cast<uint32_t>(out.diag.frames_rejected);
+  set_vector3(d.v_ref_W, out.diag.v_ref_W);
+  d.speed_limited = out.diag.speed_limited;
 }
 
 }  // namespace shoal::vehicle

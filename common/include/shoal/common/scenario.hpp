@@ -126,7 +126,24 @@ struct DhRow {
 std::vector<DhRow> table2_dh(double d1_m = 0.3, double d3_m = 0.3, double d5_m = 0.3,
                              double d7_m = 0.3);
 
+// What the arm's task v_e follows and how stiff its joint drives are (DESIGN.md, "The arm";
+// issue 11). v_e is the twist of the grasp relative to the arm base, in B.
+//   compliant (default): v_e undoes the vehicle's own rotation, so the drives' references keep
+//     the posture in V, and the drives are soft impedances (compliant_stiffness_nm_per_rad,
+//     compliant_damping_nms_per_rad): the arm yields to the relative motion between vehicle and
+//     grasp, and the workspace potentials (eqs. 7–8) keep the vehicle within reach. (Letting the
+//     reference follow the measured relative motion outright leaves no static stiffness: the
+//     12.5 N each weld carries would hang on nothing.)
+//   rigid: the same v_e with the stiff drives (joint_stiffness_nm_per_rad): vehicles, arms and
+//     object move as one body.
+//   object_twist: the object moves with G_d's velocity (the first reading; pitched the object
+//     0.9 rad in 60 s), stiff drives.
+//   zero: v_e = 0, stiff drives: every arm a spring that fights the welds.
+enum class ArmTask { kCompliant, kRigid, kObjectTwist, kZero };
+
 struct ArmConfig {
+  // compliant | rigid | object_twist | zero (see ArmTask)
+  ArmTask task = ArmTask::kCompliant;
   // X_V_B: arm base on the bow, lower middle, z_B down
   PoseConfig mount{Eigen::Vector3d(0.4, 0.0, 0.2), Eigen::Vector3d::Zero()};
   // exactly 7 rows, one per joint (Table 2)
@@ -143,6 +160,12 @@ struct ArmConfig {
   double joint_stiffness_nm_per_rad = 2000.0;
   // [N·m·s/rad] joint PD damping; >= 0 (physics issue)
   double joint_damping_nms_per_rad = 100.0;
+  // [N·m/rad] joint stiffness of the compliant task; > 0 (issue 11: a lateral 8 N on one
+  // vehicle moves it 0.13 m relative to the object, against 0.008 m with the stiff drives;
+  // physics_server/world_compliance_test)
+  double compliant_stiffness_nm_per_rad = 40.0;
+  // [N·m·s/rad] joint damping of the compliant task; >= 0
+  double compliant_damping_nms_per_rad = 20.0;
   // [N·m] torque limit of each joint drive; > 0 (physics issue)
   double max_joint_torque_nm = 300.0;
   // [deg/s] commanded joint speeds are clipped to this; > 0
@@ -490,6 +513,48 @@ struct CommsConfig {
   bool operator==(const CommsConfig&) const = default;
 };
 
+// ---- control -----------------------------------------------------------------------------
+
+// How a vehicle turns its potential force into thrust (issue 11).
+//   force: the paper's literal reading ("force control using the potential approach"): the
+//     potential force in W, turned into V, is the force asked of the thrusters.
+//   guidance (a documented departure, docs/scenario.md): the potential force sets a reference
+//     velocity in the horizontal plane, v_ref = speed_per_force · f (|v_ref| <= max_speed_mps);
+//     depth is held at the vehicle's start depth relative to G_d by the depth sensor; a PI
+//     controller on the DVL velocity tracks v_ref with the vehicle's full authority.
+enum class ControlMode { kForce, kGuidance };
+
+struct GuidanceConfig {
+  // [m/(s·N)] reference speed per newton of potential force; > 0. Fixed by the side-step rule
+  // (docs/scenario.md), stated before the study: where the object still needs its whole side
+  // step to pass, w_obj/2 + ε = 1.6 m from the obstacle's surface, eq. 24's obstacle force
+  // k_O(1/1.6² − 1/d_O²) = 3.867 N asks for the track speed 0.15 m/s (a 45° escape; a head-on
+  // approach comes to rest there): 0.15 / 3.867 = 0.0388. (The rule at ε, 27.74 N ↔ 0.15 m/s,
+  // gives 0.0054: measured, the swarm then turns too late and an arm touches the sphere.)
+  double speed_per_force_mps_per_n = 0.0388;
+  // [m/s] limit of the horizontal reference speed; > 0
+  double max_speed_mps = 0.3;
+  // [N/(m/s)] velocity error → force (P); > 0
+  double velocity_gain_n_s_per_m = 200.0;
+  // [N/m] integrated velocity error (the reference's position relative to the DVL odometry)
+  // → force (I); >= 0
+  double integral_gain_n_per_m = 20.0;
+  // [m] bound of the integrated velocity error per axis (anti-windup); > 0
+  double integral_limit_m = 1.0;
+  // [1/s] depth error → vertical reference speed; > 0
+  double depth_gain_per_s = 0.2;
+  // [m/s] limit of the vertical reference speed; > 0
+  double max_depth_speed_mps = 0.1;
+  bool operator==(const GuidanceConfig&) const = default;
+};
+
+struct ControlConfig {
+  // force | guidance (see ControlMode)
+  ControlMode mode = ControlMode::kForce;
+  GuidanceConfig guidance;
+  bool operator==(const ControlConfig&) const = default;
+};
+
 // ---- ROSV, faults, ocean, metrics ---------------------------------------------------------
 
 struct RosvConfig {
@@ -547,8 +612,11 @@ struct MetricsConfig {
   double epsilon_m = 0.6;
   // [m] |lateral error| that counts as back on track; > 0
   double back_on_track_error_m = 0.2;
-  // [s] allowed time after passing the obstacle; > 0
+  // [s] allowed time after passing the obstacle, at least; > 0
   double back_on_track_within_s = 60.0;
+  // [s/m] the allowed time grows with the avoidance: at least this much per metre of the
+  // object's peak lateral error (a wide avoidance has farther to come back); >= 0
+  double back_on_track_per_deflection_s_per_m = 60.0;
   bool operator==(const MetricsConfig&) const = default;
 };
 
@@ -566,6 +634,7 @@ struct Scenario {
   std::vector<Obstacle> obstacles{Obstacle{}};
   TrackConfig track;
   PotentialParams potentials;
+  ControlConfig control;
   SensorsConfig sensors;
   CommsConfig comms;
   RosvConfig rosv;
@@ -600,8 +669,18 @@ std::string_view to_string(ObstacleSensing mode);
 std::string_view to_string(ModemProfile profile);
 std::string_view to_string(LossModel model);
 std::string_view to_string(FaultKind kind);
+std::string_view to_string(ArmTask task);
+std::string_view to_string(ControlMode mode);
 
 // ---- values derived from the scenario -----------------------------------------------------
+
+// The joint drives' impedance that the arm's task asks for (ArmTask): the compliant gains for
+// `compliant`, the stiff ones otherwise.
+struct JointDriveGains {
+  double stiffness_nm_per_rad = 0.0;
+  double damping_nms_per_rad = 0.0;
+};
+JointDriveGains joint_drive_gains(const ArmConfig& arm);
 
 // Heading of the track's first leg, atan2(east, north) [rad]: the attitude reference.
 double initial_heading_rad(const TrackConfig& track);

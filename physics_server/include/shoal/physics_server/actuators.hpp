@@ -36,7 +36,8 @@ class ThrusterBank {
 // The seven joint drives of one arm.
 class JointImpedance {
  public:
-  // From the arm's gains, torque and speed limits and joint limits; q_ref starts at q0 [rad].
+  // From the arm's gains (joint_drive_gains: the task's), torque and speed limits and joint
+  // limits; q_ref starts at q0 [rad].
   JointImpedance(const ArmConfig& arm, const Vector7d& q0_rad);
 
   // [rad/s] the commanded joint velocities, clipped at ±max_joint_speed here. Throws
@@ -53,6 +54,10 @@ class JointImpedance {
   // An I below the true effective inertia damps more than the continuous PD would.
   Vector7d torques(const Vector7d& q, const Vector7d& qdot, const Vector7d& inertia,
                    const Vector7d& external_load, double h_s) const;
+  double stiffness() const { return stiffness_; }
+  double damping() const { return damping_; }
+  const Vector7d& lower_limits() const { return lower_; }
+  const Vector7d& upper_limits() const { return upper_; }
   const Vector7d& reference() const { return q_ref_; }
   const Vector7d& reference_rate() const { return qdot_ref_; }
 

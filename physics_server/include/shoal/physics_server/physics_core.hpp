@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -72,6 +73,8 @@ struct AgentReport {
   double thrust_scale = 1.0;
   bool thrust_saturated = false;
   std::uint32_t frames_rejected = 0;
+  Eigen::Vector3d v_ref_W = Eigen::Vector3d::Zero();  // [m/s] guidance's reference (0 in force mode)
+  bool speed_limited = false;
 };
 
 // Everything physics publishes at step 1 of tick k.
@@ -130,6 +133,11 @@ class PhysicsCore {
   void hold(lockstep::ProducerId id);
   void record_truth(const TickSnapshot& snapshot);
   void record_contacts(lockstep::TickIndex k, double t_s);
+  // [rad] each joint's distance to its nearer limit (negative: past it).
+  Vector7d joint_margins_rad(const Vector7d& q) const;
+  // A faults.csv row (kind joint_limit, subject v<i>.joint<j>) whenever a joint reaches a limit
+  // and when it leaves it again.
+  void record_limit_hits(lockstep::TickIndex k, double t_s, int vehicle, const Vector7d& margin_rad);
   void record_outputs(lockstep::TickIndex k, double t_s, std::span<const AgentReport> outputs);
   double object_clearance_m() const;
 
@@ -146,6 +154,8 @@ class PhysicsCore {
   TickSnapshot snapshot_;
   double min_object_clearance_m_;
   std::uint64_t contact_rows_ = 0;
+  Vector7d joint_lower_rad_, joint_upper_rad_;
+  std::vector<std::array<bool, 7>> at_joint_limit_;  // by vehicle index
   bool truth_pending_ = false;  // truth and contacts of snapshot_
   std::optional<std::pair<lockstep::TickIndex, std::vector<AgentReport>>> outputs_pending_;
 

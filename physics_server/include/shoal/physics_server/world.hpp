@@ -13,8 +13,10 @@
 // the object it holds never collide. The scenario's obstacles are static spheres in the same
 // collision world, so vehicles, arm links and the object touch them like anything else.
 // Contacts are resolved and listed by contacts(); the physics core writes them to contacts.csv.
-// Arm joint limits are enforced on the drives' references only; the seven joint drives of an arm
-// are evaluated implicitly over each substep together, coupled through the arm's inertia.
+// Arm joint limits hold the drives' references, and a joint pushed past one meets a stiff end
+// stop; the seven joint drives of an arm (their gains the arm task's, joint_drive_gains) and its
+// end stops are evaluated implicitly over each substep together, coupled through the arm's
+// inertia.
 //
 // The ROSV is a kinematic surface body kept as state only (it collides with nothing): its pose
 // X_W_R (R: x forward, y starboard, z down, origin on the surface z_W = 0) follows the velocity

@@ -8,13 +8,16 @@
 //   1. decoded deliveries → the distance estimator (VehicleState of peers, RosvBroadcast);
 //      malformed frames are rejected and counted;
 //   2. sensors → the estimator's update (eqs. 10–16);
-//   3. the potential field's total force on the vehicle (eqs. 1–9), from the estimates, in W,
-//      turned into V with the IMU attitude; attitude held by a PID on roll, pitch and yaw
-//      towards the reference of DESIGN.md (roll = pitch = 0, the initial track heading);
+//   3. the potential field's total force on the vehicle (eqs. 1–9), from the estimates, in W;
+//      control.mode force: that force, turned into V with the IMU attitude, is the force asked
+//      of the thrusters (the paper's reading); guidance: it sets a reference velocity that a PI
+//      controller on the DVL velocity tracks, depth held (guidance.hpp); attitude held by a
+//      PID on roll, pitch and yaw towards the reference of DESIGN.md (roll = pitch = 0, the
+//      initial track heading);
 //   4. the wrench [f_V; m_V] → thrusts by the shared allocator (τ = H·S, one-factor scaling);
 //   5. arm: q̇ = J⁺ v_e + null-space joint-limit term (DESIGN.md, "The arm"), v_e the twist of
-//      the grasp relative to the arm base in B (ArmTask: by default the object is taken to move
-//      with the vehicle, rigidly welded, without rotating);
+//      the grasp relative to the arm base in B (scenario vehicles.arm.task, ArmTask: by default
+//      the reference keeps the posture in V and the drives are soft);
 //   6. VehicleState{p_obj_V, seq, t} in the vehicle's TDMA slot (once per slot).
 #include <Eigen/Core>
 
@@ -28,6 +31,7 @@
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/common/thruster_allocation.hpp"
+#include "shoal/vehicle/guidance.hpp"
 #include "shoal/vehicle/localisation.hpp"
 #include "shoal/vehicle/potentials.hpp"
 
@@ -40,6 +44,8 @@ struct VehicleSensors {
   Eigen::Vector3d w_V = Eigen::Vector3d::Zero();      // [rad/s] angular rate in V
   bool dvl_fresh = false;
   Eigen::Vector3d v_V = Eigen::Vector3d::Zero();      // [m/s] velocity over ground in V
+  bool depth_fresh = false;
+  double depth_m = 0.0;                               // [m] pressure depth, positive down
   bool joints_fresh = false;
   Vector7d q = Vector7d::Zero();                      // [rad] joint encoders
   bool obstacle_fresh = false;
@@ -51,18 +57,6 @@ struct VehicleInputs {
   std::vector<comms::Delivery> deliveries;  // every frame the channel delivered by t_k
 };
 
-// What the arm's task v_e follows (DESIGN.md, "The arm"): the twist of the grasp relative to the
-// arm base, from the own DVL/IMU and an estimate of the object's twist at the grasp.
-//   kRigidObject (default): the object's velocity at the grasp is the vehicle's own (a rigid,
-//     welded swarm) and the object does not rotate, so v_e only undoes the vehicle's own
-//     rotation: v_e = (−ω_V × p_V_EE, −ω_V) in B. Measured in closed loop with the physics (paper
-//     scenario, 60 s): object level (pitch < 0.01 rad), weld forces ~15–25 N.
-//   kObjectTwist: the object moves with G_d's velocity. G_d is the *desired* centre; with the
-//     swarm potential's dead zone (R = 5 m) the swarm lags it by metres and starts at rest, so
-//     the arms reach forward at up to the track speed: the object pitched 0.9 rad in 60 s.
-//   kZero: v_e = 0, every arm a spring that fights the welds (kept for the comparison test).
-enum class ArmTask { kObjectTwist, kRigidObject, kZero };
-
 // Controller settings the scenario does not carry yet (placeholders for the closed-loop
 // calibration with the physics).
 struct VehicleAgentOptions {
@@ -71,7 +65,6 @@ struct VehicleAgentOptions {
   double attitude_kd = 200.0;  // [N·m·s/rad]
   double attitude_integral_limit_rad_s = 0.5;  // [rad·s] anti-windup bound per axis
   double null_space_gain = 1.0;                // [rad²/s] k_0 of the joint-limit task
-  ArmTask arm_task = ArmTask::kRigidObject;
 };
 
 struct VehicleDiagnostics {
@@ -80,6 +73,8 @@ struct VehicleDiagnostics {
   Vector6d wrench_V = Vector6d::Zero();   // [N, N·m] asked of the thrusters, in V
   double thrust_scale = 1.0;              // the allocator's one factor (1 = within limits)
   bool thrust_saturated = false;
+  Eigen::Vector3d v_ref_W = Eigen::Vector3d::Zero();  // [m/s] guidance reference (0 in force mode)
+  bool speed_limited = false;             // guidance: the reference was cut to its speed limit
   Vector6d v_e_B = Vector6d::Zero();      // [m/s, rad/s] the arm's task twist in B
   bool joints_limited = false;          // a joint limit scaled q̇ down
   bool arm_near_singular = false;       // J⁺ was damped: J·q̇ = v_e only approximately
@@ -109,6 +104,9 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
   void hear(const std::vector<comms::Delivery>& deliveries);
   void hold(double t_s, const VehicleSensors& sensors);
   Eigen::Vector3d attitude_moment(double dt_s);
+  // The force asked of the thrusters in W, by control.mode.
+  Eigen::Vector3d translation_force_W(const LocalisationEstimate& estimate, const Eigen::Matrix3d& R_W_V,
+                                      double dt_s, VehicleDiagnostics& diag);
   Vector6d arm_task_twist(const LocalisationEstimate& estimate) const;
   void send_state(double t_s, const LocalisationEstimate& estimate, VehicleOutputs& out);
 
@@ -122,16 +120,22 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
   double state_air_time_s_;
   Eigen::Isometry3d X_V_B_;
   double yaw_ref_rad_;
+  ArmTask arm_task_;
+  ControlMode control_mode_;
   ArmKinematics arm_;
   ThrusterAllocator allocator_;
   PotentialField field_;
   DistanceEstimator estimator_;
+  GuidanceController guidance_;
 
   std::optional<lockstep::TickIndex> last_k_;
   // held sensor samples and their times
   VehicleSensors held_;
   double imu_t_s_ = 0, dvl_t_s_ = 0, joints_t_s_ = 0, obstacle_t_s_ = 0;
   Eigen::Vector3d attitude_integral_ = Eigen::Vector3d::Zero();
+  std::optional<double> depth_offset_m_;  // start depth minus G_d's (guidance's depth reference)
+  bool depth_seen_ = false;
+  bool last_saturated_ = false;
   double last_t_s_ = 0;
   std::optional<double> last_slot_start_s_;
   std::uint32_t seq_ = 0;
