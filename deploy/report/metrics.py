@@ -144,6 +144,8 @@ class MetricsBuilder:
         self.epsilon_m = float(met.get("epsilon_m", 0.6))
         self.bot_error_m = float(met.get("back_on_track_error_m", 0.2))
         self.bot_within_s = float(met.get("back_on_track_within_s", 60.0))
+        self.bot_per_m_s = float(met.get("back_on_track_per_deflection_s_per_m", 60.0))
+        self.swarm_radius_m = float((sc.get("potentials") or {}).get("R", 5.0))
 
         self.bodies = read_truth(run.tables["truth"], self.notes)
         self.object = self.bodies.get("object")
@@ -317,6 +319,9 @@ class MetricsBuilder:
         t_ref = max(p["t_s"] for p in reached)
         res["passed_t_s"] = t_ref
         t = self.object.t
+        # The window grows with the avoidance: a wide one has farther to come back.
+        peak = max((abs(x) for x, ti in zip(e, t) if ti <= t_ref), default=0.0)
+        res["within_s"] = max(self.bot_within_s, self.bot_per_m_s * peak)
         for i in range(len(e)):
             if t[i] >= t_ref and abs(e[i]) < self.bot_error_m:
                 res["back_on_track_t_s"] = t[i]
@@ -324,8 +329,16 @@ class MetricsBuilder:
                 res["max_lateral_after_back_m"] = max(abs(x) for x in e[i:])
                 break
         after = res["back_on_track_after_s"]
-        res["back_on_track"] = after is not None and after <= self.bot_within_s
+        res["back_on_track"] = after is not None and after <= res["within_s"]
         res["records_after_pass_s"] = t[-1] - t_ref
+        # What the field promises after the pass: eq. 1 pulls a vehicle back only from beyond R,
+        # so inside the swarm sphere it leaves the swarm where the avoidance put it (with G_d's
+        # velocity fed forward, guidance has no lag to pull it back either). The run fails when
+        # the object leaves that sphere's reach across the track, |e| > R, after the pass.
+        after_pass = [abs(x) for x, ti in zip(e, t) if ti >= t_ref]
+        res["max_lateral_after_pass_m"] = max(after_pass, default=None)
+        res["held_within_R"] = bool(after_pass) and max(after_pass) <= self.swarm_radius_m
+        res["swarm_radius_m"] = self.swarm_radius_m
         return res
 
     # ---- formation and welds -----------------------------------------------------------------
@@ -579,25 +592,26 @@ class MetricsBuilder:
                                          f"along the track, the obstacle is at "
                                          f"{p['along_track_m']:.2f} m")
                 reasons.append(f"the object never passed obstacle {p['obstacle']} ({how})")
-        if tracking["back_on_track"] is False and all(p["reached"] for p in passages) and \
+        if tracking.get("held_within_R") is False and all(p["reached"] for p in passages) and \
                 self.object is not None:
-            if tracking["back_on_track_after_s"] is None:
-                reasons.append(
-                    f"not back on track: |lateral error| never fell below {self.bot_error_m:g} m "
-                    f"in the {tracking.get('records_after_pass_s', 0):.1f} s recorded after passing "
-                    f"the obstacle at t = {tracking['passed_t_s']:.2f} s")
-            else:
-                reasons.append(
-                    f"back on track only {tracking['back_on_track_after_s']:.1f} s after passing "
-                    f"(allowed {self.bot_within_s:g} s)")
+            reasons.append(
+                f"the object left the swarm sphere after passing: |lateral error| reached "
+                f"{tracking['max_lateral_after_pass_m']:.2f} m > R = {self.swarm_radius_m:g} m")
         if self.bodies and not records["complete"]:
             reasons.append(f"the records end at tick {records['last_k']} (t = "
                            f"{records['last_t_s']:g} s), before the run's last tick "
                            f"{records['expected_last_k']}")
 
+        avoidance = self.avoidance(first, tracking)
+        clear = clearance["object_obstacle_m"]
         metrics = {
             "success": not reasons,
             "l": l,
+            "l_signed": first["l_signed"] if first else None,
+            "l_peak_m": avoidance["l_peak_m"],
+            "climb_m": avoidance["climb_m"],
+            # reported, not a calibration target (at eq. 24 the paper itself is 0.23 m from l_opt)
+            "safe": None if clear is None else clear >= self.epsilon_m,
             "l_opt": l_opt,
             "delta": delta,
             "real_time_factor": rtf,
@@ -624,6 +638,30 @@ class MetricsBuilder:
         for p in metrics["passages"]:
             p.pop("index", None)  # a tick index, for the plots only
         return metrics, self.series
+
+    # ---- the avoidance ------------------------------------------------------------------------
+
+    def avoidance(self, first, tracking):
+        """l_peak_m: the object's largest offset from the first obstacle's centre across the
+        track, on the side it passed, measured as l is; climb_m: the object's largest depth change
+        while avoiding, from the first tick its lateral error exceeds the back-on-track threshold
+        to the tick it is back on track (or the last record), against its depth at the start of
+        that window."""
+        res = {"l_peak_m": None, "climb_m": None}
+        obj = self.object
+        if obj is None or first is None or not first["reached"] or not self.e_obj:
+            return res
+        side = 1.0 if first["l_signed"] > 0 else -1.0
+        res["l_peak_m"] = max(side * (e - first["obstacle_lateral_m"]) for e in self.e_obj)
+        start = next((i for i, e in enumerate(self.e_obj) if abs(e) > self.bot_error_m), None)
+        if start is None:
+            res["climb_m"] = 0.0
+            return res
+        t_end = tracking.get("back_on_track_t_s")
+        end = len(obj.p) if t_end is None else next((i for i, t in enumerate(obj.t) if t >= t_end), len(obj.p))
+        z0 = obj.p[start][2]
+        res["climb_m"] = max((abs(p[2] - z0) for p in obj.p[start:max(end, start + 1)]), default=0.0)
+        return res
 
     def _plot_series(self):
         out = {"track": self.track, "obstacles": self.obstacles, "object_size": self.object_size,

@@ -25,7 +25,8 @@ DEFAULT_SCENARIO = {
                    "k_ws": 99.5, "k_ra": 100.5, "d_o": 16.0, "k_o": 10.0},
     "comms": {"profile": "whoi_psk_490"},
     "faults": [],
-    "metrics": {"epsilon_m": 0.6, "back_on_track_error_m": 0.2, "back_on_track_within_s": 60.0},
+    "metrics": {"epsilon_m": 0.6, "back_on_track_error_m": 0.2, "back_on_track_within_s": 60.0,
+                "back_on_track_per_deflection_s_per_m": 60.0},
 }
 
 CSV_FILES = ("truth", "estimates", "commands", "contacts", "faults", "comms")

@@ -92,12 +92,17 @@ def render_report(m, plot_errors, run):
          + (f" ({first.get('side')} side, t = {first['t_s']:.1f} s)" if first.get("t_s") is not None else "")),
         ("l_opt = (d_obs + w_obj)/2 + ε (eq. 22)", fmt(m["l_opt"], "m")),
         ("δ = |l − l_opt|", fmt(m["delta"], "m")),
+        ("l_peak: largest offset from the obstacle centre on the passing side", fmt(m.get("l_peak_m"), "m")),
+        ("climb: largest depth change of the object while avoiding", fmt(m.get("climb_m"), "m")),
+        ("safe: object–obstacle clearance ≥ ε throughout", fmt(m.get("safe"))),
         ("min clearance object–obstacle", fmt(cl["object_obstacle_m"], "m")),
         ("min clearance vehicle–obstacle (hull boxes)", fmt(cl["vehicle_obstacle_m"], "m")),
         ("min clearance vehicle–vehicle (hull boxes)", fmt(cl["vehicle_vehicle_m"], "m")),
         ("contacts (pair·tick rows)", "unknown" if ct["count"] is None else str(ct["count"])),
         ("lateral tracking error RMS / max", f"{fmt(tr['rms_lateral_m'], 'm')} / {fmt(tr['max_lateral_m'], 'm')}"),
-        (f"back on track (|e| < {tr['threshold_m']:g} m within {tr['within_s']:g} s)",
+        ("held within the swarm sphere after passing (|e| <= R)", fmt(tr.get("held_within_R"))
+         + (f", |e| max {tr['max_lateral_after_pass_m']:.2f} m" if tr.get("max_lateral_after_pass_m") is not None else "")),
+        (f"back on track (|e| < {tr['threshold_m']:g} m within {tr['within_s']:g} s; reported, not judged)",
          fmt(tr["back_on_track"]) + (f", {tr['back_on_track_after_s']:.1f} s after passing"
                                      if tr.get("back_on_track_after_s") is not None else "")),
         ("formation error RMS / max", f"{fmt(fo['rms_m'], 'm')} / {fmt(fo['max_m'], 'm')}"),

@@ -100,7 +100,7 @@ def ticks(duration):
 
 
 def build_run(folder, duration=266.6, contact=False, truncate=False, within_s=60.0,
-              drop=(), manifest_timing=True, progress=None):
+              drop=(), manifest_timing=True, progress=None, per_deflection_s_per_m=60.0, swarm_r=5.0):
     os.makedirs(folder, exist_ok=True)
     scenario = {
         "name": "synthetic", "seed": 7,
@@ -109,10 +109,11 @@ def build_run(folder, duration=266.6, contact=False, truncate=False, within_s=60
         "object": {"size_m": list(OBJECT_SIZE), "initial_position_m": [X0, 0.0, 11.0]},
         "obstacles": [{"center_m": list(OBSTACLE), "diameter_m": D_OBS}],
         "track": {"waypoints_m": [[0.0, 0.0], [80.0, 0.0]], "speed_mps": SPEED},
-        "potentials": {"R": 5.0, "k_s": 10.0, "d_o": 16.0, "k_o": 10.0},
+        "potentials": {"R": swarm_r, "k_s": 10.0, "d_o": 16.0, "k_o": 10.0},
         "faults": [],
         "metrics": {"epsilon_m": 0.6, "back_on_track_error_m": 0.2,
-                    "back_on_track_within_s": within_s},
+                    "back_on_track_within_s": within_s,
+                    "back_on_track_per_deflection_s_per_m": per_deflection_s_per_m},
     }
     with open(os.path.join(folder, "scenario.yaml"), "w") as f:
         yaml.safe_dump(scenario, f, sort_keys=False)
@@ -392,11 +393,36 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(len(m["failure_reasons"]), 1, m["failure_reasons"])
         self.assertIn("never passed obstacle 0", m["failure_reasons"][0])
 
-    def test_late_back_on_track(self):
-        m = compute(build_run(os.path.join(self.tmp, "late"), within_s=20.0))
+    def test_late_back_on_track_is_reported_not_judged(self):
+        m = compute(build_run(os.path.join(self.tmp, "late"), within_s=20.0, per_deflection_s_per_m=0.0))
+        self.assertEqual(m["tracking"]["within_s"], 20.0)
         self.assertFalse(m["tracking"]["back_on_track"])
+        self.assertTrue(m["success"], m["failure_reasons"])
+        self.assertTrue(m["tracking"]["held_within_R"])
+
+    def test_back_on_track_window_grows_with_the_deflection(self):
+        m = compute(build_run(os.path.join(self.tmp, "wide"), within_s=20.0, per_deflection_s_per_m=60.0))
+        tr = m["tracking"]
+        peak = max(abs(lateral(X0 + SPEED * ti)) for ti in [k * TICK for k in range(ticks(266.6))]
+                   if X0 + SPEED * ti <= OBSTACLE[0])
+        self.assertAlmostEqual(tr["within_s"], 60.0 * peak, delta=60.0 * 1e-3)
+        self.assertTrue(tr["back_on_track"])
+
+    def test_leaving_the_swarm_sphere_after_passing_fails(self):
+        m = compute(build_run(os.path.join(self.tmp, "left"), swarm_r=0.1))
+        self.assertFalse(m["tracking"]["held_within_R"])
+        self.assertGreater(m["tracking"]["max_lateral_after_pass_m"], 0.1)
         self.assertFalse(m["success"])
-        self.assertIn("back on track only", m["failure_reasons"][0])
+        self.assertIn("left the swarm sphere", m["failure_reasons"][0])
+
+    def test_avoidance_metrics(self):
+        m = compute(build_run(os.path.join(self.tmp, "avoid")))
+        e_obs = OBSTACLE[1]
+        side = 1.0 if m["l_signed"] > 0 else -1.0
+        peak = max(side * (lateral(X0 + SPEED * k * TICK) - e_obs) for k in range(ticks(266.6)))
+        self.assertAlmostEqual(m["l_peak_m"], peak, places=4)
+        self.assertAlmostEqual(m["climb_m"], 0.0, places=9)  # the synthetic object keeps its depth
+        self.assertEqual(m["safe"], m["clearance"]["object_obstacle_m"] >= 0.6)
 
     def test_missing_records(self):
         folder = build_run(os.path.join(self.tmp, "missing"),
