@@ -7,21 +7,25 @@
 # paper.yaml can be recalibrated without the variants silently keeping its old values.
 # A KEY's dotted parts are shell-style patterns over paper.yaml's resolved keys
 # (sensors.*.*sigma* is every sigma of every sensor); each must match at least one key.
+# And paper.yaml itself may differ from the scenario issue 6 calibrated (kept as
+# tests/integration/paper_issue6.yaml) only in the keys its `# calibrated: KEY=VALUE` lines name
+# (issue 11; docs/scenario.md gives each one's reason and measurement).
 # Usage: mission_scenarios.sh BUILD/bin SOURCE_DIR
 set -euo pipefail
 bin=$1
 src=$2
 scenarios=$src/deploy/scenarios
 
-for variant in ideal slow_modem no_avoidance; do
+for variant in ideal slow_modem no_avoidance paper_force; do
   "$bin/shoal" validate "$scenarios/$variant.yaml" -q || { echo "FAIL: $variant.yaml does not validate"; exit 1; }
 done
 
-exec /usr/bin/python3 - "$bin/shoal" "$scenarios" ideal slow_modem no_avoidance <<'EOF'
+exec /usr/bin/python3 - "$bin/shoal" "$scenarios" "$src/tests/integration/paper_issue6.yaml" \
+  ideal slow_modem no_avoidance paper_force <<'EOF'
 import fnmatch, re, subprocess, sys
 import yaml
 
-shoal, scenarios, variants = sys.argv[1], sys.argv[2], sys.argv[3:]
+shoal, scenarios, baseline_file, variants = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
 paper_file = f"{scenarios}/paper.yaml"
 
 def resolved(file, sets=()):
@@ -47,19 +51,49 @@ def leaves(node, prefix=()):
 paper = resolved(paper_file)
 paper_leaves = dict(leaves(paper))
 failures = 0
-for variant in variants:
-    file = f"{scenarios}/{variant}.yaml"
-    header = re.findall(r"^# differs: *([^=\s]+) *= *(\S+) *$", open(file).read(), re.M)
-    if not header:
-        print(f"FAIL: {variant}.yaml has no `# differs: KEY=VALUE` line"); failures += 1; continue
+
+def expand(header, where):
+    """The `KEY=VALUE` overrides that header lines (pattern, value) stand for."""
+    global failures
     sets = []
     for pattern, value in header:
         parts = pattern.split(".")
         keys = [".".join(k) for k in paper_leaves
                 if len(k) == len(parts) and all(fnmatch.fnmatchcase(a, p) for a, p in zip(k, parts))]
         if not keys:
-            print(f"FAIL: {variant}.yaml: `differs: {pattern}` matches no key of paper.yaml"); failures += 1
+            print(f"FAIL: {where}: `{pattern}` matches no key of paper.yaml"); failures += 1
         sets += [f"{k}={value}" for k in sorted(keys)]
+    return sets
+
+def compare(actual, expected, what):
+    """Prints every key whose values differ; returns how many."""
+    a, e = dict(leaves(actual)), dict(leaves(expected))
+    drift = [k for k in sorted(set(a) | set(e)) if a.get(k, "<absent>") != e.get(k, "<absent>")]
+    for k in drift:
+        print(f"  {'.'.join(k)}: {what} {a.get(k, '<absent>')!r}, expected {e.get(k, '<absent>')!r}")
+    return len(drift)
+
+# paper.yaml against issue 6's scenario plus its `calibrated:` lines.
+calibrated = re.findall(r"^# calibrated: *([^=\s]+) *= *(.+?) *$", open(paper_file).read(), re.M)
+if not calibrated:
+    print("FAIL: paper.yaml has no `# calibrated: KEY=VALUE` line"); failures += 1
+baseline = resolved(baseline_file, expand(calibrated, "paper.yaml calibrated"))
+actual = dict(paper)
+actual.pop("name", None)
+baseline.pop("name", None)
+print("paper.yaml against issue 6's scenario with its calibrated lines:")
+if compare(actual, baseline, "paper.yaml"):
+    failures += 1
+    print("FAIL: paper.yaml differs from tests/integration/paper_issue6.yaml beyond its `calibrated:` lines")
+else:
+    print(f"ok: paper.yaml = paper_issue6.yaml + {', '.join(f'{p}={v}' for p, v in calibrated)}")
+
+for variant in variants:
+    file = f"{scenarios}/{variant}.yaml"
+    header = re.findall(r"^# differs: *([^=\s]+) *= *(\S+) *$", open(file).read(), re.M)
+    if not header:
+        print(f"FAIL: {variant}.yaml has no `# differs: KEY=VALUE` line"); failures += 1; continue
+    sets = expand(header, f"{variant}.yaml differs")
     actual = resolved(file)
     expected = resolved(paper_file, sets)
     if actual.get("name") != variant:

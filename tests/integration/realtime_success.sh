@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Realtime keeps the outcome (issue 6, "realtime mode runs a short scenario at 1x with the same
 # success"): the paper scenario with its obstacle moved to 8 m along the track, so the object
-# passes it at ~85 s and is back on track by ~135 s, run for 150 s in `realtime` (paced at 1x,
+# passes it at ~60 s with 90 s of records after it, run for 150 s in `realtime` (paced at 1x,
 # nobody waited for) and in `inprocess` (= lockstep, bit for bit). Both must succeed; their l
 # are printed side by side with the realtime jitter. Realtime is not bit-exact (which output an
 # agent acts on depends on the wall clock), so only the outcome is compared, and l within 0.3 m.
@@ -12,7 +12,7 @@ src=$2
 # shellcheck source=mission_lib.sh
 . "$src/tests/integration/mission_lib.sh"
 
-scene=(--set "obstacles.0.center_m=[8,1.85,11.3]" --set run.duration_s=150)
+scene=(--set "obstacles.0.center_m=[8,1.5,11.0]" --set run.duration_s=150)
 run_mission lockstep_equivalent 120 "$src/deploy/scenarios/paper.yaml" --mode inprocess "${scene[@]}"
 [ "$run_rc" -eq 0 ] || { show_log "$work/lockstep_equivalent.log"; fail "the inprocess run exited $run_rc"; }
 reference_dir=$run_dir
