@@ -46,6 +46,10 @@ foreach(cli_test deploy_launcher_cli_test deploy_fault_command_test)
     add_dependencies(${cli_test} shoal)
   endif()
 endforeach()
+# The tuner's CLI test execs the built `shoal-tuner`.
+if(TARGET ann_tuner_cli_test)
+  add_dependencies(ann_tuner_cli_test shoal-tuner)
+endif()
 
 # The report tool (deploy/report/, Python with Debian's matplotlib) has its own unittest.
 add_test(NAME unit.deploy.report_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/unit/deploy/report_test.py)

@@ -1,0 +1,317 @@
+#include "shoal/ann_tuner/campaign.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "shoal/ann_tuner/input_error.hpp"
+
+namespace shoal::ann_tuner {
+namespace {
+
+nlohmann::json read_json(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) return nlohmann::json();
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_discarded() ? nlohmann::json() : j;
+}
+
+// The run folder `shoal run` created under run_parent (the one with a manifest.json).
+std::optional<std::filesystem::path> find_run_folder(const std::filesystem::path& run_parent) {
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(run_parent, error)) {
+    if (entry.is_directory() && std::filesystem::exists(entry.path() / "manifest.json")) return entry.path();
+  }
+  return std::nullopt;
+}
+
+std::string wait_text(int wait_status) {
+  if (WIFEXITED(wait_status)) return "exit code " + std::to_string(WEXITSTATUS(wait_status));
+  if (WIFSIGNALED(wait_status)) return std::string("signal ") + strsignal(WTERMSIG(wait_status));
+  return "unknown end";
+}
+
+std::optional<double> number_at(const nlohmann::json& j, const char* key) {
+  if (j.is_object() && j.contains(key) && j[key].is_number()) return j[key].get<double>();
+  return std::nullopt;
+}
+
+void append_line(const std::filesystem::path& file, const std::string& line, bool sync) {
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot append to " + file.string() + ": " + std::strerror(errno));
+  std::size_t written = 0;
+  while (written < line.size()) {
+    const ssize_t n = ::write(fd, line.data() + written, line.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      ::close(fd);
+      throw std::runtime_error("cannot append to " + file.string() + ": " + std::strerror(errno));
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  if (sync) ::fsync(fd);
+  ::close(fd);
+}
+
+std::string clock_text(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  std::ostringstream out;
+  if (s >= 3600) out << s / 3600 << ":" << std::setw(2) << std::setfill('0') << (s / 60) % 60;
+  else out << s / 60;
+  out << ":" << std::setw(2) << std::setfill('0') << s % 60;
+  return out.str();
+}
+
+}  // namespace
+
+std::vector<std::string> SimulationCommand::argv(const RunRequest& request,
+                                                 const std::filesystem::path& run_parent) const {
+  std::vector<std::string> args{shoal_binary.string(), "run", scenario.string(), "--mode", mode,
+                                "--seed", std::to_string(request.seed)};
+  for (const std::string& set : sets) args.insert(args.end(), {"--set", set});
+  for (std::size_t p = 0; p < kParameterCount; ++p) {
+    args.insert(args.end(), {"--set", std::string(parameters()[p].key) + "=" + exact_decimal(request.values[p])});
+  }
+  args.insert(args.end(), {"--runs-dir", run_parent.string()});
+  if (!keep_records) args.emplace_back("--no-plots");
+  return args;
+}
+
+RunResult collect_run(const RunRequest& request, const std::filesystem::path& run_parent, int wait_status) {
+  RunResult result;
+  result.request = request;
+  result.status = RunStatus::kFailed;
+  const auto folder = find_run_folder(run_parent);
+  if (!folder) {
+    result.reason = "shoal run made no run folder (" + wait_text(wait_status) + ")";
+    return result;
+  }
+  const nlohmann::json manifest = read_json(*folder / "manifest.json");
+  const nlohmann::json metrics = read_json(*folder / "metrics.json");
+  if (!WIFEXITED(wait_status) || WEXITSTATUS(wait_status) != 0 || manifest.value("completed", false) != true) {
+    result.reason = "the run did not complete (" + wait_text(wait_status) + ")";
+    if (manifest.is_object() && manifest.contains("error") && manifest["error"].is_string()) {
+      result.reason += ": " + manifest["error"].get<std::string>();
+    }
+    return result;
+  }
+  if (!metrics.is_object()) {
+    result.reason = "no readable metrics.json";
+    return result;
+  }
+  std::string reasons;
+  if (metrics.contains("failure_reasons") && metrics["failure_reasons"].is_array()) {
+    for (const auto& r : metrics["failure_reasons"]) {
+      if (r.is_string()) reasons += (reasons.empty() ? "" : "; ") + r.get<std::string>();
+    }
+  }
+  result.reason = reasons;
+  result.l_m = number_at(metrics, "l");
+  result.delta_m = number_at(metrics, "delta");
+  if (metrics.contains("passages") && metrics["passages"].is_array() && !metrics["passages"].empty()) {
+    result.l_signed_m = number_at(metrics["passages"][0], "l_signed");
+  }
+  if (!result.l_m) {
+    result.status = RunStatus::kNoPassage;
+    return result;
+  }
+  // A contact, or a clearance to the obstacle at or below zero, is a collision.
+  bool collided = false;
+  if (metrics.contains("contacts") && metrics["contacts"].is_object()) {
+    collided = number_at(metrics["contacts"], "count").value_or(0.0) > 0;
+  }
+  if (metrics.contains("clearance") && metrics["clearance"].is_object()) {
+    for (const char* key : {"object_obstacle_m", "vehicle_obstacle_m"}) {
+      const auto c = number_at(metrics["clearance"], key);
+      if (c && !(*c > 0)) collided = true;
+    }
+  }
+  result.status = collided ? RunStatus::kCollided : RunStatus::kOk;
+  return result;
+}
+
+void prune_run_records(const std::filesystem::path& run_parent) {
+  const auto folder = find_run_folder(run_parent);
+  if (!folder) return;
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(*folder, error)) {
+    if (entry.is_regular_file() && (entry.path().extension() == ".csv" || entry.path().extension() == ".png")) {
+      std::filesystem::remove(entry.path(), error);
+    }
+  }
+}
+
+LocalPool::LocalPool(unsigned jobs) : jobs_(jobs) {
+  if (jobs < 1) throw std::invalid_argument("a pool needs at least one job slot");
+}
+
+void LocalPool::run(const std::vector<RunRequest>& requests, const SimulationCommand& command,
+                    const std::function<std::filesystem::path(const RunRequest&)>& run_parent,
+                    const std::function<void(const RunRequest&)>& on_started,
+                    const std::function<void(const RunResult&)>& on_finished) {
+  std::map<pid_t, std::size_t> running;  // child -> request
+  std::size_t next = 0;
+  const pid_t parent = ::getpid();
+  while (next < requests.size() || !running.empty()) {
+    while (running.size() < jobs_ && next < requests.size()) {
+      const RunRequest& request = requests[next];
+      const std::filesystem::path folder = run_parent(request);
+      std::filesystem::remove_all(folder);  // what a killed campaign left half-done
+      std::filesystem::create_directories(folder);
+      const std::vector<std::string> args = command.argv(request, folder);
+      std::vector<char*> argv;
+      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      const std::string log = (folder / "shoal-run.log").string();
+      on_started(request);
+      std::cout.flush();
+      std::cerr.flush();
+      const pid_t child = ::fork();
+      if (child < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+      if (child == 0) {
+        // The child: its own process group, killed with its parent, output to its log.
+        ::setpgid(0, 0);
+        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (::getppid() != parent) ::_exit(127);  // the parent died before prctl
+        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        const int null = ::open("/dev/null", O_RDONLY);
+        if (fd >= 0) {
+          ::dup2(fd, STDOUT_FILENO);
+          ::dup2(fd, STDERR_FILENO);
+        }
+        if (null >= 0) ::dup2(null, STDIN_FILENO);
+        ::execv(argv[0], argv.data());
+        std::perror("shoal-tuner: exec");
+        ::_exit(127);
+      }
+      ::setpgid(child, child);
+      running.emplace(child, next);
+      ++next;
+    }
+    // Reap whatever finished; poll so that the progress line keeps its clock.
+    bool reaped = false;
+    for (auto it = running.begin(); it != running.end();) {
+      int status = 0;
+      const pid_t pid = ::waitpid(it->first, &status, WNOHANG);
+      if (pid == it->first) {
+        const RunRequest& request = requests[it->second];
+        const std::filesystem::path folder = run_parent(request);
+        RunResult result = collect_run(request, folder, status);
+        if (!command.keep_records) prune_run_records(folder);
+        it = running.erase(it);
+        on_finished(result);
+        reaped = true;
+      } else {
+        ++it;
+      }
+    }
+    if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+ProgressBar::ProgressBar(std::string label, std::size_t total, std::size_t already_done)
+    : label_(std::move(label)),
+      total_(total),
+      already_(already_done),
+      start_(std::chrono::steady_clock::now()),
+      tty_(::isatty(STDERR_FILENO) == 1) {
+  print(false);
+}
+
+void ProgressBar::finished(const RunResult& result) {
+  ++finished_;
+  if (result.status != RunStatus::kOk) ++failed_;
+  print(false);
+}
+
+void ProgressBar::done() { print(true); }
+
+void ProgressBar::print(bool final_line) {
+  const std::size_t done = already_ + finished_;
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  constexpr int kWidth = 30;
+  const int filled = total_ ? static_cast<int>(kWidth * done / total_) : kWidth;
+  std::ostringstream line;
+  line << "shoal-tuner: " << label_ << " [" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] "
+       << done << "/" << total_ << " runs";
+  if (failed_) line << ", " << failed_ << " not ok";
+  line << ", elapsed " << clock_text(elapsed);
+  if (finished_ > 0 && done < total_) {
+    line << ", ETA " << clock_text(elapsed / static_cast<double>(finished_) * static_cast<double>(total_ - done));
+  }
+  if (tty_) {
+    std::cerr << "\r\033[K" << line.str() << (final_line ? "\n" : "") << std::flush;
+  } else if (final_line || finished_ > 0 || done == 0) {
+    std::cerr << line.str() << std::endl;
+  }
+}
+
+Campaign::Campaign(CampaignFiles files) : files_(std::move(files)) {}
+
+std::vector<RunResult> Campaign::done_rows(const std::vector<RunRequest>& requests) const {
+  if (!std::filesystem::exists(files_.csv)) return {};
+  std::uintmax_t complete = 0;
+  std::vector<RunResult> rows = read_dataset(files_.csv, /*allow_torn_tail=*/true, &complete);
+  if (std::filesystem::file_size(files_.csv) != complete) std::filesystem::resize_file(files_.csv, complete);
+  std::map<std::size_t, const RunRequest*> by_index;
+  for (const RunRequest& r : requests) by_index[r.index] = &r;
+  for (const RunResult& row : rows) {
+    const auto it = by_index.find(row.request.index);
+    if (it == by_index.end() || !(*it->second == row.request)) {
+      throw InputError(files_.csv.string() + ": design_index " + std::to_string(row.request.index) +
+                       " has parameters or a seed that the design does not: this CSV belongs to another design");
+    }
+  }
+  return rows;
+}
+
+std::vector<RunResult> Campaign::run(const std::vector<RunRequest>& requests, RunEngine& engine,
+                                     const SimulationCommand& command, const std::string& label) {
+  std::filesystem::create_directories(files_.runs_dir);
+  std::filesystem::create_directories(files_.csv.parent_path().empty() ? "." : files_.csv.parent_path());
+  std::vector<RunResult> rows = done_rows(requests);
+  if (!std::filesystem::exists(files_.csv)) append_line(files_.csv, dataset_header() + "\n", true);
+  std::map<std::size_t, bool> done;
+  for (const RunResult& row : rows) done[row.request.index] = true;
+  std::vector<RunRequest> todo;
+  for (const RunRequest& r : requests) {
+    if (!done.count(r.index)) todo.push_back(r);
+  }
+  ProgressBar bar(label, requests.size(), rows.size());
+  const auto parent = [&](const RunRequest& r) {
+    std::ostringstream name;
+    name << std::setw(4) << std::setfill('0') << r.index;
+    return files_.runs_dir / name.str();
+  };
+  engine.run(
+      todo, command, parent,
+      [&](const RunRequest& r) { append_line(files_.log, "start " + std::to_string(r.index) + "\n", false); },
+      [&](const RunResult& result) {
+        append_line(files_.csv, format_result_row(result), true);
+        append_line(files_.log,
+                    "done " + std::to_string(result.request.index) + " " + to_string(result.status) + "\n", false);
+        rows.push_back(result);
+        bar.finished(result);
+      });
+  bar.done();
+  write_dataset(files_.csv, rows);
+  std::sort(rows.begin(), rows.end(),
+            [](const RunResult& a, const RunResult& b) { return a.request.index < b.request.index; });
+  return rows;
+}
+
+}  // namespace shoal::ann_tuner
