@@ -2,7 +2,7 @@
 """The report of one run: metrics.json, report.md and the plots, rebuilt from the records of a
 run folder (docs/records.md; the metrics are defined in docs/report.md).
 
-    deploy/report/shoal_report.py RUN_DIR
+    deploy/report/shoal_report.py [--no-plots] RUN_DIR
 
 Writes every file atomically into RUN_DIR and prints the path of report.md. Exit 0 when the
 report is written (whatever the run's outcome), 2 when RUN_DIR is not a run folder.
@@ -18,8 +18,11 @@ sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import metrics as metrics_mod  # noqa: E402
-import plots  # noqa: E402
 from records import NotARunFolder, load_run, new_file_mode  # noqa: E402
+
+
+# The plots' files (plots.PLOTS, named here so that --no-plots need not import matplotlib).
+PLOT_NAMES = ("trajectories.png", "lateral_error.png", "localisation_error.png", "comms_timeline.png")
 
 
 def write_atomically(path, text):
@@ -208,19 +211,23 @@ def render_report(m, plot_errors, run):
     return "\n".join(lines)
 
 
-def make_report(run_dir):
-    """Builds everything; returns (path of report.md, metrics)."""
+def make_report(run_dir, draw_plots=True):
+    """Builds everything (the plots only with draw_plots); returns (path of report.md, metrics)."""
     run = load_run(run_dir)
     m, series = metrics_mod.compute(run)
     write_atomically(os.path.join(run_dir, "metrics.json"),
                      json.dumps(m, indent=2, ensure_ascii=False, allow_nan=False) + "\n")
     title = str(m["scenario"]["name"])
-    plot_errors = plots.draw_all(series, m, run_dir, title, metrics_mod.node_key)
+    if draw_plots:
+        import plots  # matplotlib is slow to load: only when drawing
+        plot_errors = plots.draw_all(series, m, run_dir, title, metrics_mod.node_key)
+    else:
+        plot_errors = {name: "--no-plots was given" for name in PLOT_NAMES}
     report = render_report(m, plot_errors, run)
     path = os.path.join(run_dir, "report.md")
     write_atomically(path, report)
     for name, err in plot_errors.items():
-        if err:
+        if err and draw_plots:
             print(f"shoal_report: {name} not drawn: {err}", file=sys.stderr)
     return path, m
 
@@ -229,9 +236,11 @@ def main(argv=None):
     parser = argparse.ArgumentParser(
         description="Write metrics.json, report.md and the plots of a shoal run folder.")
     parser.add_argument("run_dir", metavar="RUN_DIR", help="the run folder")
+    parser.add_argument("--no-plots", action="store_true",
+                        help="metrics.json and report.md only (campaigns of many runs)")
     args = parser.parse_args(argv)
     try:
-        path, m = make_report(args.run_dir)
+        path, m = make_report(args.run_dir, draw_plots=not args.no_plots)
     except NotARunFolder as e:
         print(f"shoal_report: {e}", file=sys.stderr)
         return 2

@@ -89,8 +89,9 @@ std::filesystem::path report_script(const std::filesystem::path& source_dir) {
   return source_dir / "deploy" / "report" / "shoal_report.py";
 }
 
-// Runs the report tool on a run folder; returns its exit code.
-int run_report_tool(const std::filesystem::path& source_dir, const std::filesystem::path& run_dir) {
+// Runs the report tool on a run folder (without its plots when !plots); returns its exit code.
+int run_report_tool(const std::filesystem::path& source_dir, const std::filesystem::path& run_dir,
+                    bool plots = true) {
   const std::filesystem::path script = report_script(source_dir);
   if (!std::filesystem::exists(script)) {
     std::cerr << "shoal: no report tool at " << script.string() << std::endl;
@@ -101,7 +102,11 @@ int run_report_tool(const std::filesystem::path& source_dir, const std::filesyst
   const pid_t child = ::fork();
   if (child < 0) throw std::runtime_error("fork failed");
   if (child == 0) {
-    ::execl("/usr/bin/python3", "python3", script.c_str(), run_dir.c_str(), static_cast<char*>(nullptr));
+    if (plots) {
+      ::execl("/usr/bin/python3", "python3", script.c_str(), run_dir.c_str(), static_cast<char*>(nullptr));
+    } else {
+      ::execl("/usr/bin/python3", "python3", script.c_str(), "--no-plots", run_dir.c_str(), static_cast<char*>(nullptr));
+    }
     std::perror("shoal: exec /usr/bin/python3");
     ::_exit(127);
   }
@@ -145,6 +150,7 @@ struct RunCommandOptions {
   std::vector<std::string> sets;
   std::filesystem::path runs_dir = "runs";
   bool report = true;
+  bool plots = true;  // --no-plots: metrics and report only (campaigns, issue 12)
   std::vector<std::string> argv;
 };
 
@@ -218,7 +224,7 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
 
   bool success = false;
   if (options.report) {
-    const int code = run_report_tool(default_source_dir(), run_dir);
+    const int code = run_report_tool(default_source_dir(), run_dir, options.plots);
     const nlohmann::json metrics = read_json(run_dir / "metrics.json");
     success = code == 0 && completed && metrics.value("success", false);
     if (metrics.is_object()) {
@@ -253,6 +259,7 @@ Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> obser
   command->add_option("--set", options->sets, "override a scenario value by its dotted key (repeat)");
   command->add_option("--runs-dir", options->runs_dir, "where run folders are created")->capture_default_str();
   command->add_flag("!--no-report", options->report, "skip metrics and report");
+  command->add_flag("!--no-plots", options->plots, "metrics and report without the plots");
   return {command, [options, observers = std::move(observers), command] {
             options->argv = {"shoal", "run"};
             for (const auto& arg : command->remaining()) options->argv.push_back(arg);
