@@ -6,6 +6,8 @@ if(SHOAL_LAUNCHER_SOURCES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   target_link_libraries(shoal_deploy_lib PUBLIC shoal_common_dds shoal_comms_emulator_lib CLI11::CLI11)
   # The inprocess engine composes the components' pure cores.
   target_link_libraries(shoal_deploy_lib PUBLIC shoal_physics_server_lib shoal_vehicle_agent_lib shoal_rosv_agent_lib)
+  # `shoal tune` (issue 12) runs the ANN tuner's pipeline.
+  target_link_libraries(shoal_deploy_lib PUBLIC shoal_ann_tuner_lib)
 
   add_executable(shoal main.cpp)
   target_link_libraries(shoal PRIVATE shoal_deploy_lib)

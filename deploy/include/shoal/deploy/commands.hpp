@@ -13,9 +13,12 @@
 //   shoal fault RUN_DIR KIND [KIND's options] [--for S] [--vehicles N] [--scenario FILE]
 //               [--domain N] [--timeout S]        KIND: cut silence loss latency partition clear
 //   shoal run SCENARIO [--mode lockstep|realtime|inprocess] [--seed N] [--set KEY=VALUE]...
-//             [--runs-dir DIR] [--no-report]
+//             [--runs-dir DIR] [--no-report] [--no-plots]
 //   shoal report RUN_DIR
 //   shoal demo [--mode M] [--runs-dir DIR]
+//   shoal tune SCENARIO [--id ID] [--mode inprocess|lockstep] [--seed N] [--duration S]
+//              [--design-size N] [--test-runs N] [--verification-candidates N]
+//              [--verification-seeds N] [--direct-budget N] [--jobs N] ...  (issue 12)
 //
 // The run dir defaults to .shoal/ in the current directory.
 #include <CLI/CLI.hpp>
@@ -214,5 +217,12 @@ Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> obser
 Subcommand add_report_command(CLI::App& app);
 // `shoal demo`: `shoal run <source>/deploy/scenarios/paper.yaml`.
 Subcommand add_demo_command(CLI::App& app, std::vector<ExitObserverFactory> observers = {});
+
+// --- tune (issue 12) ------------------------------------------------------------------------
+
+// `shoal tune SCENARIO`: the ANN tuner's whole pipeline into tuning/<id>/ (summary.json,
+// dataset.csv, model.json, report.md, plots); each simulation is `shoal run` of this binary.
+// Exit 0 when the report is written, 2 for a bad scenario, command line or tuning folder.
+Subcommand add_tune_command(CLI::App& app);
 
 }  // namespace shoal::deploy
