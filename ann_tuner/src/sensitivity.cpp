@@ -30,7 +30,9 @@ Estimate estimate(const Eigen::VectorXd& fA, const Eigen::VectorXd& fB, const Ei
     double first = 0.0, total = 0.0;
     for (std::size_t r : rows) {
       const double d = fAB(r, i) - fA(r);
-      first += fB(r) * d;
+      // f(B) centred: the same estimate in expectation, far less variance when |mean| >> sd
+      // (l is ~2.5 m with a spread of centimetres).
+      first += (fB(r) - mean) * d;
       total += d * d;
     }
     e.first[i] = variance > 0 ? first / n / variance : 0.0;

@@ -47,6 +47,21 @@ TEST(Sobol, InteractionShowsInTheTotalOrderOnly) {
   EXPECT_NEAR(s.total[1], 1.0, 0.05);
 }
 
+TEST(Sobol, ALargeMeanDoesNotSwampTheFirstOrder) {
+  // l is ~2.5 m with centimetres of spread: f = 1000 + u0 + u1 must still give S = (1/2, 1/2).
+  const BatchFunction f = [](const Eigen::MatrixXd& rows) {
+    Eigen::VectorXd y(rows.rows());
+    for (Eigen::Index r = 0; r < rows.rows(); ++r) y(r) = 1000.0 + unit(rows, r, 0) + unit(rows, r, 1);
+    return y;
+  };
+  SobolOptions o;
+  o.base_samples = 8192;
+  const SobolIndices s = sobol_indices(f, o);
+  EXPECT_NEAR(s.first[0], 0.5, 0.05);
+  EXPECT_NEAR(s.first[1], 0.5, 0.05);
+  EXPECT_LT(s.first_error[0], 0.02);
+}
+
 TEST(Sobol, SameSeedSameIndices) {
   const BatchFunction f = [](const Eigen::MatrixXd& rows) { return Eigen::VectorXd(rows.col(3) + rows.col(4)); };
   SobolOptions o;

@@ -1,7 +1,7 @@
 #pragma once
 // Global sensitivity of the surrogate's l to the ten parameters, uniform on Table 3's
 // continuous ranges: Sobol first-order indices by Saltelli's 2010 estimator
-//   S_i  = mean(f(B) (f(A_B^i) - f(A))) / V
+//   S_i  = mean((f(B) - f0) (f(A_B^i) - f(A))) / V     (f0 the mean of f, which lowers the variance)
 // and total-order indices by Jansen's
 //   ST_i = mean((f(A) - f(A_B^i))^2) / (2 V),
 // with A, B two independent N x 10 sample matrices, A_B^i = A with column i from B and V the
