@@ -255,7 +255,7 @@ void ProgressBar::print(bool final_line) {
   }
   if (tty_) {
     std::cerr << "\r\033[K" << line.str() << (final_line ? "\n" : "") << std::flush;
-  } else if (final_line || finished_ > 0 || done == 0) {
+  } else if (!final_line) {  // a log: the start and each finished run (done() adds nothing)
     std::cerr << line.str() << std::endl;
   }
 }

@@ -343,12 +343,12 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
   const std::vector<RunResult> verification_rows =
       campaign(o, "verification").run(verification_requests, engine, o.simulation, "verification runs");
 
-  nlohmann::json verification = nlohmann::json::array();
+  nlohmann::ordered_json verification = nlohmann::ordered_json::array();
   double delta_opt_simulated = NAN;
   for (std::size_t v = 0; v < verified.size(); ++v) {
     double sum = 0;
     std::size_t measured = 0;
-    nlohmann::json runs = nlohmann::json::array();
+    nlohmann::ordered_json runs = nlohmann::ordered_json::array();
     for (std::size_t s = 0; s < o.verification_seeds; ++s) {
       const RunResult& r = verification_rows[v * o.verification_seeds + s];
       const std::optional<double> delta = r.l_m ? std::optional<double>(std::abs(*r.l_m - o.l_opt_m)) : std::nullopt;
@@ -493,11 +493,9 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
         "simulator only `ok` runs count (a collided or failed run scores the stated penalty, "
      << fixed(OptimisationOptions{}.failed_run_penalty_m, 1) << " m).\n\n";
   md << "## Verification\n\n| what | parameters | δ predicted [m] | δ simulated, mean of ok runs [m] | ok runs |\n|---|---|---|---|---|\n";
-  for (const auto& v : verification) {
-    ParameterVector values{};
-    std::size_t p = 0;
-    for (const auto& [k, x] : v["parameters"].items()) values[p++] = x.get<double>();
-    md << "| " << v["what"].get<std::string>() << " | " << vector_text(values) << " | "
+  for (std::size_t i = 0; i < verification.size(); ++i) {
+    const auto& v = verification[i];
+    md << "| " << v["what"].get<std::string>() << " | " << vector_text(verified[i].values) << " | "
        << fixed(v["delta_predicted_m"].get<double>()) << " | "
        << (v["delta_simulated_mean_m"].is_number() ? fixed(v["delta_simulated_mean_m"].get<double>()) : "n/a") << " | "
        << v["runs_ok"].get<std::size_t>() << "/" << o.verification_seeds << " |\n";
