@@ -64,3 +64,8 @@ shoal_integration_test(mission_paper 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/missio
 shoal_integration_test(realtime_mission 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/realtime_mission.sh ${mission_args})
 # 150 s with the obstacle at 8 m, realtime and inprocess: the same success (l within 0.3 m).
 shoal_integration_test(realtime_success 420 bash ${CMAKE_CURRENT_SOURCE_DIR}/realtime_success.sh ${mission_args})
+# `shoal tune` on a tiny campaign (issue 12): uninterrupted, and killed by SIGKILL mid-way then
+# resumed to the same dataset.csv with no run done twice.
+if(TARGET shoal AND TARGET shoal-tuner)
+  shoal_integration_test(tune_campaign 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_campaign.sh ${mission_args})
+endif()
