@@ -48,3 +48,12 @@ if(TARGET shoal-comms)
   set_tests_properties(bench.comms_process PROPERTIES LABELS bench TIMEOUT 300 RUN_SERIAL TRUE
     ENVIRONMENT "CYCLONEDDS_URI=file://${SHOAL_DDS_CONFIG}")
 endif()
+
+# The ANN tuner's surrogate (issue 12): exhaustive search of the 4^10 grid on 1 and 2 threads
+# (target <= 1 s on 2 cores), one surrogate evaluation (Eigen and fann_run).
+if(TARGET shoal_ann_tuner_lib)
+  add_executable(tuner_bench tuner_bench.cpp)
+  target_link_libraries(tuner_bench PRIVATE shoal_ann_tuner_lib benchmark::benchmark)
+  add_test(NAME bench.tuner COMMAND tuner_bench --benchmark_min_time=0.5)
+  set_tests_properties(bench.tuner PROPERTIES LABELS bench TIMEOUT 120 RUN_SERIAL TRUE)
+endif()
