@@ -50,6 +50,16 @@ std::optional<double> number_at(const nlohmann::json& j, const char* key) {
   return std::nullopt;
 }
 
+// The last "error:" line of a child's log, for a failed run's reason.
+std::string last_error_line(const std::filesystem::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (line.find("error:") != std::string::npos) last = line;
+  }
+  return last;
+}
+
 void append_line(const std::filesystem::path& file, const std::string& line, bool sync) {
   const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot append to " + file.string() + ": " + std::strerror(errno));
@@ -74,6 +84,32 @@ std::string clock_text(double seconds) {
   else out << s / 60;
   out << ":" << std::setw(2) << std::setfill('0') << s % 60;
   return out.str();
+}
+
+// A lockstep `shoal run` killed with its campaign leaves its processes (spawned by its
+// supervisor, without a parent-death signal) running until their mission ends, on a domain
+// whose lease died with it. Before a half-done run is rerun, `shoal down` ends whatever its
+// launcher.json still lists (it checks the recorded process groups itself).
+void tear_down_leftover(const SimulationCommand& command, const std::filesystem::path& run_parent) {
+  if (command.mode != "lockstep") return;
+  const auto folder = find_run_folder(run_parent);
+  if (!folder || !std::filesystem::exists(*folder / "launcher.json")) return;
+  const pid_t child = ::fork();
+  if (child < 0) return;
+  if (child == 0) {
+    const int null = ::open("/dev/null", O_RDWR);
+    if (null >= 0) {
+      ::dup2(null, STDIN_FILENO);
+      ::dup2(null, STDOUT_FILENO);
+      ::dup2(null, STDERR_FILENO);
+    }
+    ::execl(command.shoal_binary.c_str(), command.shoal_binary.c_str(), "down", "--run-dir", folder->c_str(),
+            "--timeout", "10", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
 }
 
 }  // namespace
@@ -106,6 +142,8 @@ RunResult collect_run(const RunRequest& request, const std::filesystem::path& ru
     result.reason = "the run did not complete (" + wait_text(wait_status) + ")";
     if (manifest.is_object() && manifest.contains("error") && manifest["error"].is_string()) {
       result.reason += ": " + manifest["error"].get<std::string>();
+    } else if (const std::string error = last_error_line(run_parent / "shoal-run.log"); !error.empty()) {
+      result.reason += ": " + error;
     }
     return result;
   }
@@ -170,6 +208,7 @@ void LocalPool::run(const std::vector<RunRequest>& requests, const SimulationCom
     while (running.size() < jobs_ && next < requests.size()) {
       const RunRequest& request = requests[next];
       const std::filesystem::path folder = run_parent(request);
+      tear_down_leftover(command, folder);
       std::filesystem::remove_all(folder);  // what a killed campaign left half-done
       std::filesystem::create_directories(folder);
       const std::vector<std::string> args = command.argv(request, folder);
