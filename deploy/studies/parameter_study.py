@@ -147,7 +147,7 @@ def write_markdown(path, summary, args):
                   f"eq. 24 over {b['seeds']} seeds: l = {fmt(b['l_mean'])} m, sd {fmt(b['l_sd'])} m over the runs "
                   f"without contact ({b['with_contact']} with contact; over all: l = {fmt(b['l_mean_all'])} m, "
                   f"sd {fmt(b['l_sd_all'])} m).", "",
-                  "| parameter | low | l [m] | high | l [m] | Δl [m] | contact ends | moves (≥ 0.1 m and ≥ 3 sd) "
+                  "| parameter | low | l [m] | high | l [m] | Δl [m] | runs with contact (or failed), low, high | moves (≥ 0.1 m and ≥ 3 sd) "
                   "| l low / high, all runs [m] |",
                   "|---|---|---|---|---|---|---|---|---|"]
         for name, e in s["parameters"].items():
@@ -156,7 +156,7 @@ def write_markdown(path, summary, args):
                          f"{fmt(e['delta_l_m'])} | {lo['with_contact']}/{lo['runs']}, {hi['with_contact']}/{hi['runs']} | "
                          f"{'yes' if e['moves'] else 'no'} | {fmt(lo['l_mean_all'])} / {fmt(hi['l_mean_all'])} |")
         lines += ["", f"l spans {fmt(c['l_span_m'])} m; movers: {', '.join(c['movers']) or 'none'}; "
-                      f"ends with contact: {c['ends_with_contact']}; climb max {fmt(c['climb_max_m'])} m; "
+                      f"ends with a contact (or a failed run): {c['ends_with_contact']}; climb max {fmt(c['climb_max_m'])} m; "
                       f"sides: {', '.join(c['sides']) or '—'}.", ""]
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
@@ -176,6 +176,11 @@ def plot(path, rows, summary):
             pts = [(x, y) for x, y in zip(xs, ys) if y is not None]
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=colours.get(mode), label=mode)
+            else:  # every run at both ends touched something: their means, dashed
+                ys = [e["low"]["l_mean_all"], e["high"]["l_mean_all"]]
+                pts = [(x, y) for x, y in zip(xs, ys) if y is not None]
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], "o--", color=colours.get(mode), mfc="none",
+                        label=f"{mode} (runs with contact)")
             single = [(r["value"], r["l"]) for r in rows if r["mode"] == mode and r["parameter"] == name
                       and r["l"] is not None]
             ax.scatter([p[0] for p in single], [p[1] for p in single], s=8, alpha=0.4, color=colours.get(mode),
