@@ -22,7 +22,10 @@ constexpr std::size_t kDatasetColumns = kDesignColumns + 5;  // status, l, l_sig
 
 std::string parameter_columns() {
   std::string text;
-  for (const Parameter& p : parameters()) text += "," + std::string(p.name);
+  for (const Parameter& p : parameters()) {
+    text += ',';  // appended, not "," + name: GCC 12 warns a false -Wrestrict on that temporary
+    text += p.name;
+  }
   return text;
 }
 
@@ -147,13 +150,18 @@ std::optional<RunStatus> run_status_from_string(const std::string& text) {
   return std::nullopt;
 }
 
-std::string design_header() { return "design_index" + parameter_columns() + ",seed"; }
+std::string design_header() { return std::string("design_index").append(parameter_columns()).append(",seed"); }
 std::string dataset_header() { return design_header() + ",status,l_m,l_signed_m,delta_m,reason"; }
 
 std::string format_request_row(const RunRequest& request) {
   std::string line = std::to_string(request.index);
-  for (double v : request.values) line += "," + exact_decimal(v);
-  line += "," + std::to_string(request.seed) + "\n";
+  for (double v : request.values) {
+    line += ',';
+    line += exact_decimal(v);
+  }
+  line += ',';
+  line += std::to_string(request.seed);
+  line += '\n';
   return line;
 }
 
