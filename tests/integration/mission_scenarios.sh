@@ -100,16 +100,10 @@ for variant in variants:
         print(f"FAIL: {variant}.yaml is named {actual.get('name')!r}"); failures += 1
     actual.pop("name", None)
     expected.pop("name", None)
-    a, e = dict(leaves(actual)), dict(leaves(expected))
-    drift = sorted(set(a) | set(e))
-    drift = [k for k in drift if a.get(k, "<absent>") != e.get(k, "<absent>")]
-    changed = sorted(".".join(k) for k in a if k in paper_leaves and a[k] != paper_leaves[k])
-    if drift:
+    changed = [k for k, v in leaves(actual) if k in paper_leaves and v != paper_leaves[k]]
+    if compare(actual, expected, f"{variant}.yaml"):
         failures += 1
-        print(f"FAIL: {variant}.yaml differs from paper.yaml beyond its `differs:` lines:")
-        for k in drift:
-            print(f"  {'.'.join(k)}: {variant}.yaml {a.get(k, '<absent>')!r}, "
-                  f"paper.yaml with the differs lines {e.get(k, '<absent>')!r}")
+        print(f"FAIL: {variant}.yaml differs from paper.yaml with its `differs:` lines (above)")
     else:
         print(f"ok: {variant}.yaml = paper.yaml + {', '.join(f'{p}={v}' for p, v in header)} "
               f"({len(sets)} keys set; {len(changed)} resolved values differ from paper.yaml's, name aside)")
