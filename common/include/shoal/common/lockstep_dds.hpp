@@ -126,7 +126,7 @@ class Barrier {
     LiveSet waiting_for = expected;
     auto last_progress = std::chrono::steady_clock::now();
     size_t have = 0;
-    for (;;) {
+    const auto drain = [&] {
       for (auto& sample : reader_.take()) {
         const ProducerId producer = producer_of(*sample);
         const TickIndex tick = tick_of(*sample);
@@ -140,10 +140,22 @@ class Barrier {
         const auto admission = collector_.add(producer, tick, std::move(sample));
         if (admission != SampleCollector<dds::Owned<T>>::Admission::accepted) note_refused(admission);
       }
+    };
+    for (;;) {
+      drain();
       if (exits_ != nullptr) {
-        exits_->poll();
+        // What a producer wrote before it exited is in the reader by the time its exit is seen
+        // (its writer lingered until acknowledged; the launcher reports the exit after that), but
+        // it may have come in after the take above: take once more when an exit is new, and a
+        // producer that answered tick k keeps its answer and leaves the live set from the next
+        // tick. Without this an agent's answer to the last tick was lost now and then on a loaded
+        // machine (seen by integration.mission_determinism beside CPU hogs).
+        if (!exits_->poll().empty()) drain();
         for (ProducerId id : exits_->exited()) {
-          if (waiting_for.erase(id)) result.exited.push_back(id);
+          if (waiting_for.contains(id) && !collector_.missing(k, LiveSet{id}).empty()) {
+            waiting_for.erase(id);
+            result.exited.push_back(id);
+          }
         }
       }
       const auto missing = collector_.missing(k, waiting_for);
