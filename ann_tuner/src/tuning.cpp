@@ -173,6 +173,14 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
 
   // 2. The campaign.
   const auto t_campaign = std::chrono::steady_clock::now();
+  // [s] wall time of each stage, in the order they run (summary.json's stage_wall_s)
+  nlohmann::ordered_json stage_wall_s;
+  auto t_stage = t_campaign;
+  const auto stage_done = [&](const char* name) {
+    const auto now = std::chrono::steady_clock::now();
+    stage_wall_s[name] = std::chrono::duration<double>(now - t_stage).count();
+    t_stage = now;
+  };
   const std::vector<RunResult> rows = campaign(o, "dataset").run(design, engine, o.simulation, "design campaign");
   std::map<std::string, int> status_counts;
   double l_min = INFINITY, l_max = -INFINITY;
@@ -183,6 +191,8 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
       l_max = std::max(l_max, *r.l_m);
     }
   }
+
+  stage_done("design_runs");
 
   // 3. Training.
   const std::vector<TrainingSample> samples = training_samples(rows, o.train_on_collided);
@@ -206,6 +216,7 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
       ", best epoch " + std::to_string(chosen.best_epoch) + " of " + std::to_string(chosen.epochs_run) + ", " +
       fixed(train_s, 1) + " s");
   const Surrogate& surrogate = trained.surrogate;
+  stage_done("training");
 
   // 4. Test simulations at new grid points.
   std::set<std::uint64_t> used;
@@ -213,6 +224,7 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
   const std::vector<RunRequest> test_requests = requests_of(random_grid_points(o.test_runs, o.seed + 1000003, used), o.seed);
   const std::vector<RunResult> test_rows =
       o.test_runs ? campaign(o, "test").run(test_requests, engine, o.simulation, "test runs") : std::vector<RunResult>{};
+  stage_done("test_runs");
 
   // Predictions against simulations, per subset (the paper's Figure 5).
   std::ostringstream predictions;
@@ -272,6 +284,8 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
   for (double l : restart_l) spread_sd += (l - spread_mean) * (l - spread_mean);
   spread_sd = restart_l.size() > 1 ? std::sqrt(spread_sd / double(restart_l.size() - 1)) : 0.0;
 
+  stage_done("search_and_sensitivity");
+
   // 7. NLopt on the surrogate, from P_opt.
   OptimisationOptions surrogate_opt;
   surrogate_opt.l_opt_m = o.l_opt_m;
@@ -279,6 +293,8 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
   const OptimisationResult on_surrogate = minimise_delta(
       [&](const ParameterVector& x, std::string&) { return std::optional<double>(surrogate.predict(x)); }, p_opt,
       surrogate_opt);
+
+  stage_done("nlopt_surrogate");
 
   // 8. NLopt on the simulator: each evaluation one run, recorded in direct.csv (a resumed
   // tuning replays the recorded runs: BOBYQA asks for the same points in the same order).
@@ -317,6 +333,7 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
           return std::nullopt;
         },
         p_opt, direct_opt);
+    stage_done("nlopt_direct_runs");
   }
 
   // 9. Verification: P_opt and the next candidates, both NLopt optima, over several seeds.
@@ -342,6 +359,7 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
   }
   const std::vector<RunResult> verification_rows =
       campaign(o, "verification").run(verification_requests, engine, o.simulation, "verification runs");
+  stage_done("verification_runs");
 
   nlohmann::ordered_json verification = nlohmann::ordered_json::array();
   double delta_opt_simulated = NAN;
@@ -454,7 +472,9 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
   }
   summary["verification"] = verification;
   summary["delta_map"] = delta_map;
+  stage_done("report");
   summary["campaign_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_campaign).count();
+  summary["stage_wall_s"] = stage_wall_s;
   summary["train_on_collided"] = o.train_on_collided;
   write_text(o.output_dir / "summary.json", summary.dump(2) + "\n");
 
@@ -518,6 +538,9 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
   } else {
     md << "- on the simulator: skipped (budget 0)\n";
   }
+  md << "\n## Wall time\n\n| stage | s |\n|---|---|\n";
+  for (const auto& [stage, seconds] : stage_wall_s.items()) md << "| " << stage << " | " << fixed(seconds.get<double>(), 1) << " |\n";
+  md << "| whole tuning (before the plots) | " << fixed(summary["campaign_wall_s"].get<double>(), 1) << " |\n";
   md << "\n## Plots\n\n";
   for (const auto& [file, caption] : std::vector<std::pair<std::string, std::string>>{
            {"fit.png", "Predicted against simulated l for training, validation, the split's test part and the test runs, with R (the paper's Figure 5)"},

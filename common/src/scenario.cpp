@@ -487,6 +487,7 @@ void fields(V& v, GuidanceConfig& c) {
   v.field("integral_limit_m", c.integral_limit_m, Range::positive());
   v.field("depth_gain_per_s", c.depth_gain_per_s, Range::positive());
   v.field("max_depth_speed_mps", c.max_depth_speed_mps, Range::positive());
+  v.field("feed_forward_gd", c.feed_forward_gd);
 }
 
 template <class V>

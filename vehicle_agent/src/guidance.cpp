@@ -9,7 +9,8 @@ GuidanceController::GuidanceController(const GuidanceConfig& config) : config_(c
 Eigen::Vector3d GuidanceController::reference_velocity(const Eigen::Vector3d& f_W, const Eigen::Vector3d& v_W_Gd,
                                                        double depth_error_m, bool* speed_limited) const {
   const double c = config_.speed_per_force_mps_per_n;
-  Eigen::Vector3d v(v_W_Gd.x() + c * f_W.x(), v_W_Gd.y() + c * f_W.y(), 0.0);
+  const Eigen::Vector3d v_ff = config_.feed_forward_gd ? v_W_Gd : Eigen::Vector3d::Zero();
+  Eigen::Vector3d v(v_ff.x() + c * f_W.x(), v_ff.y() + c * f_W.y(), 0.0);
   const double speed = v.norm();
   const bool limited = speed > config_.max_speed_mps;
   if (limited) v *= config_.max_speed_mps / speed;  // the direction survives

@@ -56,6 +56,17 @@ TEST(GuidanceTest, GdsVelocityIsFedForwardSoAVehicleInsideTheSwarmSphereKeepsPac
   EXPECT_NEAR(pushed.y(), 0.02 - config().speed_per_force_mps_per_n, 1e-15);
 }
 
+TEST(GuidanceTest, WithoutTheFeedForwardAVehicleInsideTheSwarmSphereIsToldToStop) {
+  GuidanceConfig c = config();
+  c.feed_forward_gd = false;  // the paper's reading: eq. 1 alone leads the vehicles
+  const GuidanceController g(c);
+  const Vector3d v_Gd(0.15, 0.02, 0.0);
+  EXPECT_EQ(g.reference_velocity(Vector3d::Zero(), v_Gd, 0.0), Vector3d::Zero());
+  const Vector3d pulled = g.reference_velocity(Vector3d(2.0, -1.0, 0.0), v_Gd, 0.0);
+  EXPECT_NEAR(pulled.x(), 2.0 * c.speed_per_force_mps_per_n, 1e-15);
+  EXPECT_NEAR(pulled.y(), -1.0 * c.speed_per_force_mps_per_n, 1e-15);
+}
+
 TEST(GuidanceTest, DepthErrorSetsAVerticalSpeedWithinItsLimit) {
   const GuidanceController g(config());
   EXPECT_NEAR(g.reference_velocity(Vector3d::Zero(), Vector3d::Zero(), 0.25).z(), config().depth_gain_per_s * 0.25, 1e-15);

@@ -545,6 +545,10 @@ struct GuidanceConfig {
   double depth_gain_per_s = 0.2;
   // [m/s] limit of the vertical reference speed; > 0
   double max_depth_speed_mps = 0.1;
+  // add G_d's velocity (eq. 14's broadcast) to the reference: the field is read in the frame that
+  // moves with the desired swarm centre. false: the paper's reading, where eq. 1 alone leads the
+  // vehicles towards the target (docs/scenario.md measures both)
+  bool feed_forward_gd = true;
   bool operator==(const GuidanceConfig&) const = default;
 };
 
