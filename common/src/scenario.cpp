@@ -7,6 +7,7 @@
 #include <numbers>
 #include <utility>
 
+#include "shoal/common/frames.hpp"
 #include "shoal/common/thruster_allocation.hpp"
 #include "shoal/common/yaml_reader.hpp"
 
@@ -749,9 +750,7 @@ class Checks {
     }
 
     // No obstacle may start inside the object (level, x_obj along the first leg).
-    const Eigen::Matrix3d R_W_obj =
-        Eigen::AngleAxisd(initial_heading_rad(s_.track), Eigen::Vector3d::UnitZ())
-            .toRotationMatrix();
+    const Eigen::Matrix3d R_W_obj = R_W_track(s_.track);
     for (std::size_t i = 0; i < s_.obstacles.size(); ++i) {
       const Obstacle& obstacle = s_.obstacles[i];
       const Eigen::Vector3d p_obj_c =
@@ -1020,12 +1019,8 @@ std::string_view to_string(FaultKind kind) {
 }
 
 Eigen::Isometry3d to_isometry(const PoseConfig& pose) {
-  const Eigen::Vector3d rpy = pose.rpy_deg * kDegToRad;
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  X.linear() = rotation_zyx(pose.rpy_deg * kDegToRad);
   X.translation() = pose.position_m;
   return X;
 }

@@ -17,14 +17,6 @@ constexpr double kTickSlack = 1e-9;
 
 }  // namespace
 
-Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R) {
-  // R = Rz(ψ)·Ry(θ)·Rx(φ): R(2,0) = −sin θ, R(2,1) = cos θ sin φ, R(1,0) = cos θ sin ψ.
-  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  const double roll = std::atan2(R(2, 1), R(2, 2));
-  const double yaw = std::atan2(R(1, 0), R(0, 0));
-  return {roll, pitch, yaw};
-}
-
 double wrap_angle_rad(double angle_rad) {
   const double two_pi = 2.0 * std::numbers::pi;
   double wrapped = std::fmod(angle_rad + std::numbers::pi, two_pi);

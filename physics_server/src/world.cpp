@@ -24,6 +24,7 @@
 #include <string>
 
 #include "shoal/common/arm_kinematics.hpp"
+#include "shoal/common/frames.hpp"
 #include "shoal/physics_server/actuators.hpp"
 #include "shoal/physics_server/hydrodynamics.hpp"
 
@@ -139,8 +140,7 @@ Vector7d coupled_drive_torques(const ArmConfig& arm, const JointImpedance& drive
 // Without the object: vehicle i at G_d(0) + (0, 3i, 0), level, heading along the track.
 Eigen::Isometry3d default_vehicle_pose(const Scenario& scenario, int i) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::AngleAxisd(initial_heading_rad(scenario.track), Eigen::Vector3d::UnitZ())
-                   .toRotationMatrix();
+  X.linear() = R_W_track(scenario.track);
   X.translation() = initial_G_d(scenario) + X.linear() * Eigen::Vector3d(0.0, 3.0 * i, 0.0);
   return X;
 }
@@ -271,9 +271,7 @@ World::Impl::Impl(const Scenario& s, const WorldOptions& o)
   world->getPairCache()->setOverlapFilterCallback(&filter);
 
   Eigen::Isometry3d X_W_obj0 = Eigen::Isometry3d::Identity();
-  X_W_obj0.linear() =
-      Eigen::AngleAxisd(initial_heading_rad(scenario.track), Eigen::Vector3d::UnitZ())
-          .toRotationMatrix();
+  X_W_obj0.linear() = R_W_track(scenario.track);
   X_W_obj0.translation() = scenario.object.initial_position_m;
   const ArmKinematics kinematics(scenario.vehicles.arm);
   const Eigen::Isometry3d X_CP_EE = to_isometry(scenario.object.grasp);
@@ -714,7 +712,7 @@ Eigen::Vector3d World::w_W_obj() const {
 }
 Eigen::Isometry3d World::X_W_R() const {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::AngleAxisd(impl_->rosv.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.linear() = rotation_z(impl_->rosv.yaw_rad);
   X.translation() = impl_->rosv.p_W;
   return X;
 }

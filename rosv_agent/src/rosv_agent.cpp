@@ -9,6 +9,7 @@
 #include <string>
 
 #include "shoal/comms/tdma.hpp"
+#include "shoal/common/frames.hpp"
 
 namespace shoal::rosv {
 namespace {
@@ -24,11 +25,6 @@ double wrap_angle(double angle_rad) {
 }
 
 Eigen::Vector3d on_surface(const Eigen::Vector3d& p_W) { return {p_W.x(), p_W.y(), 0.0}; }
-
-// R_W_R of a level surface vehicle: a rotation about z (down) by its heading.
-Eigen::Matrix3d R_W_R(double heading_rad) {
-  return Eigen::AngleAxisd(heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
 
 // A fresh value that is not finite is refused as a dropout; warns the first time per sensor.
 bool accept(bool finite, const char* sensor, double t_s, std::uint64_t& rejected) {
@@ -101,7 +97,7 @@ void RosvAgent::take_sensors(double t_s, const RosvSensorSample& sensors, RosvDi
   // eq. 13's one world position, from the pose estimate at the fix's time.
   if (sensors.usbl_fresh &&
       accept(sensors.p_R_ref.allFinite(), "USBL", t_s, counters_.usbl_rejected)) {
-    p_W_ref_ = p_W_rosv_ + R_W_R(heading_rad_) * sensors.p_R_ref;
+    p_W_ref_ = p_W_rosv_ + rotation_z(heading_rad_) * sensors.p_R_ref;  // R_W_R: level
     t_ref_fix_s_ = t_s;
   }
 

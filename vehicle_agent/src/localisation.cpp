@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "shoal/common/frames.hpp"
+
 namespace shoal::vehicle {
 namespace {
 
@@ -56,9 +58,7 @@ DistanceEstimator::DistanceEstimator(const Scenario& scenario, int self_index,
     X_obj_CP_.push_back(to_isometry(cp));
 
   // The object at t = 0: level, x_obj along the track's first leg (scenario `object`).
-  X_W_obj_initial_.linear() =
-      Eigen::AngleAxisd(initial_heading_rad(scenario.track), Eigen::Vector3d::UnitZ())
-          .toRotationMatrix();
+  X_W_obj_initial_.linear() = R_W_track(scenario.track);
   X_W_obj_initial_.translation() = scenario.object.initial_position_m;
 
   G_d_ = GdMessage{EstimateSource::kScenario, initial_G_d(scenario), v_W_track_, 0.0};

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "shoal/comms/nodes.hpp"
+#include "shoal/common/frames.hpp"
 #include "shoal/comms/tdma.hpp"
 
 namespace shoal::vehicle {
@@ -16,13 +17,6 @@ namespace {
 constexpr double kSlotTolerance_s = 1e-9;
 
 double wrap_pi(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
-
-// R_W_V = Rz(yaw)·Ry(pitch)·Rx(roll) (Fossen's zyx, as the scenario's poses).
-Eigen::Matrix3d rotation(const Eigen::Vector3d& rpy) {
-  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
 
 }  // namespace
 
@@ -58,7 +52,7 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
   hold(t_s, inputs.sensors);
   OwnSensors own;
   own.t_s = t_s;
-  own.R_W_V = rotation(held_.rpy_W_V);
+  own.R_W_V = rotation_zyx(held_.rpy_W_V);
   own.imu_t_s = imu_t_s_;
   own.v_V = held_.v_V;
   own.dvl_t_s = dvl_t_s_;
@@ -198,7 +192,7 @@ Eigen::Vector3d VehicleAgent::translation_force_W(const LocalisationEstimate& es
 Vector6d VehicleAgent::arm_task_twist(const LocalisationEstimate& estimate) const {
   Vector6d v_e = Vector6d::Zero();
   if (arm_task_ == ArmTask::kZero) return v_e;
-  const Eigen::Matrix3d R_V_W = rotation(held_.rpy_W_V).transpose();
+  const Eigen::Matrix3d R_V_W = rotation_zyx(held_.rpy_W_V).transpose();
   const Eigen::Matrix3d R_B_V = X_V_B_.linear().transpose();
   const Eigen::Vector3d p_V_EE = X_V_B_ * arm_.end_effector(held_.q).translation();
   // The object's velocity at the grasp, in V (see ArmTask).

@@ -70,10 +70,7 @@ sensors:
 }
 
 Eigen::Matrix3d rotation_rpy(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
+  return rotation_zyx(Eigen::Vector3d(roll, pitch, yaw));
 }
 
 VehicleTruth vehicle_truth() {

@@ -24,6 +24,7 @@
 #include <string_view>
 #include <vector>
 
+#include "shoal/common/frames.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/comms/random_stream.hpp"
 
@@ -96,8 +97,6 @@ struct RosvMeasurements {
 
 // ---- pieces -------------------------------------------------------------------------------
 
-// Roll, pitch, yaw of R = Rz(yaw)·Ry(pitch)·Rx(roll) [rad]; pitch in [−π/2, π/2].
-Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R);
 // The angle wrapped to [−π, π) [rad].
 double wrap_angle_rad(double angle_rad);
 
