@@ -160,8 +160,14 @@ class MetricsBuilder:
         self.series = {}
 
     def l_opt(self, obstacle):
-        """eq. 22: l_opt = (d_obs + w_obj)/2 + ε."""
-        return (obstacle["diameter_m"] + self.object_size[1]) / 2.0 + self.epsilon_m
+        """eq. 22's l_opt = (d_obs + w_obj)/2 + ε, as the launcher computed it (manifest.json's
+        `l_opt_m`, one per obstacle, from scenario.cpp's l_opt_m); None when the manifest lacks it."""
+        values = (self.run.manifest or {}).get("l_opt_m")
+        j = obstacle["index"]
+        if isinstance(values, list) and j < len(values) and isinstance(values[j], (int, float)):
+            return float(values[j])
+        self.notes.append(f"manifest.json has no l_opt_m for obstacle {j}: l_opt and delta are unknown")
+        return None
 
     # ---- the object along the track ---------------------------------------------------------
 
@@ -192,7 +198,8 @@ class MetricsBuilder:
                             e = self.e_obj[i - 1] + f * (self.e_obj[i] - self.e_obj[i - 1])
                             signed = e - e_obs
                             p.update(reached=True, t_s=t, object_lateral_m=e, l_signed=signed,
-                                     l=abs(signed), delta=abs(abs(signed) - p["l_opt"]),
+                                     l=abs(signed),
+                                     delta=None if p["l_opt"] is None else abs(abs(signed) - p["l_opt"]),
                                      side="starboard" if signed > 0 else "port",
                                      index=i if f >= 0.5 else i - 1)
                             break

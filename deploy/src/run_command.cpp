@@ -166,6 +166,10 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
   write_file_atomically(scenario_file, dump_scenario(scenario));
   folder.manifest()["mode"] = std::string(to_string(scenario.run.mode));
   folder.manifest()["scenario_file"] = std::filesystem::absolute(options.scenario).string();
+  // eq. 22 per obstacle, computed once here (l_opt_m): the report reads it, never recomputes it
+  nlohmann::json l_opt = nlohmann::json::array();
+  for (std::size_t j = 0; j < scenario.obstacles.size(); ++j) l_opt.push_back(l_opt_m(scenario, j));
+  folder.manifest()["l_opt_m"] = l_opt;
   folder.save();
   std::cerr << "shoal: run " << scenario.name << " (" << to_string(scenario.run.mode) << ", seed " << scenario.seed
             << ", " << scenario.run.duration_s << " s simulated) in " << run_dir.string() << std::endl;
@@ -229,9 +233,18 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     success = code == 0 && completed && metrics.value("success", false);
     if (metrics.is_object()) {
       std::cerr << "shoal: success: " << (success ? "true" : "false");
+      // a number, or n/a where the report could not give one (null)
+      const auto number = [&metrics](const char* key) {
+        std::ostringstream text;
+        if (metrics.contains(key) && metrics[key].is_number()) {
+          text << metrics[key].get<double>() << " m";
+        } else {
+          text << "n/a";
+        }
+        return text.str();
+      };
       if (metrics.contains("l") && metrics["l"].is_number()) {
-        std::cerr << "   l = " << metrics["l"].get<double>() << " m, l_opt = " << metrics.value("l_opt", 0.0)
-                  << " m, delta = " << metrics.value("delta", 0.0) << " m";
+        std::cerr << "   l = " << number("l") << ", l_opt = " << number("l_opt") << ", delta = " << number("delta");
       }
       std::cerr << std::endl;
       if (metrics.contains("failure_reasons")) {

@@ -100,7 +100,8 @@ def ticks(duration):
 
 
 def build_run(folder, duration=266.6, contact=False, truncate=False, within_s=60.0,
-              drop=(), manifest_timing=True, progress=None, per_deflection_s_per_m=60.0, swarm_r=5.0):
+              drop=(), manifest_timing=True, progress=None, per_deflection_s_per_m=60.0, swarm_r=5.0,
+              l_opt_m=(2.6,)):
     os.makedirs(folder, exist_ok=True)
     scenario = {
         "name": "synthetic", "seed": 7,
@@ -119,6 +120,8 @@ def build_run(folder, duration=266.6, contact=False, truncate=False, within_s=60
         yaml.safe_dump(scenario, f, sort_keys=False)
     manifest = {"shoal_version": "0.test", "scenario": "synthetic", "seed": 7,
                 "host": "test", "finished": True, "success": True}
+    if l_opt_m is not None:
+        manifest["l_opt_m"] = list(l_opt_m)
     if manifest_timing:
         manifest.update(wall_time_s=12.5, real_time_factor=21.3)
     with open(os.path.join(folder, "manifest.json"), "w") as f:
@@ -383,6 +386,17 @@ class ReportTest(unittest.TestCase):
         self.assertAlmostEqual(m["localisation"]["rms_m"], self.m["localisation"]["rms_m"], 12)
         self.assertEqual(m["wall_time_s"], 10.0)
         self.assertEqual(m["real_time_factor"], 26.66)
+
+    def test_l_opt_is_the_launchers_not_recomputed(self):
+        # The launcher writes eq. 22 into manifest.json; the report takes it as it is.
+        m = compute(build_run(os.path.join(self.tmp, "l_opt"), l_opt_m=(2.9,)))
+        self.assertEqual(m["l_opt"], 2.9)
+        self.assertAlmostEqual(m["delta"], abs(L_EXPECTED - 2.9), delta=1e-5)
+        m = compute(build_run(os.path.join(self.tmp, "no_l_opt"), l_opt_m=None))
+        self.assertIsNone(m["l_opt"])
+        self.assertIsNone(m["delta"])
+        self.assertAlmostEqual(m["l"], L_EXPECTED, delta=1e-5)
+        self.assertTrue(any("no l_opt_m" in n for n in m["notes"]), m["notes"])
 
     def test_never_reaches_the_obstacle(self):
         m = compute(build_run(os.path.join(self.tmp, "short"), duration=100.0))
