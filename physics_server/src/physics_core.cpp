@@ -271,7 +271,9 @@ void PhysicsCore::hold(ProducerId id) {
 void PhysicsCore::record_channel_fault(TickIndex k, double t_s, const std::string& kind, std::uint32_t fault_id,
                                        bool active, const std::string& description) {
   if (!faults_) return;
-  faults_->row(k, t_s, "comms", kind, fault_id, (active ? "started: " : "ended: ") + description);
+  // The channel's description of an event that is not active says why already ("ended: …",
+  // "cleared (…): …", "refused (…): …").
+  faults_->row(k, t_s, "comms", kind, fault_id, active ? "started: " + description : description);
   recorder_->flush();
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "shoal/common/thruster_allocation.hpp"
 #include "test_support.hpp"
 
 namespace shoal::physics {
@@ -151,6 +152,21 @@ TEST(PhysicsCoreTest, AnAgentThatLeavesIsHeldAndLogged) {
   EXPECT_TRUE(saw_dead);
 }
 
+TEST(PhysicsCoreTest, AChannelFaultsRowSaysStartedOnceAndTheChannelsOwnWordsAtItsEnd) {
+  test::TempDir dir;
+  {
+    PhysicsCore core(two_vehicle_scenario(), dir.path());
+    core.record_channel_fault(50, 1.0, "cut_link", 1, true, "cut_link v0->rosv (scenario)");
+    core.record_channel_fault(75, 1.5, "cut_link", 1, false, "ended: cut_link v0->rosv (scenario)");
+    core.record_channel_fault(80, 1.6, "set_loss", 2, false, "refused (cli): no such node v9");
+  }
+  const auto faults = read_rows(dir.path() / "faults.csv");
+  ASSERT_EQ(faults.size(), 4u);
+  EXPECT_EQ(faults[1][5], "started: cut_link v0->rosv (scenario)");
+  EXPECT_EQ(faults[2][5], "ended: cut_link v0->rosv (scenario)");
+  EXPECT_EQ(faults[3][5], "refused (cli): no such node v9");
+}
+
 TEST(PhysicsCoreTest, OutputsMustBeSortedOnceEachWithTheLayoutsThrustCount) {
   const Scenario scenario = two_vehicle_scenario();
   const std::size_t thrusters = scenario.vehicles.thrusters.layout.size();
@@ -163,6 +179,69 @@ TEST(PhysicsCoreTest, OutputsMustBeSortedOnceEachWithTheLayoutsThrustCount) {
   short_thrusts[1].thrusts_n.pop_back();
   EXPECT_THROW(core.finish_tick(0, short_thrusts), std::invalid_argument);
   core.finish_tick(0, everyone(thrusters));
+}
+
+// Joint 1 (the arm base's yaw) limited to ±3° around its start at 0, the swarm trimmed neutral,
+// and vehicle 0 pushed 8 N across the track for 20 s by its own thrusters, then released for
+// 20 s. Measured (2026-12-17): the push turns joint 1 onto its limit within 6 s, the end stop
+// holds it 5e-4 rad past it, and 2 s after the release it is back inside (0.05 rad of margin at
+// the end). faults.csv must say so once each way, and truth.csv's margin must agree. (A tighter
+// box on every joint is no test: the 12.5 N each weld carries alone bends the shoulder, joint 2,
+// 0.15 rad on the compliant drive, and it stays on its stop.)
+TEST(PhysicsCoreTest, AJointPushedToItsLimitIsRecordedWhenItReachesAndLeavesIt) {
+  const Scenario scenario = load_scenario_from_string(R"(name: limits
+run: {tick_s: 0.02, substep_s: 0.005, duration_s: 40.0}
+obstacles: []
+vehicles:
+  hull: {net_buoyancy_n: 12.5}
+  arm:
+    joint_lower_deg: [-3, -160, -160, -160, -160, -160, -160]
+    joint_upper_deg: [3, 160, 160, 160, 160, 160, 160]
+)",
+                                                      "limits.yaml");
+  const std::size_t thrusters = scenario.vehicles.thrusters.layout.size();
+  const ThrusterAllocator allocator(scenario.vehicles.thrusters);
+  Vector6d wrench = Vector6d::Zero();
+  wrench(1) = 8.0;  // [N] along y_V
+  const ThrustAllocation push = allocator.allocate(wrench);
+  ASSERT_EQ(push.scale, 1.0);
+
+  test::TempDir dir;
+  {
+    PhysicsCore core(scenario, dir.path());
+    const LiveSet live = core.all_producers();
+    ASSERT_EQ(live.size(), 5u);
+    for (lockstep::TickIndex k = 0; k <= core.last_tick(); ++k) {
+      const TickSnapshot& tick = core.begin_tick(k, live);
+      std::vector<AgentReport> outputs{AgentReport{}};
+      for (lockstep::ProducerId id = 1; id <= 4; ++id) outputs.push_back(vehicle_output(id, thrusters));
+      if (tick.t_s < 20.0) outputs[1].thrusts_n.assign(push.thrusts_n.begin(), push.thrusts_n.end());
+      core.finish_tick(k, outputs);
+    }
+  }
+
+  std::vector<std::string> joint1_events;
+  for (const auto& row : read_rows(dir.path() / "faults.csv")) {
+    if (row.size() < 6 || row[3] != "joint_limit") continue;
+    EXPECT_EQ(row[4], "v0.joint1") << "only the pushed vehicle's joint 1 is near a limit";
+    if (row[4] == "v0.joint1") joint1_events.push_back(row[5]);
+  }
+  EXPECT_EQ(joint1_events, (std::vector<std::string>{"reached its limit", "left its limit"}));
+
+  // Its margin in truth.csv: at or past zero while held, never more than 0.02 rad past it (the
+  // end stop's 2000 N·m/rad against the push's few N·m), and back inside at the end.
+  const auto truth = read_rows(dir.path() / "truth.csv");
+  const std::size_t column = 20;
+  ASSERT_EQ(truth[0][column], "q_margin_1");
+  double min_margin = 1.0, last_margin = 0.0;
+  for (std::size_t i = 1; i < truth.size(); ++i) {
+    if (truth[i][2] != "v0") continue;
+    last_margin = std::stod(truth[i][column]);
+    min_margin = std::min(min_margin, last_margin);
+  }
+  EXPECT_LE(min_margin, 0.0);
+  EXPECT_GT(min_margin, -0.02);
+  EXPECT_GT(last_margin, 0.0);
 }
 
 TEST(PhysicsCoreTest, BoxSphereClearanceIsTheSurfaceDistance) {
