@@ -29,7 +29,8 @@ DEFAULT_SCENARIO = {
                 "back_on_track_per_deflection_s_per_m": 60.0},
 }
 
-CSV_FILES = ("truth", "estimates", "commands", "contacts", "faults", "comms")
+# The tables the metrics and plots read (commands.csv, 30 MB in a paper run, is used by neither).
+CSV_FILES = ("truth", "estimates", "contacts", "faults", "comms")
 
 
 def _merge_defaults(defaults, given):
