@@ -420,5 +420,26 @@ TEST_F(CommsProcessTest, NoDeliveriesToAnAgentOutOfTheLiveSet) {
   expect_delivered(rows.at("v3"));
 }
 
+// The same refusals as every swarm process (process_main): a bad scenario, or a bad --set, exits 2
+// before anything starts; --set is taken. (It used to exit 1 here, and 105 for a missing file.)
+TEST(CommsProcessRefusalTest, BadScenarioSetOrFileExitsTwo) {
+  test::TempDir dir;
+  const auto bad = dir.write("bad.yaml", "name: bad\nrosv:\n  no_such_key: 1\n");
+  const auto good = dir.write("good.yaml", "name: good\n");
+  const fs::path comms = test::binary_dir() / "bin" / "shoal-comms";
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--scenario", bad.string()},
+           {"--scenario", good.string(), "--set", "comms.loss=2"},
+           {"--scenario", (dir.path() / "missing.yaml").string()}}) {
+    std::vector<std::string> argv{comms.string(), "--domain", "1"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    test::Child child(argv, dir.path() / "comms.out");
+    const auto status = child.wait(15s);
+    ASSERT_TRUE(status.has_value()) << "shoal-comms did not exit";
+    EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 2)
+        << ::testing::PrintToString(args) << ": " << test::read_file(dir.path() / "comms.out");
+  }
+}
+
 }  // namespace
 }  // namespace shoal

@@ -13,6 +13,7 @@
 #include <string>
 #include <string_view>
 
+#include "shoal/common/exit_codes.hpp"
 #include "shoal/common/scenario.hpp"
 
 namespace shoal::vehicle {

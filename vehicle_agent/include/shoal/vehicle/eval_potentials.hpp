@@ -33,12 +33,10 @@
 #include <vector>
 
 #include "shoal/common/scenario.hpp"
+#include "shoal/common/exit_codes.hpp"
 #include "shoal/vehicle/potentials.hpp"
 
 namespace shoal::vehicle {
-
-// Exit code for input that the diagnostic refuses.
-inline constexpr int kExitInvalidInput = 2;
 
 // Input the diagnostic refuses. what() is one line, "<key>: <problem>", where key is a path
 // such as `params.R` or `state.peers[1][2]` (`(input)` when the text is not JSON at all).

@@ -13,9 +13,6 @@
 
 namespace shoal::rosv {
 
-// Exit code of shoal-rosv for a bad command line or scenario.
-inline constexpr int kExitInvalidInput = 2;
-
 struct RosvProcessOptions {
   uint32_t domain_id = 0;
   std::string name = "rosv";        // instance name, as in Ready and ProcessExit
