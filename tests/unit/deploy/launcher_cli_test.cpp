@@ -115,7 +115,7 @@ services:
     args: ["300"]
   - name: stubborn
     binary: /bin/sh
-    args: [-c, "trap '' TERM; while :; do sleep 0.05; done"]
+    args: [-c, "trap '' TERM; echo ignoring > ${RUN_DIR}/stubborn.ready; while :; do sleep 0.05; done"]
     order: 1
 )";
 
@@ -139,6 +139,9 @@ class LauncherCliTest : public ShoalTest {
     const auto grandchild_file = run_dir() / "grandchild.pid";
     EXPECT_TRUE(eventually([&] { return !read_file(grandchild_file).empty(); }));
     pids.push_back(std::stoi(read_file(grandchild_file)));
+    // "running" means spawned: a signal before the shell's trap would end `stubborn` with SIGTERM
+    // (seen once under load), so wait until it says it ignores SIGTERM.
+    EXPECT_TRUE(eventually([&] { return !read_file(run_dir() / "stubborn.ready").empty(); }));
     EXPECT_EQ(::kill(pids[1], SIGSTOP), 0);
     EXPECT_TRUE(eventually([&] { return shoal::test::process_state(pids[1]) == 'T'; }));
     return pids;
