@@ -3,10 +3,12 @@
 // teardown, the manifest completed, metrics and the report. `shoal report RUN_DIR` rebuilds
 // metrics, report and plots from the records; `shoal demo` is `shoal run` of the paper
 // scenario.
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -99,9 +101,14 @@ int run_report_tool(const std::filesystem::path& source_dir, const std::filesyst
   }
   std::cout.flush();
   std::cerr.flush();
+  const pid_t parent = ::getpid();
   const pid_t child = ::fork();
   if (child < 0) throw std::runtime_error("fork failed");
   if (child == 0) {
+    // The report dies with its `shoal run`: a campaign that kills its runs leaves no report
+    // behind (integration.tune_campaign saw one outlive a SIGKILLed tuning).
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);  // the parent died before prctl
     if (plots) {
       ::execl("/usr/bin/python3", "python3", script.c_str(), run_dir.c_str(), static_cast<char*>(nullptr));
     } else {
