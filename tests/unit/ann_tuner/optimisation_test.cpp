@@ -43,7 +43,9 @@ TEST(Optimisation, KeepsToTheBudgetAndPenalisesFailures) {
   EXPECT_EQ(calls, 15);
   EXPECT_EQ(r.history.size(), 15u);
   for (const auto& e : r.history) {
-    if (!e.l_m) EXPECT_EQ(e.delta_m, 10.0);
+    if (!e.l_m) {
+      EXPECT_EQ(e.delta_m, 10.0);
+    }
     for (std::size_t p = 0; p < kParameterCount; ++p) {
       EXPECT_GE(e.values[p], parameters()[p].min());
       EXPECT_LE(e.values[p], parameters()[p].max());
