@@ -218,16 +218,17 @@ class MetricsBuilder:
         # A box's clearance to a sphere is at least the centres' distance less the box's
         # half-diagonal and the radius: ticks whose bound cannot beat the best by more than TIE_M
         # are skipped (most of a run is far from every obstacle). The same minimum, the same tick.
-        def bound(p, size, o):
-            half_diagonal = 0.5 * norm(size)
+        def bound(p, half_diagonal, o):
             return norm(sub(o["center_m"], p)) - half_diagonal - o["diameter_m"] / 2.0
+
+        object_half_diagonal, hull_half_diagonal = 0.5 * norm(self.object_size), 0.5 * norm(self.hull_size)
 
         if obj is not None and self.obstacles:
             best = (math.inf, None, None)
             for i, p in enumerate(obj.p):
                 box = None
                 for o in self.obstacles:
-                    if bound(p, self.object_size, o) >= best[0] + TIE_M:
+                    if bound(p, object_half_diagonal, o) >= best[0] + TIE_M:
                         continue
                     box = box or Box(p, obj.R[i], self.object_size)
                     c = sphere_box_clearance(o["center_m"], o["diameter_m"] / 2.0, box)
@@ -244,7 +245,7 @@ class MetricsBuilder:
                 b = self.vehicles[n]
                 for i, box in enumerate(boxes):
                     for o in self.obstacles:
-                        if bound(box.c, self.hull_size, o) >= best[0] + TIE_M:
+                        if bound(box.c, hull_half_diagonal, o) >= best[0] + TIE_M:
                             continue
                         c = sphere_box_clearance(o["center_m"], o["diameter_m"] / 2.0, box)
                         if c < best[0]:
