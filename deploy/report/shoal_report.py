@@ -78,7 +78,8 @@ def render_report(m, plot_errors, run):
                          "stopped or may still be running)")
     lines.append("")
     if m["success"]:
-        lines.append("**Success: yes** — no contact, every clearance above zero, back on track.")
+        lines.append("**Success: yes** — no contact, every clearance above zero, held within the swarm "
+                     "sphere after passing.")
     else:
         lines.append("**Success: no**")
         lines.append("")

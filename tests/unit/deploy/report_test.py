@@ -281,7 +281,8 @@ class ReportTest(unittest.TestCase):
             report = f.read()
         self.assertIn("# Run report: synthetic", report)
         self.assertIn("seed 7", report)
-        self.assertIn("**Success: yes**", report)
+        self.assertIn("**Success: yes** — no contact, every clearance above zero, held within the swarm "
+                      "sphere after passing.", report)
         self.assertIn("![", report)
         self.assertIn("(trajectories.png)", report)
         self.assertIn("`v3` at t = 200 s", report)
