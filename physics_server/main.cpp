@@ -4,7 +4,6 @@
 //
 //   shoal-physics --scenario FILE [--set KEY=VALUE ...] [--peer NAME ...]
 //                 [--domain N --run-dir DIR --name NAME --watchdog-s S]
-#include <chrono>
 #include <string>
 #include <vector>
 
@@ -29,8 +28,7 @@ int main(int argc, char** argv) {
     run.name = c.process.name;
     run.run_dir = c.process.run_dir;
     run.peers = peers;
-    run.watchdog =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.process.watchdog_s));
+    run.watchdog = c.process.watchdog();
     shoal::physics::run_physics_process(c.scenario, run);
     return 0;
   });

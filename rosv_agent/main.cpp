@@ -3,7 +3,6 @@
 //
 //   shoal-rosv --scenario FILE [--set KEY=VALUE ...] [--domain N --run-dir DIR --name NAME
 //              --watchdog-s S]            the agent itself, in lockstep (rosv_process.hpp)
-#include <chrono>
 
 #include "shoal/common/process_main.hpp"
 #include "shoal/rosv/rosv_process.hpp"
@@ -16,8 +15,7 @@ int main(int argc, char** argv) {
     shoal::rosv::RosvProcessOptions run;
     run.domain_id = c.process.domain_id;
     run.name = c.process.name;
-    run.watchdog =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.process.watchdog_s));
+    run.watchdog = c.process.watchdog();
     shoal::rosv::run_rosv_process(c.scenario, run);
     return 0;
   });

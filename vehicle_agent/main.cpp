@@ -6,7 +6,6 @@
 //
 //   shoal-vehicle --id i --scenario FILE [--set KEY=VALUE ...] [--domain N --run-dir DIR
 //                 --name NAME --watchdog-s S]   the agent itself, in lockstep (agent_process.hpp)
-#include <chrono>
 #include <iostream>
 #include <string>
 
@@ -54,8 +53,7 @@ int main(int argc, char** argv) {
     run.id = id;
     run.domain_id = c.process.domain_id;
     run.name = c.process.name;
-    run.watchdog =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.process.watchdog_s));
+    run.watchdog = c.process.watchdog();
     shoal::vehicle::run_agent_process(c.scenario, run);
     return 0;
   });

@@ -535,8 +535,7 @@ class RealtimeChannel {
 
 int run_channel_process(const Scenario& scenario, const ProcessOptions& options) {
   const auto node_count = static_cast<std::uint32_t>(scenario.vehicles.count) + 1;
-  const auto watchdog = std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(options.watchdog_s));
+  const auto watchdog = options.watchdog();
   const bool realtime = scenario.run.mode == RunMode::kRealtime;
   ChannelLinks links(options.domain_id, node_count, realtime);
 

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
     if (!independent) outputs.emplace(participant, output_topic, dds::Qos::lockstep());
     dds::Writer<shoal_msg_AgentOutput> output_writer(participant, output_topic, dds::Qos::lockstep());
     lockstep::ExitMonitor exits(participant);
-    const auto watchdog = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(options.watchdog_s));
+    const auto watchdog = options.watchdog();
     lockstep::Barrier<shoal_msg_Tick> tick_barrier(participant, ticks, nullptr, {"Tick", watchdog});
     std::optional<lockstep::Barrier<shoal_msg_AgentOutput>> output_barrier;
     if (outputs) output_barrier.emplace(participant, *outputs, &exits, lockstep::BarrierOptions{"AgentOutput", watchdog});

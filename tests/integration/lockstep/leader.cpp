@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
     dds::Writer<shoal_msg_Tick> tick_writer(participant, tick_topic, dds::Qos::lockstep());
     dds::Reader<shoal_msg_AgentOutput> outputs(participant, output_topic, dds::Qos::lockstep());
     lockstep::ExitMonitor exits(participant);
-    const auto watchdog = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(options.watchdog_s));
+    const auto watchdog = options.watchdog();
     lockstep::Barrier<shoal_msg_AgentOutput> barrier(participant, outputs, &exits, {"AgentOutput", watchdog});
 
     // Step 0: the start gate.
