@@ -1,9 +1,13 @@
 """Geometry for the metrics: Fossen zyx rotations, oriented boxes, distances, the track.
 
 Frames as in DESIGN.md: W is North-East-Down, x = north, y = east, z = down.
-Vectors are 3-tuples; a rotation is a tuple of three rows.
+Vectors are 3-tuples; a rotation is a tuple of three rows. The vectorised forms (numpy arrays of
+every tick) do the same IEEE operations in the same order, so they agree with the scalar ones bit
+for bit: they decide which ticks the exact scalar routines are run on.
 """
 import math
+
+import numpy as np
 
 
 def rotation_zyx(roll, pitch, yaw):
@@ -14,6 +18,52 @@ def rotation_zyx(roll, pitch, yaw):
     return ((cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
             (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
             (-sp, cp * sr, cp * cr))
+
+
+def rotations_zyx(roll, pitch, yaw):
+    """rotation_zyx of every tick: an (n, 3, 3) array from arrays of angles, the same products of
+    math.cos and math.sin (not numpy's, whose last bit may differ) taken elementwise."""
+    def each(f, a):
+        return np.fromiter(map(f, a.tolist()), dtype=float, count=len(a))
+    cr, sr = each(math.cos, roll), each(math.sin, roll)
+    cp, sp = each(math.cos, pitch), each(math.sin, pitch)
+    cy, sy = each(math.cos, yaw), each(math.sin, yaw)
+    R = np.empty((len(roll), 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
+    R[:, 1, 0], R[:, 1, 1], R[:, 1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
+    R[:, 2, 0], R[:, 2, 1], R[:, 2, 2] = -sp, cp * sr, cp * cr
+    return R
+
+
+def norms(D):
+    """norm of each row of an (n, 3) array."""
+    return np.sqrt(D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1] + D[:, 2] * D[:, 2])
+
+
+def transpose_apply_each(R, D):
+    """transpose_apply of each row: R (n, 3, 3), D (n, 3)."""
+    out = np.empty_like(D)
+    for i in range(3):
+        out[:, i] = R[:, 0, i] * D[:, 0] + R[:, 1, i] * D[:, 1] + R[:, 2, i] * D[:, 2]
+    return out
+
+
+def supports(R, h, U):
+    """Box.support of boxes with rotations R (n, 3, 3) and half extents h along unit axes U (n, 3)."""
+    terms = [h[i] * np.abs(R[:, 0, i] * U[:, 0] + R[:, 1, i] * U[:, 1] + R[:, 2, i] * U[:, 2])
+             for i in range(3)]
+    return terms[0] + terms[1] + terms[2]
+
+
+def centre_line_gaps(Pa, Ra, ha, Pb, Rb, hb):
+    """centre_line_gap of box pairs given as rows: centres P (n, 3), rotations R, half extents h."""
+    D = Pb - Pa
+    n = norms(D)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        U = D / n[:, None]
+        gap = n - supports(Ra, ha, U) - supports(Rb, hb, U)
+    gap[n == 0.0] = -np.inf
+    return gap
 
 
 def sub(a, b):

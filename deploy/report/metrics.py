@@ -4,11 +4,15 @@ folder as read by records.load_run.
 compute(records) returns (metrics, series): `metrics` is what metrics.json holds, `series` the
 time series the plots draw.
 """
+import itertools
 import math
+import operator
 from dataclasses import dataclass, field
 
-from geometry import (Box, Track, box_box_distance, centre_line_gap, rotation_zyx,
-                      separating_gap, sphere_box_clearance, sub, norm, transpose_apply)
+import numpy as np
+
+from geometry import (Box, Track, box_box_distance, centre_line_gaps, norms, rotations_zyx,
+                      separating_gap, sphere_box_clearance, transpose_apply_each)
 from records import finite, parse_float
 
 # [m] two vehicle-vehicle distances closer than this are the same minimum
@@ -43,16 +47,35 @@ def node_key(name):
     return (2, 0, name)
 
 
+class Rotations:
+    """R_W_B of every tick of a body: indexed, a tuple of rows as geometry.rotation_zyx gives it;
+    `array` holds them all, (n, 3, 3)."""
+
+    def __init__(self, array):
+        self.array = array
+
+    def __len__(self):
+        return len(self.array)
+
+    def __getitem__(self, i):
+        return tuple(tuple(row) for row in self.array[i].tolist())
+
+
 @dataclass
 class BodySeries:
-    k: list = field(default_factory=list)
-    t: list = field(default_factory=list)
-    p: list = field(default_factory=list)
-    R: list = field(default_factory=list)
-    weld_m: list = field(default_factory=list)
-    weld_force_n: list = field(default_factory=list)
-    live: list = field(default_factory=list)
-    at_k: dict = field(default_factory=dict)  # k -> index
+    """One body's rows of truth.csv in file order: as Python values (k, t, p, R, ...) for the
+    scalar code and the plots, and as numpy arrays (K, T, P) for the vectorised bounds."""
+    k: list
+    t: list
+    p: list
+    R: Rotations
+    weld_m: list
+    weld_force_n: list
+    live: list
+    at_k: dict  # k -> index (the last row of that tick)
+    K: np.ndarray
+    T: np.ndarray
+    P: np.ndarray
 
 
 def vec(value, n, default):
@@ -63,6 +86,44 @@ def vec(value, n, default):
     except (TypeError, ValueError):
         pass
     return list(default)
+
+
+def group_columns(table, key, indices):
+    """The cells of `indices` (None: a column the table lacks) of every row, grouped by the
+    row's cell `key`, in file order: {key: [tuple of cells per index]}. Rows are not kept whole
+    (a paper run's truth.csv has ~3·10⁶ cells)."""
+    present = [i for i in indices if i is not None]
+    pick = operator.itemgetter(*present) if len(present) > 1 else (lambda row: (row[present[0]],))
+    groups = {}
+    last = max(present + [key]) + 1  # the cells beyond it are not split apart
+    rows = itertools.chain((line.split(",", last) for line in table.rows.lines), table.rows.split)
+    for row in rows:
+        cells = groups.get(row[key])
+        if cells is None:
+            cells = groups[row[key]] = []
+        cells.append(pick(row))
+    out = {}
+    for name, cells in groups.items():
+        by_index = iter(zip(*cells))
+        out[name] = [None if i is None else next(by_index) for i in indices]
+    return out
+
+
+def number_column(cells, n):
+    """Cells (None: a column the table lacks, n rows) as floats, NaN where a cell is empty or
+    not a number (records.parse_float's None)."""
+    if cells is None:
+        return np.full(n, math.nan)
+    try:
+        return np.fromiter(map(float, cells), dtype=float, count=n)
+    except ValueError:
+        values = (parse_float(c) for c in cells)
+        return np.fromiter((math.nan if v is None else v for v in values), dtype=float, count=n)
+
+
+def _optional(column):
+    """A NaN-for-missing column as the scalar code reads it: a list with None for NaN."""
+    return [None if x != x else x for x in column.tolist()]
 
 
 def read_truth(table, notes):
@@ -80,32 +141,63 @@ def read_truth(table, notes):
         notes.append("truth.csv lacks roll/pitch/yaw: bodies are taken as level and north-facing")
     iw, iwf, il = table.index("weld_m"), table.index("weld_force_n"), table.index("live")
     bad = 0
-    for row in table.rows:
-        k, t = parse_float(row[ik]), parse_float(row[it])
-        x, y, z = parse_float(row[ix]), parse_float(row[iy]), parse_float(row[iz])
-        if not all(finite(v) for v in (k, t, x, y, z)) or not row[ib]:
-            bad += 1
+    for name, cells in group_columns(table, ib, [ik, it, ix, iy, iz] + iang + [iw, iwf, il]).items():
+        n = len(cells[0])
+        if not name:
+            bad += n
             continue
-        ang = [parse_float(row[i]) if i is not None else 0.0 for i in iang]
-        ang = [a if finite(a) else 0.0 for a in ang]
-        b = bodies.setdefault(row[ib], BodySeries())
-        b.at_k[int(k)] = len(b.k)
-        b.k.append(int(k))
-        b.t.append(t)
-        b.p.append((x, y, z))
-        b.R.append(rotation_zyx(*ang))
-        b.weld_m.append(parse_float(row[iw]) if iw is not None else None)
-        b.weld_force_n.append(parse_float(row[iwf]) if iwf is not None else None)
-        live = parse_float(row[il]) if il is not None else None
-        b.live.append(None if live is None else live != 0.0)
+        k, t, x, y, z, roll, pitch, yaw, weld, weld_force, live = (number_column(c, n) for c in cells)
+        P = np.stack([x, y, z], axis=1)
+        ok = np.isfinite(k) & np.isfinite(t) & np.isfinite(P).all(axis=1)
+        bad += int(np.count_nonzero(~ok))
+        if not ok.any():
+            continue
+        k, t, P = k[ok].astype(np.int64), t[ok], P[ok]
+        ang = [np.nan_to_num(a[ok], nan=0.0, posinf=0.0, neginf=0.0) for a in (roll, pitch, yaw)]
+        K = k.tolist()
+        bodies[name] = BodySeries(
+            k=K, t=t.tolist(), p=[tuple(q) for q in P.tolist()], R=Rotations(rotations_zyx(*ang)),
+            weld_m=_optional(weld[ok]), weld_force_n=_optional(weld_force[ok]),
+            live=[None if q != q else q != 0.0 for q in live[ok].tolist()],
+            at_k=dict(zip(K, range(len(K)))), K=k, T=t, P=P)
     if bad:
         notes.append(f"truth.csv: {bad} row(s) with unreadable numbers skipped")
     return bodies
 
 
 def _common_indices(a, b):
-    """Index pairs (ia, ib) of the ticks both series hold, in tick order."""
-    return [(ia, b.at_k[k]) for ia, k in enumerate(a.k) if k in b.at_k]
+    """Index arrays (ia, ib) of the ticks both series hold, in a's tick order."""
+    ia, ib = [], []
+    for i, k in enumerate(a.k):
+        j = b.at_k.get(k)
+        if j is not None:
+            ia.append(i)
+            ib.append(j)
+    return np.array(ia, dtype=np.int64), np.array(ib, dtype=np.int64)
+
+
+def _sphere_minimum(P, half_diagonal, obstacles, exact, best_c=math.inf):
+    """The smallest exact(i, obstacle) over the ticks i of centres P (n, 3) and the obstacles, as
+    (c, i, obstacle) with the earliest (tick, obstacle) among equal minima, or None. A box's
+    clearance to a sphere is at least the centres' distance less the box's half-diagonal and the
+    radius: candidates are taken in the order of that bound and the search stops once the bound
+    cannot beat the best (most of a run is far from every obstacle)."""
+    if len(P) == 0 or not obstacles:
+        return None
+    bounds = np.stack([norms(np.asarray(o["center_m"]) - P) - half_diagonal - o["diameter_m"] / 2.0
+                       for o in obstacles], axis=1).ravel()  # tick-major, obstacle order
+    found = []
+    for flat in np.argsort(bounds, kind="stable").tolist():
+        if bounds[flat] >= best_c + TIE_M:
+            break
+        i, j = divmod(flat, len(obstacles))
+        c = exact(i, obstacles[j])
+        found.append((c, i, j))
+        best_c = min(best_c, c)
+    if not found:
+        return None
+    c, i, j = min(found)
+    return c, i, obstacles[j]
 
 
 class MetricsBuilder:
@@ -215,64 +307,59 @@ class MetricsBuilder:
         res = {"object_obstacle_m": None, "vehicle_obstacle_m": None, "vehicle_vehicle_m": None}
         where = {}
         obj = self.object
-        # A box's clearance to a sphere is at least the centres' distance less the box's
-        # half-diagonal and the radius: ticks whose bound cannot beat the best by more than TIE_M
-        # are skipped (most of a run is far from every obstacle). The same minimum, the same tick.
-        def bound(p, half_diagonal, o):
-            return norm(sub(o["center_m"], p)) - half_diagonal - o["diameter_m"] / 2.0
+        object_half_diagonal = 0.5 * math.sqrt(sum(x * x for x in self.object_size))
+        hull_half_diagonal = 0.5 * math.sqrt(sum(x * x for x in self.hull_size))
 
-        object_half_diagonal, hull_half_diagonal = 0.5 * norm(self.object_size), 0.5 * norm(self.hull_size)
+        def sphere_to_box(body, size):
+            return lambda i, o: sphere_box_clearance(o["center_m"], o["diameter_m"] / 2.0,
+                                                     Box(body.p[i], body.R[i], size))
 
         if obj is not None and self.obstacles:
-            best = (math.inf, None, None)
-            for i, p in enumerate(obj.p):
-                box = None
-                for o in self.obstacles:
-                    if bound(p, object_half_diagonal, o) >= best[0] + TIE_M:
-                        continue
-                    box = box or Box(p, obj.R[i], self.object_size)
-                    c = sphere_box_clearance(o["center_m"], o["diameter_m"] / 2.0, box)
-                    if c < best[0]:
-                        best = (c, obj.t[i], o["index"])
-            if best[1] is not None:
-                res["object_obstacle_m"] = best[0]
-                where["object_obstacle"] = {"t_s": best[1], "obstacle": best[2]}
-        hull_boxes = {n: [Box(p, b.R[i], self.hull_size) for i, p in enumerate(b.p)]
-                      for n, b in self.vehicles.items()}
+            found = _sphere_minimum(obj.P, object_half_diagonal, self.obstacles,
+                                    sphere_to_box(obj, self.object_size))
+            if found is not None:
+                c, i, o = found
+                res["object_obstacle_m"] = c
+                where["object_obstacle"] = {"t_s": obj.t[i], "obstacle": o["index"]}
         if self.vehicles and self.obstacles:
-            best = (math.inf, None, None, None)
-            for n, boxes in hull_boxes.items():
-                b = self.vehicles[n]
-                for i, box in enumerate(boxes):
-                    for o in self.obstacles:
-                        if bound(box.c, hull_half_diagonal, o) >= best[0] + TIE_M:
-                            continue
-                        c = sphere_box_clearance(o["center_m"], o["diameter_m"] / 2.0, box)
-                        if c < best[0]:
-                            best = (c, b.t[i], n, o["index"])
-            if best[1] is not None:
-                res["vehicle_obstacle_m"] = best[0]
-                where["vehicle_obstacle"] = {"t_s": best[1], "vehicle": best[2],
-                                             "obstacle": best[3]}
+            best = None  # (c, vehicle order, tick, obstacle)
+            for order, (n, b) in enumerate(self.vehicles.items()):
+                found = _sphere_minimum(b.P, hull_half_diagonal, self.obstacles,
+                                        sphere_to_box(b, self.hull_size),
+                                        math.inf if best is None else best[0])
+                if found is not None:
+                    c, i, o = found
+                    if best is None or c < best[0]:
+                        best = (c, order, i, o, n)
+            if best is not None:
+                c, _, i, o, n = best
+                res["vehicle_obstacle_m"] = c
+                where["vehicle_obstacle"] = {"t_s": self.vehicles[n].t[i], "vehicle": n,
+                                             "obstacle": o["index"]}
         names = list(self.vehicles)
+        hull_h = tuple(x / 2.0 for x in self.hull_size)
         best = (math.inf, None, None)
         for a in range(len(names)):
             for b in range(a + 1, len(names)):
                 A, B = self.vehicles[names[a]], self.vehicles[names[b]]
-                boxes_a, boxes_b = hull_boxes[names[a]], hull_boxes[names[b]]
+                ia, ib = _common_indices(A, B)
+                if len(ia) == 0:
+                    continue
                 # Exact box distances only where a lower bound could beat the best by more
                 # than TIE_M: ticks in the order of the cheap centre-line bound, then the
                 # separating-axis bound (exact for face and edge contacts), then the distance.
-                cands = sorted((centre_line_gap(boxes_a[ia], boxes_b[ib]), ia, ib)
-                               for ia, ib in _common_indices(A, B))
-                for lower, ia, ib in cands:
+                gaps = centre_line_gaps(A.P[ia], A.R.array[ia], hull_h, B.P[ib], B.R.array[ib], hull_h)
+                order = np.lexsort((ib, ia, gaps))
+                for lower, i, j in zip(gaps[order].tolist(), ia[order].tolist(), ib[order].tolist()):
                     if lower >= best[0] - TIE_M:
                         break
-                    if separating_gap(boxes_a[ia], boxes_b[ib]) >= best[0] - TIE_M:
+                    box_a = Box(A.p[i], A.R[i], self.hull_size)
+                    box_b = Box(B.p[j], B.R[j], self.hull_size)
+                    if separating_gap(box_a, box_b) >= best[0] - TIE_M:
                         continue
-                    d = box_box_distance(boxes_a[ia], boxes_b[ib])
+                    d = box_box_distance(box_a, box_b)
                     if d < best[0]:
-                        best = (d, A.t[ia], (names[a], names[b]))
+                        best = (d, A.t[i], (names[a], names[b]))
         if best[1] is not None:
             res["vehicle_vehicle_m"] = best[0]
             where["vehicle_vehicle"] = {"t_s": best[1], "pair": list(best[2])}
@@ -370,18 +457,13 @@ class MetricsBuilder:
             return res
         all_dev = []
         for n, v in self.vehicles.items():
-            pairs = _common_indices(v, obj)
-            if not pairs:
+            iv, io = _common_indices(v, obj)
+            if len(iv) == 0:
                 continue
-            devs = []
-            init = None
-            for iv, io in pairs:
-                rel = transpose_apply(obj.R[io], sub(v.p[iv], obj.p[io]))  # p_obj_V
-                if init is None:
-                    init = rel
-                devs.append(norm(sub(rel, init)))
+            rel = transpose_apply_each(obj.R.array[io], v.P[iv] - obj.P[io])  # p_obj_V
+            devs = norms(rel - rel[0]).tolist()
             res["per_vehicle"][n] = {"rms_m": rms(devs), "max_m": max(devs),
-                                     "initial_p_obj_m": list(init)}
+                                     "initial_p_obj_m": rel[0].tolist()}
             all_dev.extend(devs)
         if all_dev:
             res["rms_m"] = rms(all_dev)
@@ -421,30 +503,30 @@ class MetricsBuilder:
             self.notes.append("estimates.csv lacks p_est_x/y/z: no localisation error")
         per = {}
         unmatched = 0
-        for row in table.rows:
-            name = row[iveh]
-            k = parse_float(row[ik])
-            if not finite(k):
+        for name, cells in group_columns(table, iveh, [ik, it, isat, iscale] + ip).items():
+            n = len(cells[0])
+            k, t, sat, scale, px, py, pz = (number_column(c, n) for c in cells)
+            ok = np.isfinite(k)
+            if not ok.any():
                 continue
-            d = per.setdefault(name, {"t": [], "err": [], "sat": 0, "ticks": 0, "scale": None})
-            d["ticks"] += 1
-            if isat is not None and parse_float(row[isat]) == 1.0:
-                d["sat"] += 1
-            if iscale is not None:
-                sc = parse_float(row[iscale])
-                if finite(sc) and (d["scale"] is None or sc < d["scale"]):
-                    d["scale"] = sc
+            d = per[name] = {"t": [], "err": [], "sat": 0, "scale": None}
+            k, t, sat, scale = k[ok], t[ok], sat[ok], scale[ok]
+            d["sat"] = int(np.count_nonzero(sat == 1.0))
+            scale = scale[np.isfinite(scale)]
+            d["scale"] = float(scale.min()) if len(scale) else None
             if None in ip:
                 continue
-            pe = [parse_float(row[i]) for i in ip]
+            pe = np.stack([px[ok], py[ok], pz[ok]], axis=1)
             truth = self.vehicles.get(name)
-            j = truth.at_k.get(int(k)) if truth is not None else None
-            if j is None or not all(finite(x) for x in pe):
-                unmatched += 1
+            j = np.array([-1 if truth is None else truth.at_k.get(x, -1)
+                          for x in k.astype(np.int64).tolist()], dtype=np.int64)
+            matched = (j >= 0) & np.isfinite(pe).all(axis=1)
+            unmatched += int(np.count_nonzero(~matched))
+            if not matched.any():
                 continue
-            d["t"].append(truth.t[j] if it is None or not finite(parse_float(row[it]))
-                          else parse_float(row[it]))
-            d["err"].append(norm(sub(tuple(pe), truth.p[j])))
+            j, t = j[matched], t[matched]
+            d["t"] = np.where(np.isfinite(t), t, truth.T[j]).tolist()
+            d["err"] = norms(pe[matched] - truth.P[j]).tolist()
         if unmatched:
             self.notes.append(f"estimates.csv: {unmatched} row(s) without a truth row of the same "
                               "vehicle and tick (or without an estimate) left out of the "

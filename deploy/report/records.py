@@ -4,6 +4,7 @@ A run that crashed leaves files that may be missing, empty, or end in a half-wri
 Every reader here returns what it could read and records what it could not in `RunRecords.notes`,
 so the report can say so instead of failing.
 """
+import itertools
 import json
 import math
 import os
@@ -121,9 +122,14 @@ def read_csv(path, name, notes, merge_tail=False):
     columns = lines[0].rstrip("\r").split(",")
     table = Table(name, "ok", columns)
     width = len(columns)
-    del text
     commas = width - 1
-    for line in lines[1:]:
+    body = lines[1:]
+    counts = list(map(str.count, body, itertools.repeat(",")))
+    if not merge_tail and body and min(counts) == max(counts) == commas and "\r" not in text:
+        table.rows.lines = body  # every row complete: the common case, checked in one pass
+        body = []
+    del text
+    for line in body:
         line = line.rstrip("\r")
         if not line:
             continue

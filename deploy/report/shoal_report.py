@@ -9,6 +9,7 @@ report is written (whatever the run's outcome), 2 when RUN_DIR is not a run fold
 Records that are missing, empty or end in a half-written line are reported, not fatal.
 """
 import argparse
+import gc
 import json
 import os
 import sys
@@ -245,6 +246,9 @@ def main(argv=None):
     parser.add_argument("--no-plots", action="store_true",
                         help="metrics.json and report.md only (campaigns of many runs)")
     args = parser.parse_args(argv)
+    # A report is one short pass over ~10⁶ cells: the cycle collector's scans of the growing
+    # lists of rows would cost more than the parse (no cycles are made).
+    gc.disable()
     try:
         path, m = make_report(args.run_dir, draw_plots=not args.no_plots)
     except NotARunFolder as e:
