@@ -12,3 +12,6 @@ if(SHOAL_LAUNCHER_SOURCES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_executable(shoal main.cpp)
   target_link_libraries(shoal PRIVATE shoal_deploy_lib)
 endif()
+
+# The C example subscriber of the monitoring publication (docs/topics.md).
+add_subdirectory(examples)

@@ -71,23 +71,9 @@ Swarm swarm_of(const FaultOptions& options) {
   return {.vehicle_count = scenario.vehicles.count, .scenario_fault_count = scenario.faults.size()};
 }
 
-// The domain id: --domain, else launcher.json's, else manifest.json's domain_id.
+// The domain id: --domain, else the run dir's.
 int domain_of(const FaultOptions& options) {
-  if (options.domain_id) return *options.domain_id;
-  const auto launcher = launcher_state_path(options.run_dir);
-  if (std::filesystem::exists(launcher)) {
-    const LauncherState state = read_launcher_state(launcher);
-    if (state.domain_id > 0) return state.domain_id;
-  }
-  if (std::filesystem::exists(options.run_dir / "manifest.json")) {
-    const RunFolder folder = RunFolder::open(options.run_dir);
-    const auto& manifest = folder.manifest();
-    if (manifest.contains("domain_id") && manifest["domain_id"].is_number_integer()) {
-      return manifest["domain_id"].get<int>();
-    }
-  }
-  throw UsageError(options.run_dir.string() + ": no domain id in launcher.json or manifest.json "
-                   "(is it a run dir of `shoal up`?); give --domain N");
+  return options.domain_id ? *options.domain_id : domain_of_run_dir(options.run_dir);
 }
 
 // --- the command line as a FaultCommand -----------------------------------------------------
@@ -265,6 +251,23 @@ std::optional<bool> answer_of(const shoal_msg_FaultEvent& event, bool clearing) 
 
 }  // namespace
 
+int domain_of_run_dir(const std::filesystem::path& run_dir) {
+  const auto launcher = launcher_state_path(run_dir);
+  if (std::filesystem::exists(launcher)) {
+    const LauncherState state = read_launcher_state(launcher);
+    if (state.domain_id > 0) return state.domain_id;
+  }
+  if (std::filesystem::exists(run_dir / "manifest.json")) {
+    const RunFolder folder = RunFolder::open(run_dir);
+    const auto& manifest = folder.manifest();
+    if (manifest.contains("domain_id") && manifest["domain_id"].is_number_integer()) {
+      return manifest["domain_id"].get<int>();
+    }
+  }
+  throw UsageError(run_dir.string() + ": no domain id in launcher.json or manifest.json (a run dir of `shoal up`, "
+                   "or a lockstep or realtime `shoal run` folder?); give --domain N");
+}
+
 int run_fault(const FaultOptions& options, std::ostream& out) {
   if (!(options.timeout_s > 0.0 && std::isfinite(options.timeout_s))) {
     throw UsageError("--timeout: must be > 0 s");
@@ -279,7 +282,7 @@ int run_fault(const FaultOptions& options, std::ostream& out) {
   const bool clearing = command.kind == shoal_msg_FAULT_CLEAR;
   if (!clearing) command.fault_id = next_fault_id(options.run_dir, swarm.scenario_fault_count);
 
-  dds::Participant participant(static_cast<dds_domainid_t>(domain_id));
+  dds::Participant participant(static_cast<dds_domainid_t>(domain_id), "shoal-fault");
   dds::Topic<shoal_msg_FaultCommand> command_topic(participant);
   dds::Topic<shoal_msg_FaultEvent> event_topic(participant);
   const dds::Qos qos = dds::Qos::lockstep();  // reliable, as the channel reads and writes them

@@ -5,7 +5,7 @@
 namespace shoal::deploy {
 
 ProcessExitPublisher::ProcessExitPublisher(int domain_id)
-    : participant_(static_cast<dds_domainid_t>(domain_id)),
+    : participant_(static_cast<dds_domainid_t>(domain_id), "shoal"),
       topic_(participant_),
       writer_(participant_, topic_, dds::Qos::exits()) {}
 

@@ -70,6 +70,14 @@ Qos Qos::exits() {
   return qos;
 }
 
+Qos Qos::monitor() {
+  Qos qos;
+  dds_qset_reliability(qos.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_durability(qos.get(), DDS_DURABILITY_VOLATILE);
+  return qos;
+}
+
 namespace {
 
 Qos partition_qos(const std::string& partition) {
@@ -114,8 +122,19 @@ dds_domainid_t pinned_domain(dds_domainid_t domain_id) {
 
 }  // namespace
 
-Participant::Participant(dds_domainid_t domain_id)
-    : entity_(check(dds_create_participant(pinned_domain(domain_id), nullptr, nullptr), "dds_create_participant")),
+namespace {
+
+Qos participant_qos(const std::string& name) {
+  Qos qos;
+  if (!name.empty()) dds_qset_entity_name(qos.get(), name.c_str());
+  return qos;
+}
+
+}  // namespace
+
+Participant::Participant(dds_domainid_t domain_id, const std::string& name)
+    : entity_(check(dds_create_participant(pinned_domain(domain_id), participant_qos(name).get(), nullptr),
+                    "dds_create_participant")),
       domain_id_(domain_id) {}
 
 uint32_t publication_matched(dds_entity_t writer) {

@@ -179,8 +179,8 @@ std::vector<FaultCommand> take_fault_commands(const dds::Reader<shoal_msg_FaultC
 struct ChannelLinks {
   // Realtime reads Tick (its wall epoch) and every AgentOutput as it comes; lockstep reads
   // neither: GroundTruth brings last and names the agents whose ModemTransmission to wait for.
-  ChannelLinks(std::uint32_t domain_id, std::uint32_t node_count, bool realtime)
-      : participant(domain_id),
+  ChannelLinks(std::uint32_t domain_id, const std::string& name, std::uint32_t node_count, bool realtime)
+      : participant(domain_id, name),
         tick_topic(participant),
         truth_topic(participant),
         output_topic(participant),
@@ -537,7 +537,7 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
   const auto node_count = static_cast<std::uint32_t>(scenario.vehicles.count) + 1;
   const auto watchdog = options.watchdog();
   const bool realtime = scenario.run.mode == RunMode::kRealtime;
-  ChannelLinks links(options.domain_id, node_count, realtime);
+  ChannelLinks links(options.domain_id, options.name, node_count, realtime);
 
   // Step 0: physics and every agent (ROSV + vehicles) on the other ends. FaultCommand comes
   // from `shoal fault`, which may appear at any time, so it is not waited for.

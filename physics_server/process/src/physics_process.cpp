@@ -83,8 +83,8 @@ const char* fault_kind_name(shoal_msg_FaultKind kind) {
 // Every DDS entity of the physics shell (the same in both modes: the QoS must match the
 // other processes' whatever the mode).
 struct PhysicsLinks {
-  PhysicsLinks(std::uint32_t domain_id, std::size_t vehicles)
-      : participant(domain_id),
+  PhysicsLinks(std::uint32_t domain_id, const std::string& name, std::size_t vehicles)
+      : participant(domain_id, name),
         tick_topic(participant),
         sensor_topic(participant),
         rosv_topic(participant),
@@ -98,7 +98,9 @@ struct PhysicsLinks {
         truth_writer(participant, truth_topic, qos),
         outputs(participant, output_topic, qos),
         events(participant, event_topic, qos),
-        exits(participant) {}
+        exits(participant),
+        monitor_topic(participant, dds::kMonitorTopic),
+        monitor_writer(participant, monitor_topic, dds::Qos::monitor(), dds::kMonitorPartition) {}
 
   dds::Participant participant;
   dds::Topic<shoal_msg_Tick> tick_topic;
@@ -115,6 +117,8 @@ struct PhysicsLinks {
   dds::Reader<shoal_msg_AgentOutput> outputs;
   dds::Reader<shoal_msg_FaultEvent> events;
   lockstep::ExitMonitor exits;
+  dds::Topic<shoal_msg_GroundTruth> monitor_topic;  // GroundTruth again, for outside readers
+  dds::Writer<shoal_msg_GroundTruth> monitor_writer;
 };
 
 // Step 0: Tick goes (in realtime only) to every agent and the channel; SensorFrame to the
@@ -200,6 +204,9 @@ class TickPublisher {
     if (snapshot.live.contains(0)) {
       links_.rosv_writer.write(to_sample(k, t_s, snapshot.last, snapshot.usbl_target, snapshot.rosv));
     }
+    // Last, after everything the swarm waits for: the monitoring publication (best-effort,
+    // keep-last 1: a frozen outside reader cannot make this write wait).
+    links_.monitor_writer.write(truth);
   }
 
  private:
@@ -451,7 +458,7 @@ AgentReport to_report(const shoal_msg_AgentOutput& sample) {
 
 std::uint32_t run_physics_process(const Scenario& scenario, const PhysicsProcessOptions& options) {
   PhysicsCore core(scenario, options.run_dir);
-  PhysicsLinks links(options.domain_id, static_cast<std::size_t>(scenario.vehicles.count));
+  PhysicsLinks links(options.domain_id, options.name, static_cast<std::size_t>(scenario.vehicles.count));
   pass_start_gate(links, scenario, options);
   spdlog::info("start gate passed: {} vehicles, ROSV and channel; {} ticks of {} s, substep {} s; {}",
                scenario.vehicles.count, core.last_tick() + 1, scenario.run.tick_s, scenario.run.substep_s,

@@ -95,7 +95,7 @@ uint32_t run_realtime(RosvAgent& agent, const RosvLinks& links, const Scenario& 
 uint32_t run_rosv_process(const Scenario& scenario, const RosvProcessOptions& options) {
   RosvAgent agent(scenario, options.codec);
   const bool realtime = scenario.run.mode == RunMode::kRealtime;
-  const RosvLinks links(options.domain_id, lockstep::ProducerId{0}, realtime);
+  const RosvLinks links(options.domain_id, options.name, lockstep::ProducerId{0}, realtime);
 
   // Step 0 (AgentLinks::expect).
   lockstep::StartGate gate(links.participant, options.name, kRosvNodeId, "rosv");

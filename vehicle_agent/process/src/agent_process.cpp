@@ -68,7 +68,7 @@ uint32_t run_agent_process(const Scenario& scenario, const AgentProcessOptions& 
   const auto id = static_cast<lockstep::ProducerId>(options.id);
   VehicleAgent agent(scenario, options.id - 1, options.agent);
   const bool realtime = scenario.run.mode == RunMode::kRealtime;
-  const AgentLinks links(options.domain_id, id, realtime);
+  const AgentLinks links(options.domain_id, options.name, id, realtime);
 
   // Step 0 (AgentLinks::expect).
   lockstep::StartGate gate(links.participant, options.name, id, "vehicle");

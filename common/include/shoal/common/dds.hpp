@@ -74,6 +74,9 @@ class Qos {
   static Qos ready();
   // ProcessExit: reliable, transient-local, keep-all, so an exit is never lost to a late match.
   static Qos exits();
+  // The monitoring publication for outside readers (docs/topics.md): best-effort, volatile,
+  // keep-last 1, so no reader, however slow or frozen, can make its writer wait.
+  static Qos monitor();
   // The lease after which a silent writer counts as not alive (only ever logged).
   static constexpr std::chrono::milliseconds liveliness_lease{1000};
 
@@ -84,8 +87,9 @@ class Qos {
 class Participant {
  public:
   // Joins domain_id with the configuration CYCLONEDDS_URI names (deploy/cyclonedds-loopback.xml
-  // in tests and local runs).
-  explicit Participant(dds_domainid_t domain_id);
+  // in tests and local runs). `name`, the DDS entity name that discovery carries, says which
+  // process this is to observers (`shoal topics`): "physics", "v2", ...; none for "".
+  explicit Participant(dds_domainid_t domain_id, const std::string& name = {});
   dds_entity_t get() const { return entity_.get(); }
   dds_domainid_t domain_id() const { return domain_id_; }
 
@@ -97,9 +101,10 @@ class Participant {
 template <class T>
 class Topic {
  public:
-  explicit Topic(const Participant& participant)
-      : entity_(check(dds_create_topic(participant.get(), TopicTraits<T>::descriptor(),
-                                       TopicTraits<T>::name, nullptr, nullptr),
+  explicit Topic(const Participant& participant) : Topic(participant, TopicTraits<T>::name) {}
+  // The type under another topic name (the monitoring publication, kMonitorTopic).
+  Topic(const Participant& participant, const char* name)
+      : entity_(check(dds_create_topic(participant.get(), TopicTraits<T>::descriptor(), name, nullptr, nullptr),
                       "dds_create_topic")) {}
   dds_entity_t get() const { return entity_.get(); }
 

@@ -238,8 +238,8 @@ class StartGate {
 // a reader that is not needed would still be sent every sample.
 template <class Sensor>
 struct AgentLinks {
-  AgentLinks(std::uint32_t domain_id, ProducerId self, bool realtime)
-      : participant(domain_id),
+  AgentLinks(std::uint32_t domain_id, const std::string& name, ProducerId self, bool realtime)
+      : participant(domain_id, name),
         tick_topic(participant),
         sensor_topic(participant),
         delivery_topic(participant),

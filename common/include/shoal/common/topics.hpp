@@ -28,4 +28,10 @@ SHOAL_TOPIC(shoal_msg_FaultEvent, "shoal_FaultEvent");
 
 #undef SHOAL_TOPIC
 
+// The one monitoring publication for outside readers (docs/topics.md): physics writes each
+// tick's GroundTruth again under this name, in this partition, with Qos::monitor() — after
+// the tick's swarm traffic, and never waited for.
+inline constexpr const char* kMonitorTopic = "shoal_Monitor";
+inline constexpr const char* kMonitorPartition = "monitor";
+
 }  // namespace shoal::dds

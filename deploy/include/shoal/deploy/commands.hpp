@@ -15,6 +15,7 @@
 //   shoal run SCENARIO [--mode lockstep|realtime|inprocess] [--seed N] [--set KEY=VALUE]...
 //             [--runs-dir DIR] [--no-report] [--no-plots]
 //   shoal report RUN_DIR
+//   shoal topics [RUN_DIR] [--domain N] [--wait-s S] [--settle-s S] [--json]
 //   shoal demo [--mode M] [--runs-dir DIR]
 //   shoal tune SCENARIO [--id ID] [--mode inprocess|lockstep] [--seed N] [--duration S]
 //              [--design-size N] [--test-runs N] [--verification-candidates N]
@@ -215,6 +216,14 @@ Subcommand add_fault_command(CLI::App& app);
 Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> observers = {});
 // `shoal report RUN_DIR`: metrics, report and plots again from the records.
 Subcommand add_report_command(CLI::App& app);
+
+// The DDS domain of a running swarm's run dir: launcher.json's (`shoal up`), else manifest.json's
+// domain_id (`shoal run` in lockstep or realtime). @throws UsageError when neither has one.
+int domain_of_run_dir(const std::filesystem::path& run_dir);
+
+// `shoal topics [RUN_DIR] [--domain N] [--wait-s S] [--settle-s S] [--json]`: the topics, QoS
+// and processes of a running swarm, as discovery shows them (docs/topics.md).
+Subcommand add_topics_command(CLI::App& app);
 // `shoal demo`: `shoal run <source>/deploy/scenarios/paper.yaml`.
 Subcommand add_demo_command(CLI::App& app, std::vector<ExitObserverFactory> observers = {});
 
