@@ -1,8 +1,10 @@
 # common/: shared code. Two libraries so that pure cores never pull in DDS:
-#   shoal_common      scenario, codec, kinematics, allocator, recorder, logging (no DDS)
-#   shoal_common_dds  the Cyclone DDS wrapper, lockstep barrier and start gate
+#   shoal_common      scenario, codec, kinematics, allocator, recorder, logging, and the
+#                     acoustic basics every component shares (src/acoustic/: nodes, TDMA,
+#                     random streams, modem profiles and air time; no DDS)
+#   shoal_common_dds  the Cyclone DDS wrapper, lockstep barrier and start gate, modem codec
 # Sources are picked up per folder so that a new file needs no edit here.
-file(GLOB SHOAL_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB SHOAL_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/acoustic/*.cpp)
 add_library(shoal_common STATIC ${SHOAL_COMMON_SOURCES})
 target_include_directories(shoal_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(shoal_common PUBLIC Eigen3::Eigen spdlog::spdlog yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)

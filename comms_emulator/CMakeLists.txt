@@ -1,6 +1,7 @@
 # comms_emulator/: the acoustic channel (DESIGN.md, "Acoustic channel").
 #   shoal_comms_emulator_lib      the pure core: AcousticChannel (step(k, inputs) -> outputs),
-#                                 loss models, faults, TDMA helpers, comms.csv rows. No DDS.
+#                                 loss models, faults, comms.csv rows. No DDS. (TDMA, random
+#                                 streams, nodes, modem frames and profiles: common/acoustic/.)
 #   shoal_comms_emulator_process  the DDS shell around the core (process/): lockstep barriers,
 #                                 start gate, ModemDeliveries, FaultCommand/FaultEvent.
 #   shoal-comms                   the process: main.cpp, options and scenario, then the shell.

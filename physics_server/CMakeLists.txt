@@ -11,7 +11,6 @@ target_include_directories(shoal_physics_server_lib PUBLIC ${CMAKE_CURRENT_SOURC
 # Bullet's headers are system headers: their warnings are not ours.
 target_include_directories(shoal_physics_server_lib SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 target_link_libraries(shoal_physics_server_lib PUBLIC shoal_common PkgConfig::BULLET)
-target_link_libraries(shoal_physics_server_lib PUBLIC shoal_comms_emulator_lib)
 
 file(GLOB SHOAL_PHYSICS_PROCESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/process/src/*.cpp)
 add_library(shoal_physics_server_process STATIC ${SHOAL_PHYSICS_PROCESS_SOURCES})

@@ -7,14 +7,14 @@
 file(GLOB SHOAL_VEHICLE_AGENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(shoal_vehicle_agent_lib STATIC ${SHOAL_VEHICLE_AGENT_SOURCES})
 target_include_directories(shoal_vehicle_agent_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# The channel library brings the TDMA schedule and the modem frame types the agent shares.
-target_link_libraries(shoal_vehicle_agent_lib PUBLIC shoal_common shoal_comms_emulator_lib)
+# The TDMA schedule and the modem frame types come from common/ (shoal/common/acoustic/).
+target_link_libraries(shoal_vehicle_agent_lib PUBLIC shoal_common)
 
 file(GLOB SHOAL_VEHICLE_PROCESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/process/src/*.cpp)
 add_library(shoal_vehicle_agent_process STATIC ${SHOAL_VEHICLE_PROCESS_SOURCES})
 target_include_directories(shoal_vehicle_agent_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/process/include)
 # The channel's process library brings the modem-frame conversions both agents share.
-target_link_libraries(shoal_vehicle_agent_process PUBLIC shoal_vehicle_agent_lib shoal_comms_emulator_process shoal_common_dds)
+target_link_libraries(shoal_vehicle_agent_process PUBLIC shoal_vehicle_agent_lib shoal_common_dds)
 
 add_executable(shoal-vehicle main.cpp)
 target_link_libraries(shoal-vehicle PRIVATE shoal_vehicle_agent_process)

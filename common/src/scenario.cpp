@@ -1056,50 +1056,6 @@ std::vector<PoseConfig> default_connection_points(const Eigen::Vector3d& object_
           {Eigen::Vector3d(-h.x(), h.y(), -h.z()), Eigen::Vector3d::Zero()}};
 }
 
-ModemConfig modem_profile(ModemProfile profile) {
-  // TODO(comms issue): each figure with its public source in docs/comms.md. The PSK preamble
-  // is the WHOI rate table's probe + null (3.25 s signal − 2.95 s packet at rate 6).
-  switch (profile) {
-    case ModemProfile::kWhoiFsk80:
-      return {.bitrate_bps = 80.0,
-              .preamble_s = 0.0,
-              .frame_bytes = 32,
-              .max_frames = 1,
-              .fixed_frames = true,
-              .max_message_bytes = 32};
-    case ModemProfile::kWhoiPsk490:
-      return {.bitrate_bps = 490.0,
-              .preamble_s = 0.3,
-              .frame_bytes = 32,
-              .max_frames = 6,
-              .fixed_frames = true,
-              .max_message_bytes = 192};
-    case ModemProfile::kWhoiPsk5000:
-      return {.bitrate_bps = 5000.0,
-              .preamble_s = 0.3,
-              .frame_bytes = 256,
-              .max_frames = 8,
-              .fixed_frames = true,
-              .max_message_bytes = 2048};
-    case ModemProfile::kNanomodem640:
-      return {.bitrate_bps = 640.0,
-              .preamble_s = 0.0,
-              .frame_bytes = 64,
-              .max_frames = 1,
-              .fixed_frames = false,
-              .max_message_bytes = 64};
-    case ModemProfile::kIdeal:
-      // No delay and no loss: the channel ignores air time and range for this profile.
-      return {.bitrate_bps = 1e9,
-              .preamble_s = 0.0,
-              .frame_bytes = 32,
-              .max_frames = 1024,
-              .fixed_frames = false,
-              .max_message_bytes = 32768};
-  }
-  throw std::logic_error("modem_profile: unknown profile");
-}
-
 JointDriveGains joint_drive_gains(const ArmConfig& arm) {
   if (arm.task == ArmTask::kCompliant) {
     return {arm.compliant_stiffness_nm_per_rad, arm.compliant_damping_nms_per_rad};
@@ -1107,35 +1063,9 @@ JointDriveGains joint_drive_gains(const ArmConfig& arm) {
   return {arm.joint_stiffness_nm_per_rad, arm.joint_damping_nms_per_rad};
 }
 
-double air_time_s(const ModemConfig& modem, int bytes) {
-  const int sent = modem.fixed_frames
-                       ? (bytes + modem.frame_bytes - 1) / modem.frame_bytes * modem.frame_bytes
-                       : bytes;
-  return modem.preamble_s + 8.0 * sent / modem.bitrate_bps;
-}
-
 double min_slot_length_s(const CommsConfig& comms) {
   return air_time_s(comms.modem, comms.schedule.message_bytes) +
          comms.schedule.max_range_m / comms.sound_speed_mps + comms.schedule.guard_s;
-}
-
-std::string vehicle_node(int index) { return "v" + std::to_string(index); }
-
-std::optional<int> vehicle_index(std::string_view node) {
-  if (node.size() < 2 || node[0] != 'v') return std::nullopt;
-  if (node.size() > 2 && node[1] == '0') return std::nullopt;  // one spelling per vehicle
-  int index = 0;
-  for (const char c : node.substr(1)) {
-    if (c < '0' || c > '9' || index > 1000000) return std::nullopt;
-    index = index * 10 + (c - '0');
-  }
-  return index;
-}
-
-std::vector<std::string> node_names(int vehicle_count) {
-  std::vector<std::string> names{std::string(kRosvNode)};
-  for (int i = 0; i < vehicle_count; ++i) names.push_back(vehicle_node(i));
-  return names;
 }
 
 double initial_heading_rad(const TrackConfig& track) {

@@ -15,11 +15,11 @@
 #include <sstream>
 #include <thread>
 
+#include "shoal/common/acoustic/nodes.hpp"
 #include "shoal/common/dds.hpp"
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/run_folder.hpp"
 #include "shoal/common/scenario.hpp"
-#include "shoal/comms/nodes.hpp"
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/launcher_state.hpp"
 

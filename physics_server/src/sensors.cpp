@@ -85,7 +85,7 @@ std::uint64_t sensor_stream_seed(std::uint64_t scenario_seed, std::string_view s
   std::string purpose(sensor);
   purpose += '/';
   purpose += node;
-  return comms::derive_seed(scenario_seed, "physics", purpose);
+  return derive_seed(scenario_seed, "physics", purpose);
 }
 
 // ---- I-AUV --------------------------------------------------------------------------------

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "shoal/comms/tdma.hpp"
+#include "shoal/common/acoustic/tdma.hpp"
 #include "shoal/common/frames.hpp"
 
 namespace shoal::rosv {

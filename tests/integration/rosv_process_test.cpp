@@ -12,11 +12,11 @@
 #include <cmath>
 #include <vector>
 
+#include "shoal/common/acoustic/tdma.hpp"
 #include "shoal/common/acoustic_codec.hpp"
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/lockstep_dds.hpp"
-#include "shoal/comms/modem_messages.hpp"
-#include "shoal/comms/tdma.hpp"
+#include "shoal/common/modem_messages.hpp"
 #include "shoal/rosv/rosv_agent.hpp"
 #include "shoal/rosv/rosv_messages.hpp"
 #include "shoal/rosv/track.hpp"

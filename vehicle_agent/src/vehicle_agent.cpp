@@ -6,9 +6,9 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "shoal/comms/nodes.hpp"
+#include "shoal/common/acoustic/nodes.hpp"
+#include "shoal/common/acoustic/tdma.hpp"
 #include "shoal/common/frames.hpp"
-#include "shoal/comms/tdma.hpp"
 
 namespace shoal::vehicle {
 namespace {

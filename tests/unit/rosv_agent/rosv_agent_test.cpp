@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "shoal/common/acoustic/random_stream.hpp"
+#include "shoal/common/acoustic/tdma.hpp"
 #include "shoal/common/acoustic_codec.hpp"
-#include "shoal/comms/random_stream.hpp"
-#include "shoal/comms/tdma.hpp"
 #include "test_support.hpp"
 
 namespace shoal::rosv {
@@ -61,7 +61,7 @@ class Gaussian {
   double uniform(double lo, double hi) { return lo + (hi - lo) * stream_.uniform(); }
 
  private:
-  comms::RandomStream stream_;
+  RandomStream stream_;
 };
 
 // What the sensors of a ROSV at p_W_rosv with heading ψ report, all fresh, without noise.

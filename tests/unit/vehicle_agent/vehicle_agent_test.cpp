@@ -7,8 +7,8 @@
 
 #include <random>
 
-#include "shoal/comms/nodes.hpp"
-#include "shoal/comms/tdma.hpp"
+#include "shoal/common/acoustic/nodes.hpp"
+#include "shoal/common/acoustic/tdma.hpp"
 #include "test_support.hpp"
 
 namespace shoal::vehicle {

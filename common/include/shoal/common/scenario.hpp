@@ -24,6 +24,9 @@
 #include <string_view>
 #include <vector>
 
+#include "shoal/common/acoustic/modem.hpp"
+#include "shoal/common/acoustic/nodes.hpp"
+
 namespace shoal {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
@@ -386,31 +389,6 @@ struct SensorsConfig {
 
 // ---- acoustic channel ---------------------------------------------------------------------
 
-enum class ModemProfile { kWhoiFsk80, kWhoiPsk490, kWhoiPsk5000, kNanomodem640, kIdeal };
-
-// A modem's figures (DESIGN.md, "Acoustic channel"). A profile gives all of them; the
-// scenario may override any one under comms.modem.
-struct ModemConfig {
-  // [bit/s] > 0
-  double bitrate_bps = 490.0;
-  // [s] probe + preamble before the data; >= 0
-  double preamble_s = 0.3;
-  // [byte] frame size; >= 1
-  int frame_bytes = 32;
-  // [1] frames per packet; >= 1
-  int max_frames = 6;
-  // packets padded to whole frames (WHOI) or not (Nanomodem)
-  bool fixed_frames = true;
-  // [byte] largest message; >= 1; <= frame_bytes·max_frames with fixed frames
-  int max_message_bytes = 192;
-  bool operator==(const ModemConfig&) const = default;
-};
-// The figures of a named profile. Provisional numbers from DESIGN.md and the WHOI rate table;
-// TODO(comms issue): pin each with its public source in docs/comms.md.
-ModemConfig modem_profile(ModemProfile profile);
-// preamble + 8·(fixed frames ? ⌈bytes/frame_bytes⌉·frame_bytes : bytes)/bitrate (DESIGN.md).
-double air_time_s(const ModemConfig& modem, int bytes);
-
 enum class LossModel { kBernoulli, kGilbertElliott, kSnr };
 
 struct GilbertElliottConfig {  // two-state burst loss, stepped once per frame
@@ -440,12 +418,6 @@ struct SnrLossConfig {
   double spreading_exponent = 1.5;
   bool operator==(const SnrLossConfig&) const = default;
 };
-
-// Node names on the channel: the ROSV is "rosv", vehicle i is "v<i>".
-inline constexpr std::string_view kRosvNode = "rosv";
-std::string vehicle_node(int index);
-std::optional<int> vehicle_index(std::string_view node);  // "v2" → 2; anything else → nullopt
-std::vector<std::string> node_names(int vehicle_count);   // rosv, v0, v1, ...
 
 struct TdmaSlot {
   // who transmits: a node name

@@ -48,27 +48,15 @@
 #include <string_view>
 #include <vector>
 
+#include "shoal/common/acoustic/modem_frame.hpp"
+#include "shoal/common/acoustic/nodes.hpp"
+#include "shoal/common/acoustic/random_stream.hpp"
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/comms/faults.hpp"
 #include "shoal/comms/loss_models.hpp"
-#include "shoal/comms/nodes.hpp"
-#include "shoal/comms/random_stream.hpp"
 
 namespace shoal::comms {
-
-// One acoustic frame as an agent hands it to its modem (the ModemFrame topic's content).
-struct ModemFrame {
-  // sender; < node count
-  NodeId src = 0;
-  // kBroadcast or a node: addressing only, every node in range hears the frame
-  NodeId dst = kBroadcast;
-  // the sender's counter, carried through unchanged
-  std::uint32_t seq = 0;
-  // 1 .. comms.modem.max_message_bytes bytes
-  std::vector<std::uint8_t> payload;
-  bool operator==(const ModemFrame&) const = default;
-};
 
 // [m] a node's position in W at t_k, from GroundTruth{k}.
 struct NodePosition {
@@ -84,15 +72,6 @@ struct ChannelInputs {
   std::vector<ModemFrame> frames;
   // fault commands received since tick k−1, applied in this order
   std::vector<FaultCommand> fault_commands;
-};
-
-struct Delivery {
-  ModemFrame frame;
-  // [s] when the frame went on air
-  double t_tx_s = 0.0;
-  // [s] when it was handed to the receiver: t_{k−1} < t_rx_s <= t_k
-  double t_rx_s = 0.0;
-  bool operator==(const Delivery&) const = default;
 };
 
 // The ModemDeliveries of one receiver at tick k (possibly none).

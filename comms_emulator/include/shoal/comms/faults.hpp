@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "shoal/common/acoustic/nodes.hpp"
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/scenario.hpp"
-#include "shoal/comms/nodes.hpp"
 
 namespace shoal::comms {
 

@@ -5,8 +5,8 @@
 // RandomStream::bernoulli draw and needs nothing here.
 #include <cstdint>
 
+#include "shoal/common/acoustic/random_stream.hpp"
 #include "shoal/common/scenario.hpp"
-#include "shoal/comms/random_stream.hpp"
 
 namespace shoal::comms {
 

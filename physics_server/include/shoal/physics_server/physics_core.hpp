@@ -17,7 +17,7 @@
 //     last tick); the commands go to the World, which integrates [t_k, t_{k+1}] in
 //     run.tick_s / run.substep_s substeps. After the last tick nothing is integrated.
 // The rows are the same, in the same order per file, whenever record_pending is called.
-// Producer ids: the ROSV is 0, vehicle index i is i + 1 (comms/nodes.hpp).
+// Producer ids: the ROSV is 0, vehicle index i is i + 1 (common/acoustic/nodes.hpp).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 

@@ -24,9 +24,9 @@
 #include <string_view>
 #include <vector>
 
+#include "shoal/common/acoustic/random_stream.hpp"
 #include "shoal/common/frames.hpp"
 #include "shoal/common/scenario.hpp"
-#include "shoal/comms/random_stream.hpp"
 
 namespace shoal::physics {
 
@@ -135,7 +135,7 @@ class SampledSensor {
  private:
   double period_ticks_;
   double dropout_;
-  comms::RandomStream stream_;
+  RandomStream stream_;
   bool sampled_ = false;
   std::uint64_t last_sample_k_ = 0;
 };

@@ -39,10 +39,10 @@
 #include <optional>
 #include <vector>
 
+#include "shoal/common/acoustic/modem_frame.hpp"
 #include "shoal/common/acoustic_codec.hpp"
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/scenario.hpp"
-#include "shoal/comms/acoustic_channel.hpp"
 #include "shoal/rosv/track.hpp"
 
 namespace shoal::rosv {
@@ -51,7 +51,7 @@ namespace shoal::rosv {
 // (rosv.max_yaw_rate_dps); scenario.hpp has none yet.
 inline constexpr double kMaxYawRate_rps = 10.0 * 3.14159265358979323846 / 180.0;
 
-// The ROSV's channel node id (comms/nodes.hpp: the ROSV is 0).
+// The ROSV's channel node id (common/acoustic/nodes.hpp: the ROSV is 0).
 inline constexpr comms::NodeId kRosvNodeId = 0;
 
 // What the ROSV's sensors gave at t_k (the RosvSensors topic without k and t: t_k = k·tick_s).

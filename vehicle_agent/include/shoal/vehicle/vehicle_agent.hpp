@@ -25,7 +25,7 @@
 #include <optional>
 #include <vector>
 
-#include "shoal/comms/acoustic_channel.hpp"
+#include "shoal/common/acoustic/modem_frame.hpp"
 #include "shoal/common/acoustic_codec.hpp"
 #include "shoal/common/arm_kinematics.hpp"
 #include "shoal/common/lockstep.hpp"

@@ -1,11 +1,11 @@
 #pragma once
 // The ROSV agent's DDS samples ↔ its core's plain structs: RosvSensors in (ModemDeliveries in
-// through comms/modem_messages.hpp), AgentOutput out. Only the types generated from
+// through common/modem_messages.hpp), AgentOutput out. Only the types generated from
 // idl/shoal.idl; no DDS entity is touched.
 #include <vector>
 
 #include "shoal/common/dds.hpp"
-#include "shoal/comms/modem_messages.hpp"
+#include "shoal/common/modem_messages.hpp"
 #include "shoal/rosv/rosv_agent.hpp"
 
 namespace shoal::rosv {

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "shoal/common/dds.hpp"
-#include "shoal/comms/modem_messages.hpp"
+#include "shoal/common/modem_messages.hpp"
 #include "shoal/vehicle/vehicle_agent.hpp"
 
 namespace shoal::vehicle {

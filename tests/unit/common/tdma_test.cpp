@@ -1,18 +1,19 @@
 // The TDMA helpers the agents use with the scenario's comms.schedule: whose slot it is, and
 // whether and when a node may start a transmission so that it is heard before its slot ends.
-#include "shoal/comms/tdma.hpp"
+#include "shoal/common/acoustic/tdma.hpp"
 
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "channel_harness.hpp"
+#include "shoal/common/scenario.hpp"
 #include "test_support.hpp"
 
 namespace shoal::comms {
 namespace {
 
-using test::scenario;
+// The default swarm (ROSV + 4 vehicles) with `yaml` on top.
+Scenario scenario(const std::string& yaml) { return load_scenario_from_string(yaml, "scenario.yaml"); }
 
 class TdmaTest : public shoal::test::ShoalTest {};
 

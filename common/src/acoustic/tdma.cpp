@@ -1,4 +1,4 @@
-#include "shoal/comms/tdma.hpp"
+#include "shoal/common/acoustic/tdma.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
-#include "shoal/comms/random_stream.hpp"
+#include "shoal/common/acoustic/random_stream.hpp"
 
-namespace shoal::comms {
+namespace shoal {
 namespace {
 
 std::uint64_t splitmix64(std::uint64_t& state) {
@@ -49,4 +49,4 @@ std::uint64_t RandomStream::next() {
   return result;
 }
 
-}  // namespace shoal::comms
+}  // namespace shoal

@@ -1,4 +1,4 @@
-#include "shoal/comms/modem_messages.hpp"
+#include "shoal/common/modem_messages.hpp"
 
 #include <span>
 #include <utility>

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "shoal/common/acoustic/modem_frame.hpp"
 #include "shoal/common/dds.hpp"
-#include "shoal/comms/acoustic_channel.hpp"
 
 namespace shoal::comms {
 

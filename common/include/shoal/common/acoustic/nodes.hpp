@@ -5,8 +5,19 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "shoal/common/lockstep.hpp"
+
+namespace shoal {
+
+// Node names on the channel: the ROSV is "rosv", vehicle i is "v<i>".
+inline constexpr std::string_view kRosvNode = "rosv";
+std::string vehicle_node(int index);
+std::optional<int> vehicle_index(std::string_view node);  // "v2" → 2; anything else → nullopt
+std::vector<std::string> node_names(int vehicle_count);   // rosv, v0, v1, ...
+
+}  // namespace shoal
 
 namespace shoal::comms {
 

@@ -1,6 +1,6 @@
-// The channel's random streams: derived from (seed, component, purpose), reproducible on every
+// The random streams (the channel's losses, physics' sensor noise): derived from (seed, component, purpose), reproducible on every
 // build, distinct for distinct names, uniform in [0, 1).
-#include "shoal/comms/random_stream.hpp"
+#include "shoal/common/acoustic/random_stream.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 
 #include "test_support.hpp"
 
-namespace shoal::comms {
+namespace shoal {
 namespace {
 
 class RandomStreamTest : public shoal::test::ShoalTest {};
@@ -57,4 +57,4 @@ TEST_F(RandomStreamTest, UniformIsInTheUnitIntervalWithTheRightMean) {
 }
 
 }  // namespace
-}  // namespace shoal::comms
+}  // namespace shoal

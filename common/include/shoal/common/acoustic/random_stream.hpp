@@ -1,7 +1,8 @@
 #pragma once
-// The channel's random streams (DESIGN.md, "Time and the lockstep protocol": every random
-// stream is derived from (scenario seed, component, sensor)). One stream per purpose, e.g.
-// (seed, "comms", "loss/rosv->v0") for the losses on one directed link, created once and
+// The random streams of every component (DESIGN.md, "Time and the lockstep protocol": every
+// random stream is derived from (scenario seed, component, sensor)): the channel's losses,
+// physics' sensor noise. One stream per purpose, e.g. (seed, "comms", "loss/rosv->v0") for
+// the losses on one directed link, created once and
 // drawn from in order: never re-seeded per packet (DESIGN.md, "Known mistakes ... an RNG
 // re-seeded for every packet").
 //
@@ -12,7 +13,7 @@
 #include <cstdint>
 #include <string_view>
 
-namespace shoal::comms {
+namespace shoal {
 
 // A 64-bit seed from (scenario seed, component, purpose): FNV-1a over the two names, mixed
 // with the seed through SplitMix64. Distinct names give unrelated streams.
@@ -35,4 +36,4 @@ class RandomStream {
   std::array<std::uint64_t, 4> s_{};
 };
 
-}  // namespace shoal::comms
+}  // namespace shoal
