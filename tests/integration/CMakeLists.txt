@@ -47,6 +47,23 @@ if(TARGET shoal_rosv_agent_process)
   shoal_integration_test(rosv_process 300 integration_rosv_process_test)
 endif()
 
+# Minutes of simulation without DDS (issue 13: minute-long tests are integration, not unit):
+# the 300 s carry under the physics' test controller (welds, track, energy) and its substep
+# convergence (two 300 s tracks that must agree, of an object that must have moved).
+if(TARGET shoal_test_controller)
+  foreach(name world_carry world_carry_convergence)
+    add_executable(integration_${name}_test ${name}_test.cpp)
+    target_link_libraries(integration_${name}_test PRIVATE shoal_test_controller shoal_test_support GTest::gtest_main)
+    shoal_integration_test(${name} 300 integration_${name}_test)
+  endforeach()
+endif()
+# Four 60 s closed-loop carries through the in-process engine (every core, no DDS).
+if(TARGET shoal_deploy_lib)
+  add_executable(integration_closed_loop_carry_test closed_loop_carry_test.cpp)
+  target_link_libraries(integration_closed_loop_carry_test PRIVATE shoal_deploy_lib shoal_test_support GTest::gtest_main)
+  shoal_integration_test(closed_loop_carry 300 integration_closed_loop_carry_test)
+endif()
+
 # Missions end to end through `shoal run` (issue 6), bash + /usr/bin/python3; each test has its
 # own temp runs dir, bounds every run's wall time below its ctest timeout and leaves no process.
 set(mission_args ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})

@@ -45,6 +45,12 @@ assert ticks == last_k + 1 and len(rows) == 6 * ticks, "truth.csv is not one row
 for name in ("commands.csv", "estimates.csv", "comms.csv"):
     with open(f"{run}/{name}") as f:
         assert sum(1 for _ in f) > 1, f"{name} has no rows"
+# Identical records of a swarm that never moved would prove little: the object must have gone
+# along the track (20 s at up to 0.15 m/s, less the start from rest).
+obj = [r for r in rows if r["body"] == "object"]
+moved_m = float(obj[-1]["x"]) - float(obj[0]["x"])
+print(f"reference: the object moved {moved_m:.2f} m north")
+assert moved_m > 1.0, f"the object moved only {moved_m:.3f} m north in 20 s"
 EOF
 
 status=0

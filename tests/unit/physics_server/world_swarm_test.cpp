@@ -82,7 +82,7 @@ TEST_F(WorldSwarmTest, UnpoweredWeldedSwarmNeverGainsEnergy) {
 // The substep is a lever (DESIGN.md, "Bullet notes"): the unpowered, sinking swarm's object
 // track at the default substep stays within 5 mm of the track at a quarter of it over 20 s
 // (measured at 5 ms: 0.76 mm). The test, over the 300 s carry, is
-// world_carry_convergence_test.
+// integration.world_carry_convergence.
 TEST_F(WorldSwarmTest, ObjectTrackConvergesWithTheSubstep) {
   auto object_track = [](double substep_s) {
     const Scenario scenario = load_scenario_from_string(
@@ -103,8 +103,11 @@ TEST_F(WorldSwarmTest, ObjectTrackConvergesWithTheSubstep) {
   for (std::size_t k = 0; k < coarse.size(); ++k) {
     worst_m = std::max(worst_m, (coarse[k] - fine[k]).norm());
   }
-  std::printf("object track, %.4g s against %.4g s over 20 s: largest gap %.3g m\n", substep_s,
-              substep_s / 4.0, worst_m);
+  // Two tracks of an object at rest would agree trivially: it must have sunk (measured: 1.57 m).
+  const double moved_m = (coarse.back() - coarse.front()).norm();
+  std::printf("object track, %.4g s against %.4g s over 20 s: largest gap %.3g m, object moved %.3g m\n",
+              substep_s, substep_s / 4.0, worst_m, moved_m);
+  EXPECT_GT(moved_m, 0.5);
   EXPECT_LT(worst_m, 5e-3);
 }
 

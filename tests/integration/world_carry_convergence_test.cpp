@@ -46,8 +46,11 @@ TEST_F(WorldCarryConvergenceTest, CarriedObjectTrackConvergesWithTheSubstep) {
     ASSERT_TRUE(coarse[k].allFinite() && fine[k].allFinite()) << "tick " << k;
     worst_m = std::max(worst_m, (coarse[k] - fine[k]).norm());
   }
-  std::printf("carried object track, %.4g s against %.4g s over 300 s: largest gap %.3g m\n",
-              substep_s, substep_s / 4.0, worst_m);
+  // Two tracks of an object that stayed put would agree trivially: it must have been carried.
+  const double moved_m = (coarse.back() - coarse.front()).head<2>().norm();
+  std::printf("carried object track, %.4g s against %.4g s over 300 s: largest gap %.3g m, object moved %.1f m\n",
+              substep_s, substep_s / 4.0, worst_m, moved_m);
+  EXPECT_GT(moved_m, 20.0);
   EXPECT_LT(worst_m, 0.01);
 }
 
