@@ -1,0 +1,76 @@
+#pragma once
+// The DDS entities of an agent shell (shoal-vehicle, shoal-rosv), in both modes.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "shoal/common/dds.hpp"
+#include "shoal/common/lockstep_dds/barrier.hpp"
+#include "shoal/common/lockstep_dds/start_gate.hpp"
+
+namespace shoal::lockstep {
+
+// Every DDS entity of an agent's shell (the ROSV's with RosvSensors, a vehicle's with
+// SensorFrame): its sensors and its deliveries (both in its receiver partition) in, its
+// AgentOutput out; in realtime the clock too (Tick, for its wall epoch), in lockstep its
+// ModemTransmission out instead. In lockstep an agent reads no Tick (its sensor sample carries
+// `last`) and the channel reads no AgentOutput (only the ModemTransmissions GroundTruth names):
+// a reader that is not needed would still be sent every sample.
+template <class Sensor>
+struct AgentLinks {
+  AgentLinks(std::uint32_t domain_id, const std::string& name, ProducerId self, bool realtime)
+      : participant(domain_id, name),
+        tick_topic(participant),
+        sensor_topic(participant),
+        delivery_topic(participant),
+        output_topic(participant),
+        ticks(realtime ? std::optional<dds::Reader<shoal_msg_Tick>>(std::in_place, participant, tick_topic,
+                                                                     dds::Qos::lockstep())
+                       : std::nullopt),
+        sensors(participant, sensor_topic, dds::Qos::lockstep(), receiver_partition(self)),
+        deliveries(participant, delivery_topic, dds::Qos::lockstep(), receiver_partition(self)),
+        outputs(participant, output_topic, dds::Qos::lockstep()),
+        transmission_topic(participant),
+        transmissions(realtime ? std::nullopt
+                               : std::optional<dds::Writer<shoal_msg_ModemTransmission>>(
+                                     std::in_place, participant, transmission_topic, dds::Qos::lockstep())) {}
+
+  // Step 0: what the agent's endpoints must match before it says Ready — one writer of Tick
+  // (realtime), of its sensors and of its deliveries; AgentOutput read by physics (and in
+  // realtime by the channel), ModemTransmission (lockstep) by the channel.
+  void expect(StartGate& gate) const {
+    if (ticks) gate.expect(*ticks, 1);
+    gate.expect(sensors, 1);
+    gate.expect(deliveries, 1);
+    gate.expect(outputs, ticks ? 2 : 1);
+    if (transmissions) gate.expect(*transmissions, 1);
+  }
+
+  // Step 3: tick k's AgentOutput, after its frames as a ModemTransmission when there are any
+  // (lockstep), so the channel has them by the time physics names the agent in GroundTruth.
+  void write(const shoal_msg_AgentOutput& output) const {
+    if (transmissions && output.frames._length > 0) {
+      shoal_msg_ModemTransmission transmission{};
+      transmission.src = output.id;
+      transmission.k = output.k;
+      transmission.frames = output.frames;  // points at the output's frames, owns nothing
+      transmission.frames._release = false;
+      transmissions->write(transmission);
+    }
+    outputs.write(output);
+  }
+
+  dds::Participant participant;
+  dds::Topic<shoal_msg_Tick> tick_topic;
+  dds::Topic<Sensor> sensor_topic;
+  dds::Topic<shoal_msg_ModemDeliveries> delivery_topic;
+  dds::Topic<shoal_msg_AgentOutput> output_topic;
+  std::optional<dds::Reader<shoal_msg_Tick>> ticks;  // realtime only
+  dds::Reader<Sensor> sensors;
+  dds::Reader<shoal_msg_ModemDeliveries> deliveries;
+  dds::Writer<shoal_msg_AgentOutput> outputs;
+  dds::Topic<shoal_msg_ModemTransmission> transmission_topic;
+  std::optional<dds::Writer<shoal_msg_ModemTransmission>> transmissions;  // lockstep only
+};
+
+}  // namespace shoal::lockstep

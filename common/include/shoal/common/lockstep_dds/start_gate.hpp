@@ -1,0 +1,52 @@
+#pragma once
+// Step 0 of the lockstep protocol (DESIGN.md): the Ready start gate.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "shoal/common/dds.hpp"
+#include "shoal/common/lockstep_dds/barrier.hpp"
+
+namespace shoal::lockstep {
+
+// Step 0: a process says Ready once its endpoints have matched what the scenario implies;
+// physics (the leader) starts tick 0 when every Ready is in.
+class StartGate {
+ public:
+  StartGate(const dds::Participant& participant, std::string process, ProducerId producer, std::string role);
+
+  template <class T>
+  void expect(const dds::Writer<T>& writer, uint32_t readers) {
+    endpoints_.push_back({dds::TopicTraits<T>::name, writer.get(), true, readers});
+  }
+  template <class T>
+  void expect(const dds::Reader<T>& reader, uint32_t writers) {
+    endpoints_.push_back({dds::TopicTraits<T>::name, reader.get(), false, writers});
+  }
+
+  // Waits until every expected endpoint has matched, then publishes Ready.
+  void announce_ready(std::chrono::nanoseconds timeout);
+  // Waits until every named process has published Ready; returns process -> producer id.
+  std::map<std::string, ProducerId> wait_for(const std::vector<std::string>& processes,
+                                             std::chrono::nanoseconds timeout);
+
+ private:
+  struct Endpoint {
+    std::string topic;
+    dds_entity_t entity;
+    bool is_writer;
+    uint32_t expected;
+  };
+  dds_entity_t participant_;
+  dds::Topic<shoal_msg_Ready> topic_;
+  dds::Writer<shoal_msg_Ready> writer_;
+  dds::Reader<shoal_msg_Ready> reader_;
+  std::string process_;
+  ProducerId producer_;
+  std::string role_;
+  std::vector<Endpoint> endpoints_;
+  std::map<std::string, ProducerId> seen_;
+};
+
+}  // namespace shoal::lockstep
