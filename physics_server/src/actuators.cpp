@@ -1,5 +1,7 @@
 #include "shoal/physics_server/actuators.hpp"
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -7,6 +9,16 @@
 #include <string>
 
 namespace shoal::physics {
+namespace {
+
+// A joint past its limit meets a mechanical end stop: a stiff spring-damper towards the limit,
+// added to the drive's gains on that joint (the stiff drive's figures, so an end stop holds as
+// the rigid arm does). The drives alone keep only their references inside the limits; with the
+// compliant task a pushed arm could otherwise turn through them.
+constexpr double kEndStopStiffness_nm_per_rad = 2000.0;
+constexpr double kEndStopDamping_nms_per_rad = 100.0;
+
+}  // namespace
 
 ThrusterBank::ThrusterBank(const ThrustersConfig& thrusters)
     : H_(thruster_matrix(thrusters.layout)),
@@ -28,7 +40,7 @@ void ThrusterBank::advance(double h_s) {
   thrusts_ += blend * (command_ - thrusts_);
 }
 
-JointImpedance::JointImpedance(const ArmConfig& arm, const Vector7d& q0_rad)
+JointDrives::JointDrives(const ArmConfig& arm, const Vector7d& q0_rad)
     : stiffness_(joint_drive_gains(arm).stiffness_nm_per_rad),
       damping_(joint_drive_gains(arm).damping_nms_per_rad),
       max_torque_(arm.max_joint_torque_nm),
@@ -37,14 +49,14 @@ JointImpedance::JointImpedance(const ArmConfig& arm, const Vector7d& q0_rad)
       upper_(arm.joint_upper_deg * std::numbers::pi / 180.0),
       q_ref_(q0_rad) {}
 
-void JointImpedance::command(const Vector7d& qdot_radps) {
+void JointDrives::command(const Vector7d& qdot_radps) {
   if (!qdot_radps.allFinite()) {
-    throw std::invalid_argument("JointImpedance::command: non-finite joint velocity");
+    throw std::invalid_argument("JointDrives::command: non-finite joint velocity");
   }
   qdot_ref_ = qdot_radps.cwiseMax(-max_speed_).cwiseMin(max_speed_);
 }
 
-void JointImpedance::advance(double h_s) {
+void JointDrives::advance(double h_s) {
   const Vector7d next = q_ref_ + qdot_ref_ * h_s;
   for (int j = 0; j < 7; ++j) {
     // A reference reaching a limit stops there; one already outside may only come back.
@@ -58,17 +70,23 @@ void JointImpedance::advance(double h_s) {
   }
 }
 
-Vector7d JointImpedance::torques(const Vector7d& q, const Vector7d& qdot, const Vector7d& inertia,
-                                 const Vector7d& external_load, double h_s) const {
-  Vector7d tau;
+Vector7d JointDrives::torques(const Vector7d& q, const Vector7d& qdot, const Matrix7d& A,
+                              const Vector7d& external_load, double h_s) const {
+  const double K = stiffness_;
+  const double D = damping_;
+  const double h = h_s;
+  Vector7d explicit_tau = K * (q_ref_ - q - h * qdot) + D * (qdot_ref_ - qdot);
+  Vector7d c = Vector7d::Constant(K * h * h + D * h);
   for (int j = 0; j < 7; ++j) {
-    const double explicit_tau =
-        stiffness_ * (q_ref_[j] - q[j] - h_s * qdot[j]) + damping_ * (qdot_ref_[j] - qdot[j]);
-    const double c_over_I = (stiffness_ * h_s * h_s + damping_ * h_s) / inertia[j];
-    const double implicit_tau = (explicit_tau - c_over_I * external_load[j]) / (1.0 + c_over_I);
-    tau[j] = std::clamp(implicit_tau, -max_torque_, max_torque_);
+    const double q_lim = std::clamp(q[j], lower_[j], upper_[j]);
+    if (q_lim == q[j]) continue;
+    explicit_tau[j] += kEndStopStiffness_nm_per_rad * (q_lim - q[j] - h * qdot[j]) -
+                       kEndStopDamping_nms_per_rad * qdot[j];
+    c[j] += kEndStopStiffness_nm_per_rad * h * h + kEndStopDamping_nms_per_rad * h;
   }
-  return tau;
+  const Matrix7d lhs = Matrix7d::Identity() + c.asDiagonal() * A;
+  const Vector7d tau = lhs.partialPivLu().solve(explicit_tau - c.asDiagonal() * (A * external_load));
+  return tau.cwiseMax(-max_torque_).cwiseMin(max_torque_);
 }
 
 }  // namespace shoal::physics

@@ -97,46 +97,6 @@ class PairFilter : public btOverlapFilterCallback {
   std::set<const btCollisionObject*> grippers;
 };
 
-// A joint past its limit meets a mechanical end stop: a stiff spring-damper towards the limit,
-// added to the drive's gains on that joint (the stiff drive's figures, so an end stop holds as
-// the rigid arm does). The drives alone keep only their references inside the limits; with the
-// compliant task a pushed arm could otherwise turn through them.
-constexpr double kEndStopStiffness_nm_per_rad = 2000.0;
-constexpr double kEndStopDamping_nms_per_rad = 100.0;
-
-// The torques of one arm's joint drives and end stops, implicit over the coming step h for the
-// whole arm at once. The drive law is JointImpedance's (τ = K(q_ref − q) + D(q̇_ref − q̇), limited
-// to ±max torque, static stiffness K), which evaluates it one joint at a time with a scalar
-// inertia; here the joints are coupled through A [rad/(N·m·s²)], the joint block of the arm's
-// inverse mass matrix, and τ_ext [N·m], the distal links' known loads. Joint j past a limit q_lim
-// adds K_s(q_lim − q) − D_s q̇. With q̇' = q̇ + h·A·(τ + τ_ext) and every spring evaluated at
-// q + h·q̇', every damper at q̇':
-//   (𝟙 + C·A)·τ = τ_explicit − C·A·τ_ext,   C = diag(K_j·h² + D_j·h),
-// (𝟙 the 7×7 identity; K_j, D_j the joint's drive gains plus its end stop's when engaged), which
-// for a diagonal A = 1/I and no end stop is JointImpedance::torques. One joint at a time, the
-// drives of the nearly collinear joints 1, 3, 5, 7 pushed each other: at a 5 ms substep the
-// unpowered welded swarm gained up to 0.7 mJ in a step (0.05 J over 20 s); coupled, it never
-// gains.
-Vector7d coupled_drive_torques(const ArmConfig& arm, const JointImpedance& drive,
-                               const Vector7d& q, const Vector7d& qdot, const Matrix7d& A,
-                               const Vector7d& load, double h) {
-  const double K = drive.stiffness();
-  const double D = drive.damping();
-  Vector7d explicit_tau =
-      K * (drive.reference() - q - h * qdot) + D * (drive.reference_rate() - qdot);
-  Vector7d c = Vector7d::Constant(K * h * h + D * h);
-  for (int j = 0; j < 7; ++j) {
-    const double q_lim = std::clamp(q[j], drive.lower_limits()[j], drive.upper_limits()[j]);
-    if (q_lim == q[j]) continue;
-    explicit_tau[j] += kEndStopStiffness_nm_per_rad * (q_lim - q[j] - h * qdot[j]) -
-                       kEndStopDamping_nms_per_rad * qdot[j];
-    c[j] += kEndStopStiffness_nm_per_rad * h * h + kEndStopDamping_nms_per_rad * h;
-  }
-  const Matrix7d lhs = Matrix7d::Identity() + c.asDiagonal() * A;
-  const Vector7d tau = lhs.partialPivLu().solve(explicit_tau - c.asDiagonal() * (A * load));
-  return tau.cwiseMax(-arm.max_joint_torque_nm).cwiseMin(arm.max_joint_torque_nm);
-}
-
 // Without the object: vehicle i at G_d(0) + (0, 3i, 0), level, heading along the track.
 Eigen::Isometry3d default_vehicle_pose(const Scenario& scenario, int i) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -162,7 +122,7 @@ struct World::Impl {
   struct Vehicle {
     std::unique_ptr<btMultiBody> mb;
     ThrusterBank thrusters;
-    JointImpedance joints;
+    JointDrives joints;
     VehicleTrim trim;
     std::array<Eigen::Isometry3d, kArmJoints> X_C_L;  // DH frame in each link's Bullet frame
     std::array<double, kArmJoints> bullet_mass{};
@@ -338,7 +298,7 @@ void World::Impl::build_vehicle(int i, const Vector7d& q0, const Eigen::Isometry
                                                 to_bt(Eigen::Vector3d(hull.inertia_C * inertia_factor)),
                                                 false, false),
             .thrusters = ThrusterBank(cfg.thrusters),
-            .joints = JointImpedance(cfg.arm, q0),
+            .joints = JointDrives(cfg.arm, q0),
             .trim = trim_vehicle(cfg, scenario.ocean, q0),
             .X_C_L = {},
             .bullet_mass = {},
@@ -657,8 +617,7 @@ void World::step() {
       qdot[j] = mb.getJointVel(j);
     }
     w.joint_inertia_and_load(v, X_W_C, hydro, inverse_inertia, load);
-    const Vector7d tau = coupled_drive_torques(w.scenario.vehicles.arm, v.joints, q, qdot,
-                                               inverse_inertia, load, w.h);
+    const Vector7d tau = v.joints.torques(q, qdot, inverse_inertia, load, w.h);
     for (int j = 0; j < kArmJoints; ++j) mb.addJointTorque(j, tau[j]);
   }
   if (w.object) {
@@ -730,7 +689,7 @@ void World::set_joint_positions(int vehicle, const Vector7d& q) {
     v.mb->setJointPos(j, q[j]);
     v.mb->setJointVel(j, 0.0);
   }
-  v.joints = JointImpedance(impl_->scenario.vehicles.arm, q);
+  v.joints = JointDrives(impl_->scenario.vehicles.arm, q);
   impl_->refresh_colliders(v.mb.get());
 }
 

@@ -36,23 +36,24 @@ TEST_F(ActuatorsHydrodynamicsTest, JointDriveKeepsItsStaticStiffnessAndLimits) {
   for (const ArmTask task : {ArmTask::kCompliant, ArmTask::kRigid}) {
     arm.task = task;
     const double K = task == ArmTask::kCompliant ? arm.compliant_stiffness_nm_per_rad : arm.joint_stiffness_nm_per_rad;
-    const JointImpedance drive(arm, Vector7d::Zero());
+    const JointDrives drive(arm, Vector7d::Zero());
     EXPECT_EQ(drive.stiffness(), K);
     const Vector7d q = Vector7d::Constant(-0.01);
     const Vector7d load = Vector7d::Constant(-K * 0.01);
-    const Vector7d tau = drive.torques(q, Vector7d::Zero(), Vector7d::Constant(0.05), load, 0.002);
+    const Matrix7d A = Matrix7d::Identity() / 0.05;  // uncoupled joints of 0.05 kg·m² each
+    const Vector7d tau = drive.torques(q, Vector7d::Zero(), A, load, 0.002);
     EXPECT_TRUE(tau.isApprox(-load, 1e-12)) << to_string(task);
   }
   arm.task = ArmTask::kRigid;
-  JointImpedance drive(arm, Vector7d::Zero());
+  JointDrives drive(arm, Vector7d::Zero());
   // Commanded speeds are clipped, references stop at the joint limits.
   drive.command(Vector7d::Constant(10.0));
   for (int s = 0; s < 10000; ++s) drive.advance(0.002);
   EXPECT_NEAR(drive.reference_rate()[0], arm.max_joint_speed_dps * std::numbers::pi / 180.0, 1e-12);
   EXPECT_NEAR(drive.reference()[0], arm.joint_upper_deg[0] * std::numbers::pi / 180.0, 1e-12);
   // The torque limit.
-  const Vector7d far = drive.torques(Vector7d::Zero(), Vector7d::Zero(), Vector7d::Constant(1.0),
-                                     Vector7d::Zero(), 0.002);
+  const Vector7d far =
+      drive.torques(Vector7d::Zero(), Vector7d::Zero(), Matrix7d::Identity(), Vector7d::Zero(), 0.002);
   EXPECT_NEAR(far.maxCoeff(), arm.max_joint_torque_nm, 1e-12);
 }
 

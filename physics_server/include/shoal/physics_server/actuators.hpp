@@ -1,9 +1,11 @@
 #pragma once
 // The vehicle's actuators, pure Eigen: thrusters (τ = H·S with per-thruster saturation and a
 // first-order lag) and the arm's joint drives (joint impedance: commanded joint velocities
-// integrated to a reference, PD towards it with a torque limit).
+// integrated to a reference, PD towards it with a torque limit, end stops at the joint limits,
+// evaluated implicitly for the whole arm at once).
 #include <Eigen/Core>
 
+#include "shoal/common/arm_kinematics.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/common/thruster_allocation.hpp"
 
@@ -33,27 +35,33 @@ class ThrusterBank {
   Eigen::VectorXd thrusts_;
 };
 
-// The seven joint drives of one arm.
-class JointImpedance {
+// The seven joint drives of one arm, with the mechanical end stops at its joint limits.
+class JointDrives {
  public:
   // From the arm's gains (joint_drive_gains: the task's), torque and speed limits and joint
   // limits; q_ref starts at q0 [rad].
-  JointImpedance(const ArmConfig& arm, const Vector7d& q0_rad);
+  JointDrives(const ArmConfig& arm, const Vector7d& q0_rad);
 
   // [rad/s] the commanded joint velocities, clipped at ±max_joint_speed here. Throws
   // std::invalid_argument on a non-finite value.
   void command(const Vector7d& qdot_radps);
   // Integrates the reference over h [s]: q_ref += q̇_cmd·h, held inside the joint limits.
   void advance(double h_s);
-  // [N·m] the drive torques τ = K(q_ref − q) + D(q̇_ref − q̇), limited to ±max torque,
-  // evaluated implicitly over the coming step h (one joint at a time: inertia I [kg·m²] about
-  // its axis, the known external joint load τ_ext [N·m] — weight, buoyancy and drag of the
-  // distal links — acting alongside), so that a stiff drive on a light link stays stable at the
-  // physics substep while its static stiffness stays K:
-  //   τ = [K(q_ref − q − h·q̇) + D(q̇_ref − q̇) − c/I·τ_ext] / (1 + c/I),  c = K·h² + D·h.
-  // An I below the true effective inertia damps more than the continuous PD would.
-  Vector7d torques(const Vector7d& q, const Vector7d& qdot, const Vector7d& inertia,
-                   const Vector7d& external_load, double h_s) const;
+  // [N·m] the torques of the drives and end stops, implicit over the coming step h [s] for the
+  // whole arm at once. The drive law is τ = K(q_ref − q) + D(q̇_ref − q̇), limited to ±max
+  // torque (static stiffness K); joint j past a limit q_lim adds an end stop's
+  // K_s(q_lim − q) − D_s q̇. The joints are coupled through A [rad/(N·m·s²)], the joint block of
+  // the arm's inverse mass matrix, and τ_ext [N·m], the distal links' known loads (weight,
+  // buoyancy, drag). With q̇' = q̇ + h·A·(τ + τ_ext), every spring evaluated at q + h·q̇' and
+  // every damper at q̇':
+  //   (𝟙 + C·A)·τ = τ_explicit − C·A·τ_ext,   C = diag(K_j·h² + D_j·h)
+  // (K_j, D_j the drive's gains plus the end stop's where engaged). So a stiff drive on a light
+  // link stays stable at the physics substep. Evaluated one joint at a time (a diagonal A), the
+  // drives of the nearly collinear joints 1, 3, 5, 7 pushed each other: at a 5 ms substep the
+  // unpowered welded swarm gained up to 0.7 mJ in a step (0.05 J over 20 s); coupled, it never
+  // gains.
+  Vector7d torques(const Vector7d& q, const Vector7d& qdot, const Matrix7d& A, const Vector7d& external_load,
+                   double h_s) const;
   double stiffness() const { return stiffness_; }
   double damping() const { return damping_; }
   const Vector7d& lower_limits() const { return lower_; }
