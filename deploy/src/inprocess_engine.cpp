@@ -19,33 +19,6 @@ using lockstep::TickIndex;
 
 }  // namespace
 
-vehicle::VehicleSensors to_vehicle_sensors(const physics::VehicleMeasurements& m) {
-  vehicle::VehicleSensors s;
-  s.imu_fresh = m.imu_fresh;
-  s.rpy_W_V = m.rpy_W_V;
-  s.w_V = m.w_V;
-  s.dvl_fresh = m.dvl_fresh;
-  s.v_V = m.v_V;
-  s.depth_fresh = m.depth_fresh;
-  s.depth_m = m.depth_m;
-  s.joints_fresh = m.joints_fresh;
-  s.q = m.q;
-  s.obstacle_fresh = m.obstacle_fresh;
-  s.p_V_obs = m.p_V_obs;
-  return s;
-}
-
-rosv::RosvSensorSample to_rosv_sensors(const physics::RosvMeasurements& m) {
-  rosv::RosvSensorSample s;
-  s.gps_fresh = m.gps_fresh;
-  s.p_W_gps = m.p_W_gps;
-  s.heading_fresh = m.heading_fresh;
-  s.heading_rad = m.heading_rad;
-  s.usbl_fresh = m.usbl_fresh;
-  s.p_R_ref = m.p_R_ref;
-  return s;
-}
-
 physics::AgentReport to_report(ProducerId id, const vehicle::VehicleOutputs& out) {
   physics::AgentReport r;
   r.id = id;
@@ -148,14 +121,14 @@ InprocessResult run_inprocess(const Scenario& scenario, const InprocessOptions& 
     // 3. the agents, in producer order
     reports.clear();
     rosv::RosvInputs rosv_inputs;
-    rosv_inputs.sensors = to_rosv_sensors(tick.rosv);
+    rosv_inputs.sensors = tick.rosv;
     rosv_inputs.deliveries = std::move(deliveries[rosv::kRosvNodeId]);
     const rosv::RosvOutputs rosv_out = rosv_agent.step(k, rosv_inputs);
     reports.push_back(to_report(rosv_out));
     frames_of_last_tick.insert(frames_of_last_tick.end(), rosv_out.frames.begin(), rosv_out.frames.end());
     for (int i = 0; i < scenario.vehicles.count; ++i) {
       vehicle::VehicleInputs inputs;
-      inputs.sensors = to_vehicle_sensors(tick.vehicles[static_cast<std::size_t>(i)]);
+      inputs.sensors = tick.vehicles[static_cast<std::size_t>(i)];
       inputs.deliveries = std::move(deliveries[static_cast<std::size_t>(i + 1)]);
       const vehicle::VehicleOutputs out = vehicles[static_cast<std::size_t>(i)].step(k, inputs);
       reports.push_back(to_report(static_cast<ProducerId>(i + 1), out));

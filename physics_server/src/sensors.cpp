@@ -113,7 +113,7 @@ VehicleSensorModel::VehicleSensorModel(const Scenario& scenario, int vehicle)
       obstacle_(make_sensor(scenario, config_.obstacle.rate_hz, config_.obstacle.dropout,
                             "obstacle", vehicle_node(vehicle))) {}
 
-const VehicleMeasurements& VehicleSensorModel::sample(std::uint64_t k, const VehicleTruth& truth,
+const VehicleSensorFrame& VehicleSensorModel::sample(std::uint64_t k, const VehicleTruth& truth,
                                                       std::span<const Obstacle> obstacles) {
   const ImuConfig& imu = config_.imu;
   out_.imu_fresh = imu_.fresh_at(k);
@@ -160,7 +160,7 @@ RosvSensorModel::RosvSensorModel(const Scenario& scenario)
                            kRosvNode)),
       usbl_(make_sensor(scenario, config_.usbl.rate_hz, config_.usbl.dropout, "usbl", kRosvNode)) {}
 
-const RosvMeasurements& RosvSensorModel::sample(std::uint64_t k, const RosvTruth& truth) {
+const RosvSensorFrame& RosvSensorModel::sample(std::uint64_t k, const RosvTruth& truth) {
   out_.gps_fresh = gps_.fresh_at(k);
   if (out_.gps_fresh) {
     const Eigen::Vector2d p_NE =

@@ -81,7 +81,7 @@ void RosvAgent::dead_reckon(double t_s) {
   heading_rad_ = wrap_angle(heading_rad_ + yaw_rate_cmd_rps_ * dt_s);
 }
 
-void RosvAgent::take_sensors(double t_s, const RosvSensorSample& sensors, RosvDiagnostics& diag) {
+void RosvAgent::take_sensors(double t_s, const RosvSensorFrame& sensors, RosvDiagnostics& diag) {
   if (sensors.gps_fresh &&
       accept(sensors.p_W_gps.head<2>().allFinite(), "GPS", t_s, counters_.gps_rejected)) {
     p_W_gps_fix_ = on_surface(sensors.p_W_gps);

@@ -127,7 +127,7 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
 
     // The same inputs through the core in this process: the same numbers, bit for bit.
     rosv::RosvInputs inputs;
-    inputs.sensors = rosv::to_sensor_sample(sensors);
+    inputs.sensors = to_frame(sensors);
     inputs.deliveries = comms::to_deliveries(deliveries);
     const rosv::RosvOutputs expected = reference.step(k, inputs);
     for (int j = 0; j < 3; ++j) ASSERT_EQ(got.v_W_cmd[j], expected.v_W_cmd(j)) << "tick " << k;

@@ -99,7 +99,7 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
 
     // The same inputs through the core in this process: the same numbers, bit for bit.
     vehicle::VehicleInputs inputs;
-    inputs.sensors = vehicle::to_sensors(sensors);
+    inputs.sensors = to_frame(sensors);
     inputs.deliveries = vehicle::to_deliveries(deliveries);
     const auto expected = reference.step(k, inputs);
     ASSERT_EQ(got.thrust._length, static_cast<uint32_t>(expected.thrusts_n.size()));

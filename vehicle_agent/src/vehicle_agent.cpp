@@ -129,7 +129,7 @@ void VehicleAgent::hear(const std::vector<comms::Delivery>& deliveries) {
   }
 }
 
-void VehicleAgent::hold(double t_s, const VehicleSensors& sensors) {
+void VehicleAgent::hold(double t_s, const VehicleSensorFrame& sensors) {
   // A non-finite sample is a dropout: the last good one is held and ages.
   if (sensors.imu_fresh && sensors.rpy_W_V.allFinite() && sensors.w_V.allFinite()) {
     held_.rpy_W_V = sensors.rpy_W_V;

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "shoal/common/lockstep_dds.hpp"
+#include "shoal/common/sensor_messages.hpp"
 
 namespace shoal::physics {
 namespace {
@@ -19,45 +20,6 @@ using dds::to_vector3;
 using lockstep::LiveSet;
 using lockstep::ProducerId;
 using lockstep::TickIndex;
-
-shoal_msg_SensorFrame to_sample(ProducerId id, TickIndex k, double t_s, bool last, const VehicleMeasurements& m,
-                                std::vector<double>& obstacle_storage) {
-  shoal_msg_SensorFrame s{};
-  s.vehicle = id;
-  s.k = static_cast<std::uint32_t>(k);
-  s.t = t_s;
-  s.last = last;
-  s.imu_fresh = m.imu_fresh;
-  set_vector3(s.rpy_W_V, m.rpy_W_V);
-  set_vector3(s.w_V, m.w_V);
-  s.dvl_fresh = m.dvl_fresh;
-  set_vector3(s.v_V, m.v_V);
-  s.depth_fresh = m.depth_fresh;
-  s.depth = m.depth_m;
-  s.joints_fresh = m.joints_fresh;
-  for (int j = 0; j < 7; ++j) s.q[j] = m.q(j);
-  s.obstacle_fresh = m.obstacle_fresh;
-  obstacle_storage.clear();
-  for (const Eigen::Vector3d& p : m.p_V_obs) obstacle_storage.insert(obstacle_storage.end(), {p.x(), p.y(), p.z()});
-  dds::point_sequence(s.p_V_obs, std::span<double>(obstacle_storage));
-  return s;
-}
-
-shoal_msg_RosvSensors to_sample(TickIndex k, double t_s, bool last, ProducerId usbl_target,
-                                const RosvMeasurements& m) {
-  shoal_msg_RosvSensors s{};
-  s.k = static_cast<std::uint32_t>(k);
-  s.t = t_s;
-  s.last = last;
-  s.gps_fresh = m.gps_fresh;
-  set_vector3(s.p_W_gps, m.p_W_gps);
-  s.heading_fresh = m.heading_fresh;
-  s.heading = m.heading_rad;
-  s.usbl_fresh = m.usbl_fresh;
-  s.usbl_target = usbl_target;
-  set_vector3(s.p_R_ref, m.p_R_ref);
-  return s;
-}
 
 shoal_msg_BodyKind to_idl(BodyKind kind) {
   switch (kind) {

@@ -8,17 +8,6 @@ using dds::set_vector3;
 
 }  // namespace
 
-RosvSensorSample to_sensor_sample(const shoal_msg_RosvSensors& sensors) {
-  RosvSensorSample s;
-  s.gps_fresh = sensors.gps_fresh;
-  s.p_W_gps = to_vector3(sensors.p_W_gps);
-  s.heading_fresh = sensors.heading_fresh;
-  s.heading_rad = sensors.heading;
-  s.usbl_fresh = sensors.usbl_fresh;
-  s.p_R_ref = to_vector3(sensors.p_R_ref);
-  return s;
-}
-
 RosvOutputMessage::RosvOutputMessage(lockstep::TickIndex k, double t_s, const RosvOutputs& out)
     : frames_(out.frames) {
   sample_.id = kRosvNodeId;

@@ -18,8 +18,8 @@ class SensorInput {
       // The USBL tracks the reference vehicle (vehicles.reference is its index; producer id = index + 1).
       : reference_id_(static_cast<uint16_t>(scenario.vehicles.reference + 1)) {}
 
-  RosvSensorSample operator()(lockstep::TickIndex k, const shoal_msg_RosvSensors& sample) {
-    RosvSensorSample sensors = to_sensor_sample(sample);
+  RosvSensorFrame operator()(lockstep::TickIndex k, const shoal_msg_RosvSensors& sample) {
+    RosvSensorFrame sensors = to_frame(sample);
     if (sample.usbl_fresh && sample.usbl_target != reference_id_) {
       sensors.usbl_fresh = false;
       if (!warned_usbl_target_) {

@@ -114,7 +114,7 @@ TEST_F(SensorsTest, ImuNoiseMatchesConfiguredSigmaAndBias) {
   const Eigen::Vector3d rpy_true(10.0 * kDeg, -5.0 * kDeg, 30.0 * kDeg);
   AxisErrors rpy = axes(3), w = axes(3);
   for (int k = 0; k < kSamples; ++k) {
-    const VehicleMeasurements& m = model.sample(static_cast<std::uint64_t>(k), truth, {});
+    const VehicleSensorFrame& m = model.sample(static_cast<std::uint64_t>(k), truth, {});
     ASSERT_TRUE(m.imu_fresh);
     for (int i = 0; i < 3; ++i) {
       rpy[i].push_back(wrap_angle_rad(m.rpy_W_V[i] - rpy_true[i]));
@@ -136,7 +136,7 @@ TEST_F(SensorsTest, DvlDepthAndJointNoiseMatchConfiguredSigmaAndBias) {
   const VehicleTruth truth = vehicle_truth();
   AxisErrors v = axes(3), depth = axes(1), q = axes(7);
   for (int k = 0; k < kSamples; ++k) {
-    const VehicleMeasurements& m = model.sample(static_cast<std::uint64_t>(k), truth, {});
+    const VehicleSensorFrame& m = model.sample(static_cast<std::uint64_t>(k), truth, {});
     ASSERT_TRUE(m.dvl_fresh && m.depth_fresh && m.joints_fresh);
     for (int i = 0; i < 3; ++i) v[i].push_back(m.v_V[i] - truth.v_V[i]);
     depth[0].push_back(m.depth_m - truth.depth_m);
@@ -163,7 +163,7 @@ TEST_F(SensorsTest, ObstacleNoiseMatchesConfiguredSigmaAndBias) {
   ASSERT_EQ(expected.size(), 1u);
   AxisErrors p = axes(3);
   for (int k = 0; k < kSamples; ++k) {
-    const VehicleMeasurements& m = model.sample(static_cast<std::uint64_t>(k), truth, obstacles);
+    const VehicleSensorFrame& m = model.sample(static_cast<std::uint64_t>(k), truth, obstacles);
     ASSERT_TRUE(m.obstacle_fresh);
     ASSERT_EQ(m.p_V_obs.size(), 1u);
     for (int i = 0; i < 3; ++i) p[i].push_back(m.p_V_obs[0][i] - expected[0][i]);
@@ -189,7 +189,7 @@ TEST_F(SensorsTest, GpsHeadingAndUsblNoiseMatchConfiguredSigmaAndBias) {
   const RosvTruth truth = rosv_truth(p_R_ref);
   AxisErrors gps = axes(2), heading = axes(1), usbl = axes(3);
   for (int k = 0; k < kSamples; ++k) {
-    const RosvMeasurements& m = model.sample(static_cast<std::uint64_t>(k), truth);
+    const RosvSensorFrame& m = model.sample(static_cast<std::uint64_t>(k), truth);
     ASSERT_TRUE(m.gps_fresh && m.heading_fresh && m.usbl_fresh);
     for (int i = 0; i < 2; ++i) gps[i].push_back(m.p_W_gps[i] - truth.p_W_R[i]);
     ASSERT_EQ(m.p_W_gps.z(), truth.p_W_R.z());
@@ -217,7 +217,7 @@ TEST_F(SensorsTest, UsblSigmaGrowsWithSlantRange) {
     const RosvTruth truth = rosv_truth(p_R_ref);
     AxisErrors errors = axes(1);
     for (int k = 0; k < kSamples; ++k) {
-      const RosvMeasurements& m = model.sample(static_cast<std::uint64_t>(k), truth);
+      const RosvSensorFrame& m = model.sample(static_cast<std::uint64_t>(k), truth);
       errors[0].push_back(m.p_R_ref.x() - p_R_ref.x());
     }
     const double sigma_m = usbl.sigma_m + usbl.sigma_per_range * range_m;
@@ -240,8 +240,8 @@ TEST_F(SensorsTest, TenHertzSensorAtFiftyHertzTicksIsFreshExactlyEveryFifthTick)
   VehicleSensorModel vehicle(scenario, 0);
   RosvSensorModel rosv(scenario);
   for (std::uint64_t k = 0; k < 1000; ++k) {
-    const VehicleMeasurements& m = vehicle.sample(k, vehicle_truth(), {});
-    const RosvMeasurements& r = rosv.sample(k, rosv_truth(Eigen::Vector3d(0, 0, 10)));
+    const VehicleSensorFrame& m = vehicle.sample(k, vehicle_truth(), {});
+    const RosvSensorFrame& r = rosv.sample(k, rosv_truth(Eigen::Vector3d(0, 0, 10)));
     EXPECT_EQ(m.depth_fresh, k % 5 == 0) << "k " << k;
     EXPECT_EQ(m.obstacle_fresh, k % 5 == 0) << "k " << k;
     EXPECT_EQ(m.dvl_fresh, k % 10 == 0) << "k " << k;
@@ -262,7 +262,7 @@ TEST_F(SensorsTest, DropoutRateMatchesConfiguredProbability) {
   const VehicleTruth truth = vehicle_truth();
   double last_depth_m = 0.0;
   for (int k = 0; k < 5 * kSamples; ++k) {
-    const VehicleMeasurements& m = vehicle.sample(static_cast<std::uint64_t>(k), truth, {});
+    const VehicleSensorFrame& m = vehicle.sample(static_cast<std::uint64_t>(k), truth, {});
     if (k < kSamples) {
       if (!m.depth_fresh) {
         ++depth_missing;
@@ -326,7 +326,7 @@ TEST_F(SensorsTest, ObstacleAbeamAndAsternAreSeenNearestFirstAndOneBeyondRangeIs
   ASSERT_EQ(scenario.sensors.obstacle.range_m, 20.0);
   const ObstacleScene scene;
   VehicleSensorModel model(scenario, 0);
-  const VehicleMeasurements& m = model.sample(0, scene.truth, scene.obstacles);
+  const VehicleSensorFrame& m = model.sample(0, scene.truth, scene.obstacles);
   ASSERT_TRUE(m.obstacle_fresh);
   expect_points(m.p_V_obs, {scene.surface(0), scene.surface(1), scene.surface(2)});
 }
@@ -393,8 +393,8 @@ TEST_F(SensorsTest, SameSeedGivesSameSamplesAndAnotherSeedDifferentOnes) {
   RosvSensorModel r1(sensor_scenario()), r2(sensor_scenario());
   for (std::uint64_t k = 0; k < 100; ++k) {
     const RosvTruth truth = rosv_truth({3, 4, 12});
-    const RosvMeasurements m1 = r1.sample(k, truth);
-    const RosvMeasurements& m2 = r2.sample(k, truth);
+    const RosvSensorFrame m1 = r1.sample(k, truth);
+    const RosvSensorFrame& m2 = r2.sample(k, truth);
     ASSERT_EQ(m1.p_W_gps, m2.p_W_gps);
     ASSERT_EQ(m1.heading_rad, m2.heading_rad);
     ASSERT_EQ(m1.p_R_ref, m2.p_R_ref);
@@ -427,7 +427,7 @@ TEST_F(SensorsTest, EverySensorHasItsOwnStream) {
   const VehicleTruth truth = vehicle_truth();
   std::vector<double> depth0, dvl0, depth1;
   for (int k = 0; k < kSamples; ++k) {
-    const VehicleMeasurements& m0 = v0.sample(static_cast<std::uint64_t>(k), truth, {});
+    const VehicleSensorFrame& m0 = v0.sample(static_cast<std::uint64_t>(k), truth, {});
     depth0.push_back(m0.depth_m - truth.depth_m);
     dvl0.push_back(m0.v_V.x() - truth.v_V.x());
     depth1.push_back(v1.sample(static_cast<std::uint64_t>(k), truth, {}).depth_m - truth.depth_m);

@@ -65,9 +65,9 @@ class Gaussian {
 };
 
 // What the sensors of a ROSV at p_W_rosv with heading ψ report, all fresh, without noise.
-RosvSensorSample exact_sensors(const Eigen::Vector3d& p_W_rosv, double heading_rad,
+RosvSensorFrame exact_sensors(const Eigen::Vector3d& p_W_rosv, double heading_rad,
                                const Eigen::Vector3d& p_W_ref) {
-  RosvSensorSample s;
+  RosvSensorFrame s;
   s.gps_fresh = s.heading_fresh = s.usbl_fresh = true;
   s.p_W_gps = p_W_rosv;
   s.heading_rad = heading_rad;
@@ -149,7 +149,7 @@ TEST_F(RosvAgentTest, BroadcastMatchesTruthWithinGpsHeadingAndUsblNoise) {
     const Eigen::Vector3d p_W_ref = p_W_rosv + d_W;
     const double sigma_usbl = s.sensors.usbl.sigma_m + s.sensors.usbl.sigma_per_range * d_W.norm();
 
-    RosvSensorSample sensors = exact_sensors(p_W_rosv, heading_rad, p_W_ref);
+    RosvSensorFrame sensors = exact_sensors(p_W_rosv, heading_rad, p_W_ref);
     sensors.p_W_gps += Eigen::Vector3d(sigma_gps * gauss(), sigma_gps * gauss(), 0.0);
     sensors.heading_rad += sigma_heading * gauss();
     sensors.p_R_ref += sigma_usbl * Eigen::Vector3d(gauss(), gauss(), gauss());
@@ -202,7 +202,7 @@ TEST_F(RosvAgentTest, BeforeTheFirstGpsFixTheInitialPoseStands) {
       "obstacles: []\n" +
       kLongRosvSlot);
   RosvAgent agent(s);
-  RosvSensorSample sensors;
+  RosvSensorFrame sensors;
   sensors.usbl_fresh = true;
   sensors.p_R_ref = Eigen::Vector3d(1.0, 0.0, 9.0);  // 1 m ahead, i.e. 1 m east
   const RosvOutputs out = agent.step(0, {sensors, {}});
@@ -219,7 +219,7 @@ TEST_F(RosvAgentTest, BeforeTheFirstGpsFixTheInitialPoseStands) {
 TEST_F(RosvAgentTest, NoBroadcastBeforeTheFirstUsblFix) {
   const Scenario s = scenario(kLongRosvSlot);
   RosvAgent agent(s);
-  RosvSensorSample sensors;
+  RosvSensorFrame sensors;
   sensors.gps_fresh = true;  // GPS but no USBL: no p_W_ref to send
   for (lockstep::TickIndex k = 0; k < 400; ++k) {
     sensors.p_W_gps = Eigen::Vector3d(0.15 * k * s.run.tick_s, 0, 0);
@@ -239,7 +239,7 @@ TEST_F(RosvAgentTest, AUsblFixBetweenGpsFixesUsesTheDeadReckonedPose) {
   Eigen::Vector3d p_W_rosv(0.2, -0.3, 0);
   const Eigen::Vector3d d_W(-4, 3, 12);  // reference vehicle from the ROSV
   for (lockstep::TickIndex k = 0; k <= 37; ++k) {
-    RosvSensorSample sensors = exact_sensors(p_W_rosv, 0.0, p_W_rosv + d_W);
+    RosvSensorFrame sensors = exact_sensors(p_W_rosv, 0.0, p_W_rosv + d_W);
     sensors.gps_fresh = sensors.heading_fresh = k == 0;
     sensors.usbl_fresh = k == 37;
     const RosvOutputs out = agent.step(k, {sensors, {}});
@@ -341,7 +341,7 @@ TEST_F(RosvAgentTest, SilentWhenNoSlotFitsTheBroadcast) {
 
 RosvOutputs step_with_gps(RosvAgent& agent, lockstep::TickIndex k, const Eigen::Vector3d& p_W_gps,
                           double heading_rad = 0.0) {
-  RosvSensorSample sensors;
+  RosvSensorFrame sensors;
   sensors.gps_fresh = sensors.heading_fresh = true;
   sensors.p_W_gps = p_W_gps;
   sensors.heading_rad = heading_rad;
@@ -419,7 +419,7 @@ TEST_F(RosvAgentTest, ClosedLoopReturnsToTheTrackBetweenSparseGpsFixes) {
   double max_estimate_error_m = 0.0;
   RosvOutputs out;
   for (lockstep::TickIndex k = 0; k <= 2000; ++k) {
-    RosvSensorSample sensors;
+    RosvSensorFrame sensors;
     sensors.gps_fresh = k % 50 == 0;
     sensors.p_W_gps = p_W_rosv;
     out = agent.step(k, {sensors, {}});
@@ -462,7 +462,7 @@ TEST_F(RosvAgentTest, NonFiniteSensorValuesAreRefusedAsDropouts) {
   const Eigen::Vector3d v_W_0 = out.v_W_cmd;
 
   // Tick 1: every value flagged fresh but not finite.
-  RosvSensorSample bad;
+  RosvSensorFrame bad;
   bad.gps_fresh = bad.heading_fresh = bad.usbl_fresh = true;
   bad.p_W_gps = Eigen::Vector3d(kNaN, 0, 0);
   bad.heading_rad = std::numeric_limits<double>::infinity();
@@ -493,7 +493,7 @@ TEST_F(RosvAgentTest, ABroadcastTheCodecRefusesIsNotSent) {
   // A (bad but finite) GPS fix 3 km from the origin: beyond the codec's ±2000 m.
   const Scenario s = scenario(kLongRosvSlot);
   RosvAgent agent(s);
-  RosvSensorSample sensors = exact_sensors({3000, 0, 0}, 0.0, {3000, 0, 10});
+  RosvSensorFrame sensors = exact_sensors({3000, 0, 0}, 0.0, {3000, 0, 10});
   RosvOutputs out = agent.step(0, {sensors, {}});
   EXPECT_TRUE(out.frames.empty());
   EXPECT_EQ(out.diag.counters.broadcasts_refused, 1u);

@@ -10,24 +10,6 @@ using dds::set_vector3;
 
 }  // namespace
 
-VehicleSensors to_sensors(const shoal_msg_SensorFrame& frame) {
-  VehicleSensors s;
-  s.imu_fresh = frame.imu_fresh;
-  s.rpy_W_V = to_vector3(frame.rpy_W_V);
-  s.w_V = to_vector3(frame.w_V);
-  s.dvl_fresh = frame.dvl_fresh;
-  s.v_V = to_vector3(frame.v_V);
-  s.depth_fresh = frame.depth_fresh;
-  s.depth_m = frame.depth;
-  s.joints_fresh = frame.joints_fresh;
-  for (int i = 0; i < 7; ++i) s.q(i) = frame.q[i];
-  s.obstacle_fresh = frame.obstacle_fresh;
-  for (uint32_t i = 0; i + 2 < frame.p_V_obs._length; i += 3) {
-    s.p_V_obs.emplace_back(frame.p_V_obs._buffer[i], frame.p_V_obs._buffer[i + 1], frame.p_V_obs._buffer[i + 2]);
-  }
-  return s;
-}
-
 AgentOutputMessage::AgentOutputMessage(uint16_t id, lockstep::TickIndex k, const VehicleOutputs& out)
     : thrusts_(out.thrusts_n.data(), out.thrusts_n.data() + out.thrusts_n.size()),
       joints_(out.joint_velocity_radps.data(), out.joint_velocity_radps.data() + 7),

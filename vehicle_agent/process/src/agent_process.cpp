@@ -27,7 +27,7 @@ uint32_t run_lockstep(VehicleAgent& agent, const AgentLinks& links, lockstep::Pr
     inputs.deliveries = to_deliveries(*delivery_barrier.wait(k, self).samples.front());
     const auto sensors = sensor_barrier.wait(k, self);
     const shoal_msg_SensorFrame& frame = *sensors.samples.front();
-    inputs.sensors = to_sensors(frame);
+    inputs.sensors = to_frame(frame);
     const VehicleOutputs out = agent.step(k, inputs);
     const AgentOutputMessage message(id, k, out);
     links.write(message.sample());
@@ -47,7 +47,7 @@ uint32_t run_realtime(VehicleAgent& agent, const AgentLinks& links, lockstep::Pr
     auto step = follower.next();
     if (step.skipped > 0) spdlog::debug("{}: {} tick(s) skipped before tick {}", options.name, step.skipped, step.k);
     VehicleInputs inputs;
-    inputs.sensors = to_sensors(*step.sensors);
+    inputs.sensors = to_frame(*step.sensors);
     for (const auto& sample : lockstep::take_of(links.deliveries, id)) {
       const auto deliveries = to_deliveries(*sample);
       inputs.deliveries.insert(inputs.deliveries.end(), deliveries.begin(), deliveries.end());

@@ -83,8 +83,8 @@ struct TickSnapshot {
   double t_s = 0.0;
   bool last = false;
   lockstep::LiveSet live;
-  std::vector<VehicleMeasurements> vehicles;  // element i: vehicle index i
-  RosvMeasurements rosv;
+  std::vector<VehicleSensorFrame> vehicles;  // element i: vehicle index i
+  RosvSensorFrame rosv;
   lockstep::ProducerId usbl_target = 1;       // producer id of the reference vehicle
   std::vector<BodyTruth> bodies;              // rosv, vehicles by index, object
 };

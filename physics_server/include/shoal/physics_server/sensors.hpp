@@ -27,6 +27,7 @@
 #include "shoal/common/acoustic/random_stream.hpp"
 #include "shoal/common/frames.hpp"
 #include "shoal/common/scenario.hpp"
+#include "shoal/common/sensor_frames.hpp"
 
 namespace shoal::physics {
 
@@ -51,27 +52,6 @@ struct VehicleTruth {
   Vector7d q = Vector7d::Zero();
 };
 
-// The fields of one SensorFrame (idl/shoal.idl) apart from vehicle, k and t.
-struct VehicleMeasurements {
-  bool imu_fresh = false;
-  // [rad] roll, pitch, yaw of V in W
-  Eigen::Vector3d rpy_W_V = Eigen::Vector3d::Zero();
-  // [rad/s] angular rate in V
-  Eigen::Vector3d w_V = Eigen::Vector3d::Zero();
-  bool dvl_fresh = false;
-  // [m/s] velocity over ground in V
-  Eigen::Vector3d v_V = Eigen::Vector3d::Zero();
-  bool depth_fresh = false;
-  // [m] positive down
-  double depth_m = 0.0;
-  bool joints_fresh = false;
-  // [rad] joint encoders
-  Vector7d q = Vector7d::Zero();
-  bool obstacle_fresh = false;
-  // [m] sensed obstacle points in V, nearest first, at most kMaxObstaclePoints
-  std::vector<Eigen::Vector3d> p_V_obs;
-};
-
 // What the ROSV's sensors measure, true values at t_k.
 struct RosvTruth {
   // R_W_R: orientation of the ROSV frame R in W; its heading is the yaw of R_W_R
@@ -80,19 +60,6 @@ struct RosvTruth {
   Eigen::Vector3d p_W_R = Eigen::Vector3d::Zero();
   // [m] the true position of the reference vehicle (vehicles.reference) in W
   Eigen::Vector3d p_W_ref = Eigen::Vector3d::Zero();
-};
-
-// The fields of one RosvSensors (idl/shoal.idl) apart from k, t and usbl_target.
-struct RosvMeasurements {
-  bool gps_fresh = false;
-  // [m] noise and bias on north and east only (gps.sigma_m is horizontal); down is passed true
-  Eigen::Vector3d p_W_gps = Eigen::Vector3d::Zero();
-  bool heading_fresh = false;
-  // [rad] yaw of R in W
-  double heading_rad = 0.0;
-  bool usbl_fresh = false;
-  // [m] the reference vehicle in R
-  Eigen::Vector3d p_R_ref = Eigen::Vector3d::Zero();
 };
 
 // ---- pieces -------------------------------------------------------------------------------
@@ -153,14 +120,14 @@ class VehicleSensorModel {
   VehicleSensorModel(const Scenario& scenario, int vehicle);
 
   // The measurements at tick k from the truth at t_k; call once per tick with increasing k.
-  const VehicleMeasurements& sample(std::uint64_t k, const VehicleTruth& truth,
+  const VehicleSensorFrame& sample(std::uint64_t k, const VehicleTruth& truth,
                                     std::span<const Obstacle> obstacles);
-  const VehicleMeasurements& last() const { return out_; }
+  const VehicleSensorFrame& last() const { return out_; }
 
  private:
   SensorsConfig config_;
   SampledSensor imu_, dvl_, depth_, joints_, obstacle_;
-  VehicleMeasurements out_;
+  VehicleSensorFrame out_;
 };
 
 // The ROSV's sensors: GPS, heading, and the USBL fix of the reference vehicle.
@@ -170,13 +137,13 @@ class RosvSensorModel {
   explicit RosvSensorModel(const Scenario& scenario);
 
   // The measurements at tick k from the truth at t_k; call once per tick with increasing k.
-  const RosvMeasurements& sample(std::uint64_t k, const RosvTruth& truth);
-  const RosvMeasurements& last() const { return out_; }
+  const RosvSensorFrame& sample(std::uint64_t k, const RosvTruth& truth);
+  const RosvSensorFrame& last() const { return out_; }
 
  private:
   SensorsConfig config_;
   SampledSensor gps_, heading_, usbl_;
-  RosvMeasurements out_;
+  RosvSensorFrame out_;
 };
 
 }  // namespace shoal::physics

@@ -43,6 +43,7 @@
 #include "shoal/common/acoustic_codec.hpp"
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/scenario.hpp"
+#include "shoal/common/sensor_frames.hpp"
 #include "shoal/rosv/track.hpp"
 
 namespace shoal::rosv {
@@ -54,25 +55,8 @@ inline constexpr double kMaxYawRate_rps = 10.0 * 3.14159265358979323846 / 180.0;
 // The ROSV's channel node id (common/acoustic/nodes.hpp: the ROSV is 0).
 inline constexpr comms::NodeId kRosvNodeId = 0;
 
-// What the ROSV's sensors gave at t_k (the RosvSensors topic without k and t: t_k = k·tick_s).
-// A value is read only when its fresh flag is set.
-struct RosvSensorSample {
-  // a GPS fix came at t_k
-  bool gps_fresh = false;
-  // [m] GPS position of the ROSV in W (NED); x, y are used, z is taken as 0 (the surface)
-  Eigen::Vector3d p_W_gps = Eigen::Vector3d::Zero();
-  // a heading came at t_k
-  bool heading_fresh = false;
-  // [rad] yaw of the ROSV in W, atan2(east, north) convention; any value (wrapped here)
-  double heading_rad = 0.0;
-  // a USBL fix of the reference vehicle (vehicles.reference) came at t_k
-  bool usbl_fresh = false;
-  // [m] the reference vehicle's position in the ROSV frame R (x forward, y starboard, z down)
-  Eigen::Vector3d p_R_ref = Eigen::Vector3d::Zero();
-};
-
 struct RosvInputs {
-  RosvSensorSample sensors;
+  RosvSensorFrame sensors;
   // ModemDeliveries{rosv, k}: every frame due at the ROSV by t_k (counted, not used yet)
   std::vector<comms::Delivery> deliveries;
 };
@@ -144,7 +128,7 @@ class RosvAgent final : public lockstep::StepCore<RosvInputs, RosvOutputs> {
   Eigen::Vector3d G_d() const;
   Eigen::Vector3d v_G_d() const;
   void dead_reckon(double t_s);
-  void take_sensors(double t_s, const RosvSensorSample& sensors, RosvDiagnostics& diag);
+  void take_sensors(double t_s, const RosvSensorFrame& sensors, RosvDiagnostics& diag);
   void command(double t_s, RosvOutputs& out) const;
   void broadcast(double t_s, RosvOutputs& out);
   void count_deliveries(const std::vector<comms::Delivery>& deliveries);

@@ -27,6 +27,7 @@
 
 #include "shoal/common/acoustic/modem_frame.hpp"
 #include "shoal/common/acoustic_codec.hpp"
+#include "shoal/common/sensor_frames.hpp"
 #include "shoal/common/arm_kinematics.hpp"
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/scenario.hpp"
@@ -37,23 +38,8 @@
 
 namespace shoal::vehicle {
 
-// One SensorFrame, plain. *_fresh: a new measurement this tick (else the last one is held).
-struct VehicleSensors {
-  bool imu_fresh = false;
-  Eigen::Vector3d rpy_W_V = Eigen::Vector3d::Zero();  // [rad] roll, pitch, yaw of V in W
-  Eigen::Vector3d w_V = Eigen::Vector3d::Zero();      // [rad/s] angular rate in V
-  bool dvl_fresh = false;
-  Eigen::Vector3d v_V = Eigen::Vector3d::Zero();      // [m/s] velocity over ground in V
-  bool depth_fresh = false;
-  double depth_m = 0.0;                               // [m] pressure depth, positive down
-  bool joints_fresh = false;
-  Vector7d q = Vector7d::Zero();                      // [rad] joint encoders
-  bool obstacle_fresh = false;
-  std::vector<Eigen::Vector3d> p_V_obs;               // [m] sensed obstacle points in V
-};
-
 struct VehicleInputs {
-  VehicleSensors sensors;
+  VehicleSensorFrame sensors;
   std::vector<comms::Delivery> deliveries;  // every frame the channel delivered by t_k
 };
 
@@ -102,7 +88,7 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
 
  private:
   void hear(const std::vector<comms::Delivery>& deliveries);
-  void hold(double t_s, const VehicleSensors& sensors);
+  void hold(double t_s, const VehicleSensorFrame& sensors);
   Eigen::Vector3d attitude_moment(double dt_s);
   // The force asked of the thrusters in W, by control.mode.
   Eigen::Vector3d translation_force_W(const LocalisationEstimate& estimate, const Eigen::Matrix3d& R_W_V,
@@ -130,7 +116,7 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
 
   std::optional<lockstep::TickIndex> last_k_;
   // held sensor samples and their times
-  VehicleSensors held_;
+  VehicleSensorFrame held_;
   double imu_t_s_ = 0, dvl_t_s_ = 0, joints_t_s_ = 0, obstacle_t_s_ = 0;
   Eigen::Vector3d attitude_integral_ = Eigen::Vector3d::Zero();
   std::optional<double> depth_offset_m_;  // start depth minus G_d's (guidance's depth reference)

@@ -1,18 +1,15 @@
 #pragma once
-// The ROSV agent's DDS samples ↔ its core's plain structs: RosvSensors in (ModemDeliveries in
-// through common/modem_messages.hpp), AgentOutput out. Only the types generated from
+// The ROSV agent's DDS samples ↔ its core's plain structs: AgentOutput out (RosvSensors in
+// through common/sensor_messages.hpp, ModemDeliveries through common/modem_messages.hpp). Only the types generated from
 // idl/shoal.idl; no DDS entity is touched.
 #include <vector>
 
 #include "shoal/common/dds.hpp"
 #include "shoal/common/modem_messages.hpp"
+#include "shoal/common/sensor_messages.hpp"
 #include "shoal/rosv/rosv_agent.hpp"
 
 namespace shoal::rosv {
-
-// The sample's values and fresh flags as they are; usbl_target is not looked at here (the
-// shell checks that the fix is of the reference vehicle).
-RosvSensorSample to_sensor_sample(const shoal_msg_RosvSensors& sensors);
 
 // An AgentOutput{kRosvNodeId, k} sample whose sequences point into storage this object owns:
 // keep it alive until the sample is written. The ROSV has no thrusters and no arm (thrust and

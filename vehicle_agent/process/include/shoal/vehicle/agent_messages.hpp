@@ -1,16 +1,16 @@
 #pragma once
-// The vehicle agent's DDS samples ↔ its core's plain structs: SensorFrame and ModemDeliveries
-// in, AgentOutput out. Only the types generated from idl/shoal.idl; no DDS entity is touched.
+// The vehicle agent's DDS samples ↔ its core's plain structs: AgentOutput out (SensorFrame in
+// through common/sensor_messages.hpp, ModemDeliveries through common/modem_messages.hpp). Only the types generated from idl/shoal.idl; no DDS entity is touched.
 #include <cstdint>
 #include <vector>
 
 #include "shoal/common/dds.hpp"
 #include "shoal/common/modem_messages.hpp"
+#include "shoal/common/sensor_messages.hpp"
 #include "shoal/vehicle/vehicle_agent.hpp"
 
 namespace shoal::vehicle {
 
-VehicleSensors to_sensors(const shoal_msg_SensorFrame& frame);
 // ModemDeliveries in: the conversion every agent shares.
 using comms::to_deliveries;
 
