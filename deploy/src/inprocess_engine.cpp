@@ -19,41 +19,6 @@ using lockstep::TickIndex;
 
 }  // namespace
 
-physics::AgentReport to_report(ProducerId id, const vehicle::VehicleOutputs& out) {
-  physics::AgentReport r;
-  r.id = id;
-  r.thrusts_n.assign(out.thrusts_n.data(), out.thrusts_n.data() + out.thrusts_n.size());
-  r.qdot_radps = out.joint_velocity_radps;
-  const vehicle::LocalisationEstimate& e = out.diag.estimate;
-  r.p_W_V_est = e.p_W_V.value;
-  r.p_W_V_age_s = e.p_W_V.age_s;
-  r.G_d_est = e.p_W_Gd.value;
-  r.G_d_age_s = e.p_W_Gd.age_s;
-  // As the AgentOutput carries it: per peer the older of its two estimates, then the oldest.
-  for (const auto& peer : e.peers) {
-    r.peer_age_max_s = std::max(r.peer_age_max_s, std::max(peer.p_obj_V.age_s, peer.d_W.age_s));
-  }
-  r.obstacle_seen = !e.d_obs_W.empty();
-  if (r.obstacle_seen) r.d_obs_W = e.d_obs_W.front().value;
-  r.f_swarm_W = out.diag.forces.swarm;
-  r.f_obstacle_W = out.diag.forces.obstacle;
-  r.f_total_W = out.diag.forces.total;
-  r.thrust_scale = out.diag.thrust_scale;
-  r.thrust_saturated = out.diag.thrust_saturated;
-  r.frames_rejected = static_cast<std::uint32_t>(out.diag.frames_rejected);
-  r.v_ref_W = out.diag.v_ref_W;
-  r.speed_limited = out.diag.speed_limited;
-  return r;
-}
-
-physics::AgentReport to_report(const rosv::RosvOutputs& out) {
-  physics::AgentReport r;
-  r.id = rosv::kRosvNodeId;
-  r.v_W_cmd = out.v_W_cmd;
-  r.yaw_rate_cmd_rps = out.yaw_rate_cmd_rps;
-  return r;
-}
-
 InprocessResult run_inprocess(const Scenario& scenario, const InprocessOptions& options) {
   const auto started = std::chrono::steady_clock::now();
   const auto wall_s = [&] {
@@ -76,7 +41,7 @@ InprocessResult run_inprocess(const Scenario& scenario, const InprocessOptions& 
   const auto node_count = static_cast<comms::NodeId>(scenario.vehicles.count + 1);
   const lockstep::LiveSet live = physics.all_producers();
   std::vector<comms::ModemFrame> frames_of_last_tick;
-  std::vector<physics::AgentReport> reports;
+  std::vector<AgentOutputFrame> reports;
   std::int64_t reported_second = -1;
   const auto report_progress = [&](const physics::TickSnapshot& tick) {
     physics::RunProgress progress;
@@ -124,14 +89,14 @@ InprocessResult run_inprocess(const Scenario& scenario, const InprocessOptions& 
     rosv_inputs.sensors = tick.rosv;
     rosv_inputs.deliveries = std::move(deliveries[rosv::kRosvNodeId]);
     const rosv::RosvOutputs rosv_out = rosv_agent.step(k, rosv_inputs);
-    reports.push_back(to_report(rosv_out));
+    reports.push_back(rosv::agent_output(static_cast<double>(k) * scenario.run.tick_s, rosv_out));
     frames_of_last_tick.insert(frames_of_last_tick.end(), rosv_out.frames.begin(), rosv_out.frames.end());
     for (int i = 0; i < scenario.vehicles.count; ++i) {
       vehicle::VehicleInputs inputs;
       inputs.sensors = tick.vehicles[static_cast<std::size_t>(i)];
       inputs.deliveries = std::move(deliveries[static_cast<std::size_t>(i + 1)]);
       const vehicle::VehicleOutputs out = vehicles[static_cast<std::size_t>(i)].step(k, inputs);
-      reports.push_back(to_report(static_cast<ProducerId>(i + 1), out));
+      reports.push_back(vehicle::agent_output(static_cast<ProducerId>(i + 1), out));
       frames_of_last_tick.insert(frames_of_last_tick.end(), out.frames.begin(), out.frames.end());
     }
 

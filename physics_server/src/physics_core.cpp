@@ -213,13 +213,13 @@ void PhysicsCore::record_pending() {
   }
 }
 
-void PhysicsCore::finish_tick(TickIndex k, std::span<const AgentReport> outputs) {
+void PhysicsCore::finish_tick(TickIndex k, std::span<const AgentOutputFrame> outputs) {
   if (!current_k_ || k != *current_k_ || finished_current_) {
     throw std::logic_error("PhysicsCore::finish_tick(" + std::to_string(k) + ") without its begin_tick");
   }
   const std::size_t thrusters = scenario_.vehicles.thrusters.layout.size();
   std::optional<ProducerId> previous;
-  for (const AgentReport& output : outputs) {
+  for (const AgentOutputFrame& output : outputs) {
     if (!live_.contains(output.id)) {
       throw std::invalid_argument("tick " + std::to_string(k) + ": an output of producer " + std::to_string(output.id) +
                                   ", which is not in the live set " + live_.to_string());
@@ -237,7 +237,7 @@ void PhysicsCore::finish_tick(TickIndex k, std::span<const AgentReport> outputs)
   // A live agent without an output died during the tick (its exit came instead): it holds
   // from now on, and leaves the live set at the next begin_tick.
   for (ProducerId id : live_.ids()) {
-    const bool has_output = std::any_of(outputs.begin(), outputs.end(), [id](const AgentReport& o) { return o.id == id; });
+    const bool has_output = std::any_of(outputs.begin(), outputs.end(), [id](const AgentOutputFrame& o) { return o.id == id; });
     if (has_output) continue;
     hold(id);
   }
@@ -247,8 +247,8 @@ void PhysicsCore::finish_tick(TickIndex k, std::span<const AgentReport> outputs)
     record_outputs(k, static_cast<double>(k) * scenario_.run.tick_s, outputs);
     return;
   }
-  outputs_pending_.emplace(k, std::vector<AgentReport>(outputs.begin(), outputs.end()));
-  for (const AgentReport& output : outputs) {
+  outputs_pending_.emplace(k, std::vector<AgentOutputFrame>(outputs.begin(), outputs.end()));
+  for (const AgentOutputFrame& output : outputs) {
     if (output.id == 0) {
       world_->set_rosv_velocity(output.v_W_cmd, output.yaw_rate_cmd_rps);
     } else {
@@ -372,10 +372,10 @@ void PhysicsCore::record_contacts(TickIndex k, double t_s) {
   }
 }
 
-void PhysicsCore::record_outputs(TickIndex k, double t_s, std::span<const AgentReport> outputs) {
+void PhysicsCore::record_outputs(TickIndex k, double t_s, std::span<const AgentOutputFrame> outputs) {
   if (!commands_) return;
   const std::size_t thrusters = scenario_.vehicles.thrusters.layout.size();
-  for (const AgentReport& output : outputs) {
+  for (const AgentOutputFrame& output : outputs) {
     CsvRow command;
     command.add(k).add(t_s).add(producer_name(output.id));
     if (output.id == 0) {
@@ -391,19 +391,19 @@ void PhysicsCore::record_outputs(TickIndex k, double t_s, std::span<const AgentR
 
     CsvRow estimate;
     estimate.add(k).add(t_s).add(producer_name(output.id));
-    add_vector(estimate, output.p_W_V_est).add(output.p_W_V_age_s);
-    add_vector(estimate, output.G_d_est).add(output.G_d_age_s).add(output.peer_age_max_s);
-    estimate.add(output.obstacle_seen);
-    if (output.obstacle_seen) {
-      estimate.add(output.d_obs_W.norm());
+    add_vector(estimate, output.diag.p_W_V_est).add(output.diag.p_W_V_age_s);
+    add_vector(estimate, output.diag.G_d_est).add(output.diag.G_d_age_s).add(output.diag.peer_age_max_s());
+    estimate.add(output.diag.obstacle_seen);
+    if (output.diag.obstacle_seen) {
+      estimate.add(output.diag.d_obs_W.norm());
     } else {
       estimate.empty();
     }
-    add_vector(estimate, output.f_swarm_W);
-    add_vector(estimate, output.f_obstacle_W);
-    add_vector(estimate, output.f_total_W);
-    estimate.add(output.thrust_scale).add(output.thrust_saturated).add(output.frames_rejected);
-    add_vector(estimate, output.v_ref_W).add(output.speed_limited);
+    add_vector(estimate, output.diag.f_swarm_W);
+    add_vector(estimate, output.diag.f_obstacle_W);
+    add_vector(estimate, output.diag.f_total_W);
+    estimate.add(output.diag.thrust_scale).add(output.diag.thrust_saturated).add(output.diag.frames_rejected);
+    add_vector(estimate, output.diag.v_ref_W).add(output.diag.speed_limited);
     estimates_->row_cells(estimate.cells());
   }
 }

@@ -191,4 +191,21 @@ void RosvAgent::count_deliveries(const std::vector<comms::Delivery>& deliveries)
   }
 }
 
+AgentOutputFrame agent_output(double t_s, const RosvOutputs& out) {
+  AgentOutputFrame r;
+  r.id = kRosvNodeId;
+  r.v_W_cmd = out.v_W_cmd;
+  r.yaw_rate_cmd_rps = out.yaw_rate_cmd_rps;
+  r.frames = out.frames;
+  // Diagnostics: what the ROSV knew (DESIGN.md, "Run records").
+  const RosvDiagnostics& e = out.diag;
+  r.diag.p_W_V_est = e.p_W_rosv_est;
+  r.diag.p_W_V_age_s = e.p_W_rosv_age_s;
+  r.diag.G_d_est = e.G_d_est;  // eq. 14, from the last GPS fix
+  r.diag.G_d_age_s = t_s - e.G_d_t_s;
+  r.diag.thrust_scale = 1.0;  // no thrusters, so never scaled
+  r.diag.frames_rejected = static_cast<std::uint32_t>(e.counters.frames_rejected);
+  return r;
+}
+
 }  // namespace shoal::rosv

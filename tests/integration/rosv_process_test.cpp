@@ -18,7 +18,9 @@
 #include "shoal/common/lockstep_dds.hpp"
 #include "shoal/common/modem_messages.hpp"
 #include "shoal/rosv/rosv_agent.hpp"
-#include "shoal/rosv/rosv_messages.hpp"
+#include "shoal/common/agent_output_messages.hpp"
+#include "shoal/common/modem_messages.hpp"
+#include "shoal/common/sensor_messages.hpp"
 #include "shoal/rosv/track.hpp"
 #include "test_support.hpp"
 

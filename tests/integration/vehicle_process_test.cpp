@@ -10,7 +10,9 @@
 
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/lockstep_dds.hpp"
-#include "shoal/vehicle/agent_messages.hpp"
+#include "shoal/common/agent_output_messages.hpp"
+#include "shoal/common/modem_messages.hpp"
+#include "shoal/common/sensor_messages.hpp"
 #include "shoal/vehicle/vehicle_agent.hpp"
 #include "test_support.hpp"
 
@@ -100,7 +102,7 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
     // The same inputs through the core in this process: the same numbers, bit for bit.
     vehicle::VehicleInputs inputs;
     inputs.sensors = to_frame(sensors);
-    inputs.deliveries = vehicle::to_deliveries(deliveries);
+    inputs.deliveries = comms::to_deliveries(deliveries);
     const auto expected = reference.step(k, inputs);
     ASSERT_EQ(got.thrust._length, static_cast<uint32_t>(expected.thrusts_n.size()));
     for (uint32_t j = 0; j < got.thrust._length; ++j) ASSERT_EQ(got.thrust._buffer[j], expected.thrusts_n(j)) << "tick " << k;

@@ -223,4 +223,43 @@ void VehicleAgent::send_state(double t_s, const LocalisationEstimate& estimate, 
   ++frames_sent_;
 }
 
+AgentOutputFrame agent_output(lockstep::ProducerId id, const VehicleOutputs& out) {
+  AgentOutputFrame r;
+  r.id = id;
+  r.thrusts_n.assign(out.thrusts_n.data(), out.thrusts_n.data() + out.thrusts_n.size());
+  r.qdot_radps = out.joint_velocity_radps;
+  r.frames = out.frames;
+  // Diagnostics: what the agent knew and did (DESIGN.md, "Run records").
+  const LocalisationEstimate& e = out.diag.estimate;
+  AgentDiagnostics& d = r.diag;
+  d.p_W_V_est = e.p_W_V.value;
+  d.p_W_V_age_s = e.p_W_V.age_s;
+  d.G_d_est = e.p_W_Gd.value;
+  d.G_d_age_s = e.p_W_Gd.age_s;
+  d.p_obj_V = e.X_obj_V.value.translation();
+  for (const auto& peer : e.peers) {
+    d.peers.push_back({.id = static_cast<lockstep::ProducerId>(peer.index + 1),
+                       .p_obj = peer.p_obj_V.value,
+                       .d_W = peer.d_W.value,
+                       .age_s = std::max(peer.p_obj_V.age_s, peer.d_W.age_s)});
+  }
+  d.d_B_EE = e.d_B_EE_W.value;
+  d.obstacle_seen = !e.d_obs_W.empty();
+  if (d.obstacle_seen) d.d_obs_W = e.d_obs_W.front().value;
+  const PotentialForces& f = out.diag.forces;
+  d.f_swarm_W = f.swarm;
+  d.f_polygon_W = f.polygon;
+  d.f_collision_W = f.collision;
+  d.f_workspace_W = f.workspace;
+  d.f_arm_collision_W = f.arm_collision;
+  d.f_obstacle_W = f.obstacle;
+  d.f_total_W = f.total;
+  d.thrust_saturated = out.diag.thrust_saturated;
+  d.thrust_scale = out.diag.thrust_scale;
+  d.frames_rejected = static_cast<std::uint32_t>(out.diag.frames_rejected);
+  d.v_ref_W = out.diag.v_ref_W;
+  d.speed_limited = out.diag.speed_limited;
+  return r;
+}
+
 }  // namespace shoal::vehicle

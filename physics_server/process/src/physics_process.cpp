@@ -9,6 +9,7 @@
 #include <span>
 #include <utility>
 
+#include "shoal/common/agent_output_messages.hpp"
 #include "shoal/common/lockstep_dds.hpp"
 #include "shoal/common/sensor_messages.hpp"
 
@@ -220,7 +221,7 @@ std::uint32_t run_lockstep(PhysicsCore& core, PhysicsLinks& links, const Physics
   TickPublisher publisher(links);
   ProgressReporter progress(options.run_dir);
   LiveSet live = core.all_producers();
-  std::vector<AgentReport> reports;
+  std::vector<AgentOutputFrame> reports;
   for (TickIndex k = 0;; ++k) {
     const TickSnapshot& snapshot = core.begin_tick(k, live);
     publisher.write_state(snapshot);
@@ -230,7 +231,7 @@ std::uint32_t run_lockstep(PhysicsCore& core, PhysicsLinks& links, const Physics
     auto result = barrier.wait(k, live);
     publisher.note_transmitted(result.samples);
     reports.clear();
-    for (const auto& sample : result.samples) reports.push_back(to_report(*sample));
+    for (const auto& sample : result.samples) reports.push_back(to_frame(*sample));
     for (ProducerId dead : result.exited) {
       live.erase(dead);
       core.note_exit_reason(dead, links.exits.describe(dead) + " exited at tick " + std::to_string(k));
@@ -260,7 +261,7 @@ class NewestOutputs {
   void add(const shoal_msg_AgentOutput& sample) {
     const auto it = newest_.find(sample.id);
     if (it != newest_.end() && it->second.first >= sample.k) return;
-    newest_.insert_or_assign(sample.id, std::pair{static_cast<TickIndex>(sample.k), to_report(sample)});
+    newest_.insert_or_assign(sample.id, std::pair{static_cast<TickIndex>(sample.k), to_frame(sample)});
   }
   // Every live producer has an output of tick k (or later).
   bool complete(TickIndex k, const LiveSet& live) const {
@@ -271,8 +272,8 @@ class NewestOutputs {
   }
   // The newest output of every live producer that has sent one, sorted by producer id (a live
   // producer without one is held by the core); counts fresh, reused and missing outputs.
-  std::vector<AgentReport> for_tick(TickIndex k, const LiveSet& live) {
-    std::vector<AgentReport> out;
+  std::vector<AgentOutputFrame> for_tick(TickIndex k, const LiveSet& live) {
+    std::vector<AgentOutputFrame> out;
     for (ProducerId id : live.ids()) {
       const auto it = newest_.find(id);
       if (it == newest_.end()) {
@@ -291,7 +292,7 @@ class NewestOutputs {
   std::uint64_t missing() const { return missing_; }
 
  private:
-  std::map<ProducerId, std::pair<TickIndex, AgentReport>> newest_;
+  std::map<ProducerId, std::pair<TickIndex, AgentOutputFrame>> newest_;
   std::uint64_t fresh_ = 0;
   std::uint64_t reused_ = 0;
   std::uint64_t missing_ = 0;
@@ -387,35 +388,6 @@ std::vector<std::string> default_peer_names(const Scenario& scenario) {
   std::vector<std::string> names{"comms", std::string(kRosvNode)};
   for (int i = 0; i < scenario.vehicles.count; ++i) names.push_back(vehicle_node(i));
   return names;
-}
-
-AgentReport to_report(const shoal_msg_AgentOutput& sample) {
-  AgentReport r;
-  r.id = sample.id;
-  const auto thrusts = dds::sequence_view(sample.thrust);
-  r.thrusts_n.assign(thrusts.begin(), thrusts.end());
-  const auto qdot = dds::sequence_view(sample.joint_velocity);
-  for (std::size_t j = 0; j < std::min<std::size_t>(qdot.size(), 7); ++j) r.qdot_radps(static_cast<Eigen::Index>(j)) = qdot[j];
-  r.v_W_cmd = to_vector3(sample.v_W_cmd);
-  r.yaw_rate_cmd_rps = sample.yaw_rate_cmd;
-  if (sample.id == 0) return r;  // the ROSV's diagnostics are not estimates.csv's
-  const shoal_msg_Diagnostics& d = sample.diag;
-  r.p_W_V_est = to_vector3(d.p_W_V_est);
-  r.p_W_V_age_s = d.p_W_V_age;
-  r.G_d_est = to_vector3(d.G_d_est);
-  r.G_d_age_s = d.G_d_age;
-  for (const shoal_msg_PeerEstimate& peer : dds::sequence_view(d.peers)) r.peer_age_max_s = std::max(r.peer_age_max_s, peer.age);
-  r.obstacle_seen = d.obstacle_seen;
-  if (d.obstacle_seen) r.d_obs_W = to_vector3(d.d_obs_W);
-  r.f_swarm_W = to_vector3(d.f_swarm_W);
-  r.f_obstacle_W = to_vector3(d.f_obstacle_W);
-  r.f_total_W = to_vector3(d.f_total_W);
-  r.thrust_scale = d.thrust_scale;
-  r.thrust_saturated = d.thrust_saturated;
-  r.frames_rejected = d.frames_rejected;
-  r.v_ref_W = to_vector3(d.v_ref_W);
-  r.speed_limited = d.speed_limited;
-  return r;
 }
 
 std::uint32_t run_physics_process(const Scenario& scenario, const PhysicsProcessOptions& options) {

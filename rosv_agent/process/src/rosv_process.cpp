@@ -3,7 +3,9 @@
 #include <spdlog/spdlog.h>
 
 #include "shoal/common/lockstep_dds.hpp"
-#include "shoal/rosv/rosv_messages.hpp"
+#include "shoal/common/agent_output_messages.hpp"
+#include "shoal/common/modem_messages.hpp"
+#include "shoal/common/sensor_messages.hpp"
 
 namespace shoal::rosv {
 namespace {
@@ -56,7 +58,7 @@ uint32_t run_lockstep(RosvAgent& agent, const RosvLinks& links, const Scenario& 
     const shoal_msg_RosvSensors& sensors = *sensor_result.samples.front();
     inputs.sensors = sensor_input(k, sensors);
     const RosvOutputs out = agent.step(k, inputs);
-    const RosvOutputMessage message(k, k * scenario.run.tick_s, out);
+    const AgentOutputSample message(k, agent_output(k * scenario.run.tick_s, out));
     links.write(message.sample());
     if (sensors.last) {
       spdlog::info("{}: last tick {} done", options.name, k);
@@ -81,7 +83,7 @@ uint32_t run_realtime(RosvAgent& agent, const RosvLinks& links, const Scenario& 
       inputs.deliveries.insert(inputs.deliveries.end(), deliveries.begin(), deliveries.end());
     }
     const RosvOutputs out = agent.step(step.k, inputs);
-    const RosvOutputMessage message(step.k, step.k * scenario.run.tick_s, out);
+    const AgentOutputSample message(step.k, agent_output(step.k * scenario.run.tick_s, out));
     links.write(message.sample());
     if (step.last) {
       spdlog::info("{}: last tick {} done (realtime: {} tick(s) skipped)", options.name, step.k, follower.skipped());

@@ -46,15 +46,15 @@ std::vector<std::vector<std::string>> read_rows(const std::filesystem::path& fil
   return rows;
 }
 
-AgentReport vehicle_output(lockstep::ProducerId id, std::size_t thrusters, double thrust_n = 0.0) {
-  AgentReport r;
+AgentOutputFrame vehicle_output(lockstep::ProducerId id, std::size_t thrusters, double thrust_n = 0.0) {
+  AgentOutputFrame r;
   r.id = id;
   r.thrusts_n.assign(thrusters, thrust_n);
   return r;
 }
 
-std::vector<AgentReport> everyone(std::size_t thrusters, double thrust_n = 0.0) {
-  AgentReport rosv;
+std::vector<AgentOutputFrame> everyone(std::size_t thrusters, double thrust_n = 0.0) {
+  AgentOutputFrame rosv;
   rosv.id = 0;
   rosv.v_W_cmd = Eigen::Vector3d(0.1, 0.0, 0.0);
   return {rosv, vehicle_output(1, thrusters, thrust_n), vehicle_output(2, thrusters, thrust_n)};
@@ -115,7 +115,7 @@ TEST(PhysicsCoreTest, AnAgentThatLeavesIsHeldAndLogged) {
     EXPECT_GT(core.world().thrusts_n(1).cwiseAbs().maxCoeff(), 10.0);
     // Vehicle index 1 (producer 2) died during tick 10: its output is missing.
     core.begin_tick(10, live);
-    std::vector<AgentReport> outputs = everyone(thrusters, 40.0);
+    std::vector<AgentOutputFrame> outputs = everyone(thrusters, 40.0);
     outputs.pop_back();
     core.finish_tick(10, outputs);
     core.note_exit_reason(2, "v1 killed by signal 9");
@@ -123,7 +123,7 @@ TEST(PhysicsCoreTest, AnAgentThatLeavesIsHeldAndLogged) {
     const Vector7d q_ref = core.world().q_ref(1);
     for (lockstep::TickIndex k = 11; k < 50; ++k) {
       core.begin_tick(k, live);
-      std::vector<AgentReport> alive = everyone(thrusters, 40.0);
+      std::vector<AgentOutputFrame> alive = everyone(thrusters, 40.0);
       alive.pop_back();
       core.finish_tick(k, alive);
     }
@@ -172,10 +172,10 @@ TEST(PhysicsCoreTest, OutputsMustBeSortedOnceEachWithTheLayoutsThrustCount) {
   const std::size_t thrusters = scenario.vehicles.thrusters.layout.size();
   PhysicsCore core(scenario, {});
   core.begin_tick(0, core.all_producers());
-  std::vector<AgentReport> swapped = everyone(thrusters);
+  std::vector<AgentOutputFrame> swapped = everyone(thrusters);
   std::swap(swapped[1], swapped[2]);
   EXPECT_THROW(core.finish_tick(0, swapped), std::invalid_argument);
-  std::vector<AgentReport> short_thrusts = everyone(thrusters);
+  std::vector<AgentOutputFrame> short_thrusts = everyone(thrusters);
   short_thrusts[1].thrusts_n.pop_back();
   EXPECT_THROW(core.finish_tick(0, short_thrusts), std::invalid_argument);
   core.finish_tick(0, everyone(thrusters));
@@ -213,7 +213,7 @@ vehicles:
     ASSERT_EQ(live.size(), 5u);
     for (lockstep::TickIndex k = 0; k <= core.last_tick(); ++k) {
       const TickSnapshot& tick = core.begin_tick(k, live);
-      std::vector<AgentReport> outputs{AgentReport{}};
+      std::vector<AgentOutputFrame> outputs{AgentOutputFrame{}};
       for (lockstep::ProducerId id = 1; id <= 4; ++id) outputs.push_back(vehicle_output(id, thrusters));
       if (tick.t_s < 20.0) outputs[1].thrusts_n.assign(push.thrusts_n.begin(), push.thrusts_n.end());
       core.finish_tick(k, outputs);

@@ -3,7 +3,9 @@
 #include <spdlog/spdlog.h>
 
 #include "shoal/common/lockstep_dds.hpp"
-#include "shoal/vehicle/agent_messages.hpp"
+#include "shoal/common/agent_output_messages.hpp"
+#include "shoal/common/modem_messages.hpp"
+#include "shoal/common/sensor_messages.hpp"
 
 namespace shoal::vehicle {
 namespace {
@@ -24,12 +26,12 @@ uint32_t run_lockstep(VehicleAgent& agent, const AgentLinks& links, lockstep::Pr
     // physics sends before the SensorFrames, so it is almost always the last to arrive, and
     // waiting for it first wakes this thread once per tick, not twice.
     VehicleInputs inputs;
-    inputs.deliveries = to_deliveries(*delivery_barrier.wait(k, self).samples.front());
+    inputs.deliveries = comms::to_deliveries(*delivery_barrier.wait(k, self).samples.front());
     const auto sensors = sensor_barrier.wait(k, self);
     const shoal_msg_SensorFrame& frame = *sensors.samples.front();
     inputs.sensors = to_frame(frame);
     const VehicleOutputs out = agent.step(k, inputs);
-    const AgentOutputMessage message(id, k, out);
+    const AgentOutputSample message(k, agent_output(id, out));
     links.write(message.sample());
     if (frame.last) {
       spdlog::info("{}: last tick {} done", options.name, k);
@@ -49,11 +51,11 @@ uint32_t run_realtime(VehicleAgent& agent, const AgentLinks& links, lockstep::Pr
     VehicleInputs inputs;
     inputs.sensors = to_frame(*step.sensors);
     for (const auto& sample : lockstep::take_of(links.deliveries, id)) {
-      const auto deliveries = to_deliveries(*sample);
+      const auto deliveries = comms::to_deliveries(*sample);
       inputs.deliveries.insert(inputs.deliveries.end(), deliveries.begin(), deliveries.end());
     }
     const VehicleOutputs out = agent.step(step.k, inputs);
-    const AgentOutputMessage message(id, step.k, out);
+    const AgentOutputSample message(step.k, agent_output(id, out));
     links.write(message.sample());
     if (step.last) {
       spdlog::info("{}: last tick {} done (realtime: {} tick(s) skipped)", options.name, step.k, follower.skipped());

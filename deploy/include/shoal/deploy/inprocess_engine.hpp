@@ -38,9 +38,5 @@ struct InprocessResult {
 // Runs the scenario to its last tick. Throws what the cores throw.
 InprocessResult run_inprocess(const Scenario& scenario, const InprocessOptions& options);
 
-// The conversions both engines share with the DDS shells' messages, field for field (the
-// sensor frames need none: physics and the agents share common/sensor_frames.hpp).
-physics::AgentReport to_report(lockstep::ProducerId id, const vehicle::VehicleOutputs& out);
-physics::AgentReport to_report(const rosv::RosvOutputs& out);
 
 }  // namespace shoal::deploy

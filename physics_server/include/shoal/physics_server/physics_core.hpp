@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "shoal/common/agent_output.hpp"
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/run_recorder.hpp"
 #include "shoal/common/scenario.hpp"
@@ -50,31 +51,6 @@ struct BodyTruth {
   Eigen::Quaterniond q_W = Eigen::Quaterniond::Identity();        // R_W_body
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();                  // [m/s]
   Eigen::Vector3d w_W = Eigen::Vector3d::Zero();                  // [rad/s]
-};
-
-// What physics needs of one AgentOutput{k}: the commands, and the diagnostics it records.
-struct AgentReport {
-  lockstep::ProducerId id = 0;
-  std::vector<double> thrusts_n;                   // [N] vehicles: one per thruster
-  Vector7d qdot_radps = Vector7d::Zero();          // vehicles: commanded joint velocities
-  Eigen::Vector3d v_W_cmd = Eigen::Vector3d::Zero();  // [m/s] ROSV only
-  double yaw_rate_cmd_rps = 0.0;                   // ROSV only
-  // vehicles' diagnostics (estimates.csv)
-  Eigen::Vector3d p_W_V_est = Eigen::Vector3d::Zero();
-  double p_W_V_age_s = 0.0;
-  Eigen::Vector3d G_d_est = Eigen::Vector3d::Zero();
-  double G_d_age_s = 0.0;
-  double peer_age_max_s = 0.0;
-  bool obstacle_seen = false;
-  Eigen::Vector3d d_obs_W = Eigen::Vector3d::Zero();
-  Eigen::Vector3d f_swarm_W = Eigen::Vector3d::Zero();
-  Eigen::Vector3d f_obstacle_W = Eigen::Vector3d::Zero();
-  Eigen::Vector3d f_total_W = Eigen::Vector3d::Zero();
-  double thrust_scale = 1.0;
-  bool thrust_saturated = false;
-  std::uint32_t frames_rejected = 0;
-  Eigen::Vector3d v_ref_W = Eigen::Vector3d::Zero();  // [m/s] guidance's reference (0 in force mode)
-  bool speed_limited = false;
 };
 
 // Everything physics publishes at step 1 of tick k.
@@ -108,7 +84,7 @@ class PhysicsCore {
   // Step 4: the live agents' outputs of tick k, sorted by producer id, at most one each. A live
   // agent without one died during the tick: its vehicle holds from now on.
   // @throws std::invalid_argument on a duplicate or foreign output or a wrong thrust count.
-  void finish_tick(lockstep::TickIndex k, std::span<const AgentReport> outputs);
+  void finish_tick(lockstep::TickIndex k, std::span<const AgentOutputFrame> outputs);
   // Between begin_tick(k) and finish_tick(k): writes the rows not yet written (see above).
   void record_pending();
 
@@ -138,7 +114,7 @@ class PhysicsCore {
   // A faults.csv row (kind joint_limit, subject v<i>.joint<j>) whenever a joint reaches a limit
   // and when it leaves it again.
   void record_limit_hits(lockstep::TickIndex k, double t_s, int vehicle, const Vector7d& margin_rad);
-  void record_outputs(lockstep::TickIndex k, double t_s, std::span<const AgentReport> outputs);
+  void record_outputs(lockstep::TickIndex k, double t_s, std::span<const AgentOutputFrame> outputs);
   double object_clearance_m() const;
 
   Scenario scenario_;
@@ -157,7 +133,7 @@ class PhysicsCore {
   Vector7d joint_lower_rad_, joint_upper_rad_;
   std::vector<std::array<bool, 7>> at_joint_limit_;  // by vehicle index
   bool truth_pending_ = false;  // truth and contacts of snapshot_
-  std::optional<std::pair<lockstep::TickIndex, std::vector<AgentReport>>> outputs_pending_;
+  std::optional<std::pair<lockstep::TickIndex, std::vector<AgentOutputFrame>>> outputs_pending_;
 
   std::unique_ptr<RunRecorder> recorder_;
   CsvTable* truth_ = nullptr;

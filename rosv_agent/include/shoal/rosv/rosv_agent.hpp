@@ -40,6 +40,7 @@
 #include <vector>
 
 #include "shoal/common/acoustic/modem_frame.hpp"
+#include "shoal/common/agent_output.hpp"
 #include "shoal/common/acoustic_codec.hpp"
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/scenario.hpp"
@@ -110,6 +111,12 @@ struct RosvOutputs {
   std::vector<comms::ModemFrame> frames;
   RosvDiagnostics diag;
 };
+
+// Tick k's outputs as the AgentOutput carries them (common/agent_output.hpp), id kRosvNodeId.
+// The ROSV has no thrusters and no arm (no thrusts, no joint velocities); its diagnostics are
+// its own position estimate, G_d as broadcast and the count of rejected frames, the fields that
+// fit (the rest stay zero, thrust_scale 1). @pre t_s = t_k, the time of tick k (for G_d's age).
+AgentOutputFrame agent_output(double t_s, const RosvOutputs& out);
 
 class RosvAgent final : public lockstep::StepCore<RosvInputs, RosvOutputs> {
  public:

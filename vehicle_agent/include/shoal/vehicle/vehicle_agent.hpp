@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "shoal/common/acoustic/modem_frame.hpp"
+#include "shoal/common/agent_output.hpp"
 #include "shoal/common/acoustic_codec.hpp"
 #include "shoal/common/sensor_frames.hpp"
 #include "shoal/common/arm_kinematics.hpp"
@@ -74,6 +75,10 @@ struct VehicleOutputs {
   std::vector<comms::ModemFrame> frames;           // leave at t_{k+1}
   VehicleDiagnostics diag;
 };
+
+// Tick k's outputs as the AgentOutput carries them (common/agent_output.hpp), id = the vehicle's
+// producer id: each peer's age is the older of its two estimates' (p_obj, d_W).
+AgentOutputFrame agent_output(lockstep::ProducerId id, const VehicleOutputs& out);
 
 class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutputs> {
  public:

@@ -43,8 +43,4 @@ std::vector<std::string> default_peer_names(const Scenario& scenario);
 // watchdog ends a wait (lockstep::WatchdogExpired, naming who is missing).
 std::uint32_t run_physics_process(const Scenario& scenario, const PhysicsProcessOptions& options);
 
-// AgentOutput → what the core records and applies (the same fields as the in-process engine's
-// to_report, so both modes write the same bytes).
-AgentReport to_report(const shoal_msg_AgentOutput& sample);
-
 }  // namespace shoal::physics
