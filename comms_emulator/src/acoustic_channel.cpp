@@ -347,4 +347,16 @@ void AcousticChannel::record(std::vector<FrameRecord>& records, const Frame& fra
                                 .frame_id = frame.id});
 }
 
+std::vector<NodePosition> node_positions(std::span<const BodyTruth> bodies, int node_count, double ahead_s) {
+  std::vector<NodePosition> out;
+  for (const BodyTruth& body : bodies) {
+    if (body.kind != BodyKind::kRosv && body.kind != BodyKind::kVehicle) continue;
+    if (body.id >= node_count) continue;  // not a node of this scenario's channel
+    Eigen::Vector3d p_W = body.p_W;
+    if (ahead_s != 0.0) p_W += ahead_s * body.v_W;
+    out.push_back({body.id, p_W});
+  }
+  return out;
+}
+
 }  // namespace shoal::comms

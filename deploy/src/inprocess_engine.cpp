@@ -61,10 +61,7 @@ InprocessResult run_inprocess(const Scenario& scenario, const InprocessOptions& 
 
     // 2. the channel: positions at t_k, the frames of AgentOutput{k−1}
     comms::ChannelInputs channel_inputs;
-    for (const physics::BodyTruth& body : tick.bodies) {
-      if (body.kind == physics::BodyKind::kObject) continue;
-      channel_inputs.positions.push_back({body.id, body.p_W});
-    }
+    channel_inputs.positions = comms::node_positions(tick.bodies, static_cast<int>(node_count));
     channel_inputs.frames = std::move(frames_of_last_tick);
     frames_of_last_tick.clear();
     const comms::ChannelOutputs channel_out = channel.step(k, channel_inputs);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "shoal/common/dds.hpp"
+#include "shoal/common/ground_truth_messages.hpp"
 #include "shoal/common/lockstep_dds.hpp"
 #include "shoal/common/run_recorder.hpp"
 #include "shoal/comms/acoustic_channel.hpp"
@@ -27,21 +28,6 @@ namespace {
 using lockstep::TickIndex;
 
 // ---- samples in --------------------------------------------------------------------------
-
-// Node positions at t_k: the ROSV's and every vehicle's body (id = producer id = node id).
-// ahead_s > 0 (realtime, which steps the channel before GroundTruth{k} exists): each body
-// moved on by its velocity over ahead_s.
-std::vector<NodePosition> positions_of(const shoal_msg_GroundTruth& truth, int node_count, double ahead_s = 0.0) {
-  std::vector<NodePosition> out;
-  for (const shoal_msg_BodyState& body : dds::sequence_view(truth.bodies)) {
-    if (body.kind != shoal_msg_BODY_ROSV && body.kind != shoal_msg_BODY_VEHICLE) continue;
-    if (body.id >= node_count) continue;  // not a node of this scenario's channel
-    Eigen::Vector3d p_W(body.p_W[0], body.p_W[1], body.p_W[2]);
-    if (ahead_s != 0.0) p_W += ahead_s * dds::to_vector3(body.v_W);
-    out.push_back({body.id, p_W});
-  }
-  return out;
-}
 
 // Every frame of the agents' AgentOutput{k−1} (realtime) or ModemTransmission{k−1} (lockstep),
 // by producer (the barrier's order), each sender's frames in the order it sent them.
@@ -255,12 +241,12 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
   for (TickIndex k = 0;; ++k) {
     // GroundTruth{k} carries Tick{k}'s live set and last, and who transmitted in tick k − 1.
     auto truth_result = truth_barrier.wait(k, lockstep::LiveSet{0});
-    const shoal_msg_GroundTruth& truth = *truth_result.samples.front();
-    const lockstep::LiveSet senders(dds::sequence_view(truth.transmitted));
+    const GroundTruthFrame truth = to_frame(*truth_result.samples.front());
+    const lockstep::LiveSet senders{std::span<const lockstep::ProducerId>(truth.transmitted)};
     // Deliveries go to live agents only: a dead agent's reader stays matched until its
     // participant's lease runs out, and what it cannot acknowledge would fill the writer's
     // history until a write blocks. (comms.csv still records every node's fates.)
-    const lockstep::LiveSet live(dds::sequence_view(truth.live));
+    const lockstep::LiveSet live{std::span<const lockstep::ProducerId>(truth.live)};
     // Tick 0: nothing can be due yet, so every receiver gets its empty deliveries at once.
     if (k == 0) {
       for (NodeId dst = 0; dst < node_count; ++dst) {
@@ -269,7 +255,7 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
     }
 
     ChannelInputs inputs;
-    inputs.positions = positions_of(truth, static_cast<int>(node_count));
+    inputs.positions = node_positions(truth.bodies, static_cast<int>(node_count));
     if (k > 0) {
       // Usually nobody transmitted: then the wait returns at once.
       for (const auto& transmission : transmission_barrier.wait(k - 1, senders).samples) {
@@ -284,7 +270,7 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
         if (live.contains(deliveries.dst)) write_deliveries(links.deliveries_writers, k, deliveries);
       }
     }
-    record_step(links, recorder, comms_csv, out, truth.t);
+    record_step(links, recorder, comms_csv, out, truth.t_s);
     if (truth.last) break;
   }
   recorder.flush();
@@ -468,9 +454,9 @@ class RealtimeChannel {
   void step() {
     const TickIndex j = next_step_;
     const double t_j = j * tick_s_;
-    const shoal_msg_GroundTruth& truth = **truth_;
+    const GroundTruthFrame truth = to_frame(**truth_);
     ChannelInputs inputs;
-    inputs.positions = positions_of(truth, node_count_, t_j - truth.t);
+    inputs.positions = node_positions(truth.bodies, node_count_, t_j - truth.t_s);
     if (j > 0) take_frames(j, inputs.frames);
     inputs.fault_commands = take_fault_commands(links_.commands, j);
     const ChannelOutputs out = channel_.step(j, inputs);

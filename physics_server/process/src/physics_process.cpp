@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "shoal/common/agent_output_messages.hpp"
+#include "shoal/common/ground_truth_messages.hpp"
 #include "shoal/common/lockstep_dds.hpp"
 #include "shoal/common/sensor_messages.hpp"
 
@@ -21,15 +22,6 @@ using dds::to_vector3;
 using lockstep::LiveSet;
 using lockstep::ProducerId;
 using lockstep::TickIndex;
-
-shoal_msg_BodyKind to_idl(BodyKind kind) {
-  switch (kind) {
-    case BodyKind::kVehicle: return shoal_msg_BODY_VEHICLE;
-    case BodyKind::kRosv: return shoal_msg_BODY_ROSV;
-    case BodyKind::kObject: return shoal_msg_BODY_OBJECT;
-  }
-  return shoal_msg_BODY_VEHICLE;
-}
 
 const char* fault_kind_name(shoal_msg_FaultKind kind) {
   switch (kind) {
@@ -134,28 +126,13 @@ class TickPublisher {
   void write_state(const TickSnapshot& snapshot) {
     const TickIndex k = snapshot.k;
     const double t_s = snapshot.t_s;
-    bodies_.clear();
-    for (const BodyTruth& body : snapshot.bodies) {
-      shoal_msg_BodyState b{};
-      b.kind = to_idl(body.kind);
-      b.id = body.id;
-      set_vector3(b.p_W, body.p_W);
-      b.q_W[0] = body.q_W.w();
-      b.q_W[1] = body.q_W.x();
-      b.q_W[2] = body.q_W.y();
-      b.q_W[3] = body.q_W.z();
-      set_vector3(b.v_W, body.v_W);
-      set_vector3(b.w_W, body.w_W);
-      bodies_.push_back(b);
-    }
-    shoal_msg_GroundTruth truth{};
-    truth.k = static_cast<std::uint32_t>(k);
-    truth.t = t_s;
-    truth.last = snapshot.last;
-    dds::point_sequence(truth.live, std::span<const std::uint16_t>(snapshot.live.ids()));
-    dds::point_sequence(truth.transmitted, std::span<const std::uint16_t>(transmitted_));
-    dds::point_sequence(truth.bodies, std::span<shoal_msg_BodyState>(bodies_));
-    links_.truth_writer.write(truth);
+    const GroundTruthSample truth(GroundTruthFrame{.k = k,
+                                                   .t_s = t_s,
+                                                   .live = snapshot.live.ids(),
+                                                   .last = snapshot.last,
+                                                   .transmitted = transmitted_,
+                                                   .bodies = snapshot.bodies});
+    links_.truth_writer.write(truth.sample());
     // Sensors only to live agents: a dead agent's reader stays matched until its participant's
     // lease runs out (10 s), and the samples it cannot acknowledge would fill the writer's
     // history until a write blocks.
@@ -169,13 +146,12 @@ class TickPublisher {
     }
     // Last, after everything the swarm waits for: the monitoring publication (best-effort,
     // keep-last 1: a frozen outside reader cannot make this write wait).
-    links_.monitor_writer.write(truth);
+    links_.monitor_writer.write(truth.sample());
   }
 
  private:
   const PhysicsLinks& links_;
   std::vector<double> obstacle_storage_;
-  std::vector<shoal_msg_BodyState> bodies_;
   std::vector<std::uint16_t> transmitted_;
 };
 

@@ -44,6 +44,7 @@
 #include <deque>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -51,6 +52,7 @@
 #include "shoal/common/acoustic/modem_frame.hpp"
 #include "shoal/common/acoustic/nodes.hpp"
 #include "shoal/common/acoustic/random_stream.hpp"
+#include "shoal/common/ground_truth.hpp"
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/comms/faults.hpp"
@@ -63,6 +65,11 @@ struct NodePosition {
   NodeId node = 0;
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
 };
+
+// The node positions in a tick's true bodies: the ROSV's and every vehicle's (body id = node
+// id), ids of node_count and beyond left out. ahead_s > 0 (realtime, which steps the channel
+// before GroundTruth{k} exists) moves each on by its velocity over ahead_s.
+std::vector<NodePosition> node_positions(std::span<const BodyTruth> bodies, int node_count, double ahead_s = 0.0);
 
 struct ChannelInputs {
   // every node's position at t_k (one per node, any order)

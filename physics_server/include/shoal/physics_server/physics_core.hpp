@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "shoal/common/agent_output.hpp"
+#include "shoal/common/ground_truth.hpp"
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/run_recorder.hpp"
 #include "shoal/common/scenario.hpp"
@@ -39,19 +40,6 @@
 #include "shoal/physics_server/world.hpp"
 
 namespace shoal::physics {
-
-enum class BodyKind { kVehicle, kRosv, kObject };
-
-// One body's true state at t_k (GroundTruth's BodyState).
-struct BodyTruth {
-  BodyKind kind = BodyKind::kVehicle;
-  // producer id for vehicles and the ROSV; 0 for the object
-  std::uint16_t id = 0;
-  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();                  // [m]
-  Eigen::Quaterniond q_W = Eigen::Quaterniond::Identity();        // R_W_body
-  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();                  // [m/s]
-  Eigen::Vector3d w_W = Eigen::Vector3d::Zero();                  // [rad/s]
-};
 
 // Everything physics publishes at step 1 of tick k.
 struct TickSnapshot {
