@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "shoal/common/process_exit_messages.hpp"
+
 namespace shoal::deploy {
 
 ProcessExitPublisher::ProcessExitPublisher(int domain_id)
@@ -12,13 +14,12 @@ ProcessExitPublisher::ProcessExitPublisher(int domain_id)
 void ProcessExitPublisher::on_exit(const InstanceExit& exit) {
   // A restarting instance is not gone: only a final end leaves the live set.
   if (exit.will_restart) return;
-  shoal_msg_ProcessExit sample{};
-  dds::set_string(sample.process, exit.instance);
-  sample.pid = exit.pid;
-  sample.exit_code = exit.exit_code.value_or(-1);
-  sample.signal = exit.signal.value_or(0);
-  sample.wall_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(exit.wall_time.time_since_epoch()).count();
-  writer_.write(sample);
+  writer_.write(to_sample(ProcessExitFrame{
+      .process = exit.instance,
+      .pid = exit.pid,
+      .exit_code = exit.exit_code.value_or(-1),
+      .signal = exit.signal.value_or(0),
+      .wall_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(exit.wall_time.time_since_epoch()).count()}));
 }
 
 ExitObserverFactory process_exit_publisher_factory() {

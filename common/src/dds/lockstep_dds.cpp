@@ -12,6 +12,7 @@
 #include <numeric>
 #include <thread>
 
+#include "shoal/common/process_exit_messages.hpp"
 #include "shoal/common/run_folder.hpp"
 
 namespace shoal::lockstep {
@@ -28,7 +29,7 @@ std::vector<ProducerId> ExitMonitor::poll() {
   for (auto& ready : ready_.take()) {
     if (ready->producer != shoal_msg_NO_PRODUCER) producers_[ready->process] = ready->producer;
   }
-  for (auto& exit : exits_.take()) exited_processes_.insert(exit->process);
+  for (auto& exit : exits_.take()) exited_processes_.insert(to_frame(*exit).process);
   // A ProcessExit may arrive before the Ready of that process: map names on every poll.
   std::vector<ProducerId> fresh;
   for (const auto& name : exited_processes_) {
