@@ -62,10 +62,7 @@ AgentOutputFrame to_frame(const shoal_msg_AgentOutput& sample) {
   }
   r.v_W_cmd = to_vector3(sample.v_W_cmd);
   r.yaw_rate_cmd_rps = sample.yaw_rate_cmd;
-  for (const shoal_msg_ModemFrame& f : dds::sequence_view(sample.frames)) {
-    const auto payload = dds::sequence_view(f.payload);
-    r.frames.push_back({.src = f.src, .dst = f.dst, .seq = f.seq, .payload = {payload.begin(), payload.end()}});
-  }
+  for (const shoal_msg_ModemFrame& f : dds::sequence_view(sample.frames)) r.frames.push_back(comms::to_frame(f));
   const shoal_msg_Diagnostics& d = sample.diag;
   AgentDiagnostics& e = r.diag;
   e.p_W_V_est = to_vector3(d.p_W_V_est);

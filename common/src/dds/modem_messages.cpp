@@ -5,16 +5,17 @@
 
 namespace shoal::comms {
 
+ModemFrame to_frame(const shoal_msg_ModemFrame& frame) {
+  const auto payload = dds::sequence_view(frame.payload);
+  return {.src = frame.src, .dst = frame.dst, .seq = frame.seq, .payload = {payload.begin(), payload.end()}};
+}
+
 std::vector<Delivery> to_deliveries(const shoal_msg_ModemDeliveries& message) {
   std::vector<Delivery> out;
   out.reserve(message.deliveries._length);
   for (const shoal_msg_Delivery& d : dds::sequence_view(message.deliveries)) {
-    const auto payload = dds::sequence_view(d.frame.payload);
     Delivery delivery;
-    delivery.frame.src = d.frame.src;
-    delivery.frame.dst = d.frame.dst;
-    delivery.frame.seq = d.frame.seq;
-    delivery.frame.payload.assign(payload.begin(), payload.end());
+    delivery.frame = to_frame(d.frame);
     delivery.t_tx_s = d.t_tx;
     delivery.t_rx_s = d.t_rx;
     out.push_back(std::move(delivery));

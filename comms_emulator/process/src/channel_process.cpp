@@ -18,6 +18,7 @@
 #include "shoal/common/dds.hpp"
 #include "shoal/common/ground_truth_messages.hpp"
 #include "shoal/common/lockstep_dds.hpp"
+#include "shoal/common/modem_messages.hpp"
 #include "shoal/common/run_recorder.hpp"
 #include "shoal/comms/acoustic_channel.hpp"
 #include "shoal/comms/comms_csv.hpp"
@@ -33,10 +34,7 @@ using lockstep::TickIndex;
 // by producer (the barrier's order), each sender's frames in the order it sent them.
 template <class Sample>
 void append_frames(const Sample& sample, std::vector<ModemFrame>& frames) {
-  for (const shoal_msg_ModemFrame& f : dds::sequence_view(sample.frames)) {
-    const auto payload = dds::sequence_view(f.payload);
-    frames.push_back({.src = f.src, .dst = f.dst, .seq = f.seq, .payload = {payload.begin(), payload.end()}});
-  }
+  for (const shoal_msg_ModemFrame& f : dds::sequence_view(sample.frames)) frames.push_back(to_frame(f));
 }
 
 // A FaultCommand sample in the core's terms: producer ids become node names, so a node the
@@ -241,7 +239,7 @@ void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOp
   for (TickIndex k = 0;; ++k) {
     // GroundTruth{k} carries Tick{k}'s live set and last, and who transmitted in tick k − 1.
     auto truth_result = truth_barrier.wait(k, lockstep::LiveSet{0});
-    const GroundTruthFrame truth = to_frame(*truth_result.samples.front());
+    const GroundTruthFrame truth = shoal::to_frame(*truth_result.samples.front());
     const lockstep::LiveSet senders{std::span<const lockstep::ProducerId>(truth.transmitted)};
     // Deliveries go to live agents only: a dead agent's reader stays matched until its
     // participant's lease runs out, and what it cannot acknowledge would fill the writer's
@@ -454,7 +452,7 @@ class RealtimeChannel {
   void step() {
     const TickIndex j = next_step_;
     const double t_j = j * tick_s_;
-    const GroundTruthFrame truth = to_frame(**truth_);
+    const GroundTruthFrame truth = shoal::to_frame(**truth_);
     ChannelInputs inputs;
     inputs.positions = node_positions(truth.bodies, node_count_, t_j - truth.t_s);
     if (j > 0) take_frames(j, inputs.frames);

@@ -13,6 +13,9 @@ namespace shoal::comms {
 // ModemDeliveries{dst, k} as the core takes it: every delivery in the sample's order.
 std::vector<Delivery> to_deliveries(const shoal_msg_ModemDeliveries& message);
 
+// One frame of a sample (ModemDeliveries, ModemTransmission, AgentOutput) as the cores take it.
+ModemFrame to_frame(const shoal_msg_ModemFrame& frame);
+
 // The frames of one AgentOutput sample: copies of the frames, held where the sample's
 // `frames` sequence can point. Keep this alive until the sample is written.
 class OutgoingFrames {
