@@ -7,7 +7,7 @@ time series the plots draw.
 import itertools
 import math
 import operator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 

@@ -229,6 +229,17 @@ class GeometryTest(unittest.TestCase):
         d = geometry.box_box_distance(a, b)
         self.assertLessEqual(geometry.centre_line_gap(a, b), d + 1e-12)
         self.assertLessEqual(geometry.separating_gap(a, b), d + 1e-12)
+        # The vectorised forms the metrics use agree with the scalar ones bit for bit.
+        import numpy as np
+        angles = [(0.1, -0.2, 1.1), (0.3, 0.2, 0.7)]
+        R = geometry.rotations_zyx(*(np.array(x) for x in zip(*angles)))
+        self.assertEqual(tuple(map(tuple, R[0].tolist())), geometry.rotation_zyx(*angles[0]))
+        self.assertEqual(tuple(map(tuple, R[1].tolist())), geometry.rotation_zyx(*angles[1]))
+        h = (0.4, 0.3, 0.2)
+        gaps = geometry.centre_line_gaps(np.array([a.c]), R[:1], h, np.array([b.c]), R[1:], h)
+        self.assertEqual(gaps[0], geometry.centre_line_gap(a, b))
+        rel = geometry.transpose_apply_each(R[:1], np.array([geometry.sub(b.c, a.c)]))
+        self.assertEqual(tuple(rel[0].tolist()), geometry.transpose_apply(a.R, geometry.sub(b.c, a.c)))
 
     def test_track(self):
         track = geometry.Track([[0, 0], [10, 0], [10, 10]])  # north, then east
