@@ -48,6 +48,7 @@ RosvAgent::RosvAgent(const Scenario& scenario, CodecConfig codec)
       codec_(codec),
       broadcast_air_time_s_(
           air_time_s(scenario.comms.modem, static_cast<int>(kRosvBroadcastFrameBytes))),
+      reference_id_(static_cast<lockstep::ProducerId>(scenario.vehicles.reference + 1)),
       p_W_rosv_(on_surface(initial_G_d(scenario))),
       heading_rad_(wrap_angle(initial_heading_rad(scenario.track))),
       p_W_gps_fix_(p_W_rosv_) {}
@@ -62,7 +63,7 @@ RosvOutputs RosvAgent::step(lockstep::TickIndex k, const RosvInputs& inputs) {
   last_k_ = k;
 
   RosvOutputs out;
-  take_sensors(t_s, inputs.sensors, out.diag);
+  take_sensors(k, t_s, inputs, out.diag);
   count_deliveries(inputs.deliveries);
   command(t_s, out);
   v_W_cmd_ = out.v_W_cmd;
@@ -81,7 +82,8 @@ void RosvAgent::dead_reckon(double t_s) {
   heading_rad_ = wrap_angle(heading_rad_ + yaw_rate_cmd_rps_ * dt_s);
 }
 
-void RosvAgent::take_sensors(double t_s, const RosvSensorFrame& sensors, RosvDiagnostics& diag) {
+void RosvAgent::take_sensors(lockstep::TickIndex k, double t_s, const RosvInputs& inputs, RosvDiagnostics& diag) {
+  const RosvSensorFrame& sensors = inputs.sensors;
   if (sensors.gps_fresh &&
       accept(sensors.p_W_gps.head<2>().allFinite(), "GPS", t_s, counters_.gps_rejected)) {
     p_W_gps_fix_ = on_surface(sensors.p_W_gps);
@@ -95,7 +97,16 @@ void RosvAgent::take_sensors(double t_s, const RosvSensorFrame& sensors, RosvDia
     t_heading_fix_s_ = t_s;
   }
   // eq. 13's one world position, from the pose estimate at the fix's time.
-  if (sensors.usbl_fresh &&
+  bool usbl_fresh = sensors.usbl_fresh;
+  if (usbl_fresh && inputs.usbl_target && *inputs.usbl_target != reference_id_) {
+    usbl_fresh = false;
+    if (!warned_usbl_target_) {
+      spdlog::warn("tick {}: USBL fix of producer {} refused: the reference vehicle is producer {}", k,
+                   *inputs.usbl_target, reference_id_);
+      warned_usbl_target_ = true;
+    }
+  }
+  if (usbl_fresh &&
       accept(sensors.p_R_ref.allFinite(), "USBL", t_s, counters_.usbl_rejected)) {
     p_W_ref_ = p_W_rosv_ + rotation_z(heading_rad_) * sensors.p_R_ref;  // R_W_R: level
     t_ref_fix_s_ = t_s;

@@ -19,9 +19,9 @@
 #include "shoal/common/ground_truth_messages.hpp"
 #include "shoal/common/lockstep_dds.hpp"
 #include "shoal/common/modem_messages.hpp"
-#include "shoal/common/run_recorder.hpp"
+#include "shoal/common/runner.hpp"
 #include "shoal/comms/acoustic_channel.hpp"
-#include "shoal/comms/comms_csv.hpp"
+#include "shoal/comms/recorded_channel.hpp"
 
 namespace shoal::comms {
 namespace {
@@ -141,8 +141,6 @@ void write_fault_event(const dds::Writer<shoal_msg_FaultEvent>& writer, const Fa
   sample.active = event.active;
   dds::set_string(sample.description, event.description);
   writer.write(sample);
-  const auto level = event.refused ? spdlog::level::warn : spdlog::level::info;
-  spdlog::log(level, "tick {}: fault {} {}", event.k, event.fault_id, event.description);
 }
 
 // Every command `shoal fault` sent since the last call, in the core's terms.
@@ -205,16 +203,6 @@ struct ChannelLinks {
   dds::Writer<shoal_msg_FaultEvent> event_writer;
 };
 
-// What one channel step leaves behind, the same in both modes: comms.csv rows, FaultEvents
-// (and a flush after any), the recorder's clock.
-void record_step(const ChannelLinks& links, RunRecorder& recorder, CsvTable& comms_csv, const ChannelOutputs& out,
-                 double t_s) {
-  for (const FrameRecord& record : out.records) write_comms_row(comms_csv, record);
-  for (const FaultEventRecord& event : out.fault_events) write_fault_event(links.event_writer, event);
-  if (!out.fault_events.empty()) recorder.flush();
-  recorder.on_time(t_s);
-}
-
 void log_counters(const ChannelCounters& counters, const char* what, std::uint64_t duplicates, std::uint64_t stale) {
   spdlog::info("channel done: {} frames submitted, {} sent, {} delivered of {} decisions; {} duplicate and {} "
                "stale {} samples refused",
@@ -224,57 +212,58 @@ void log_counters(const ChannelCounters& counters, const char* what, std::uint64
 
 // ---- lockstep ------------------------------------------------------------------------------
 
-void run_lockstep(ChannelLinks& links, const Scenario& scenario, const ProcessOptions& options,
-                  std::chrono::nanoseconds watchdog) {
-  const auto node_count = static_cast<std::uint32_t>(scenario.vehicles.count) + 1;
-  lockstep::Barrier<shoal_msg_GroundTruth> truth_barrier(links.participant, links.truths, nullptr,
-                                                         {"GroundTruth", watchdog});
-  // No exit monitor: GroundTruth{k} names only agents whose AgentOutput{k−1} physics has, and
-  // each wrote its ModemTransmission{k−1} before that.
-  lockstep::Barrier<shoal_msg_ModemTransmission> transmission_barrier(links.participant, *links.transmissions, nullptr,
-                                                                      {"ModemTransmission", watchdog});
-  AcousticChannel channel(scenario);
-  RunRecorder recorder(options.run_dir);
-  CsvTable& comms_csv = recorder.table("comms", comms_csv_columns());
-  for (TickIndex k = 0;; ++k) {
-    // GroundTruth{k} carries Tick{k}'s live set and last, and who transmitted in tick k − 1.
-    auto truth_result = truth_barrier.wait(k, lockstep::LiveSet{0});
-    const GroundTruthFrame truth = shoal::to_frame(*truth_result.samples.front());
-    const lockstep::LiveSet senders{std::span<const lockstep::ProducerId>(truth.transmitted)};
-    // Deliveries go to live agents only: a dead agent's reader stays matched until its
-    // participant's lease runs out, and what it cannot acknowledge would fill the writer's
-    // history until a write blocks. (comms.csv still records every node's fates.)
-    const lockstep::LiveSet live{std::span<const lockstep::ProducerId>(truth.live)};
-    // Tick 0: nothing can be due yet, so every receiver gets its empty deliveries at once.
-    if (k == 0) {
-      for (NodeId dst = 0; dst < node_count; ++dst) {
-        if (live.contains(dst)) write_deliveries(links.deliveries_writers, k, {.dst = dst, .deliveries = {}});
-      }
-    }
+// Step k's inputs: GroundTruth{k} (positions, live set, last, and who transmitted in tick k − 1),
+// then the ModemTransmission{k − 1} of each agent it names; out, ModemDeliveries{k} to every live
+// agent and the step's FaultEvents.
+class LockstepPort final : public lockstep::Port<ChannelInputs, ChannelOutputs> {
+ public:
+  LockstepPort(const ChannelLinks& links, int node_count, std::chrono::nanoseconds watchdog)
+      : links_(links),
+        node_count_(node_count),
+        truths_(links.participant, links.truths, nullptr, {"GroundTruth", watchdog}),
+        // No exit monitor: GroundTruth{k} names only agents whose AgentOutput{k−1} physics has,
+        // and each wrote its ModemTransmission{k−1} before that.
+        transmissions_(links.participant, *links.transmissions, nullptr, {"ModemTransmission", watchdog}) {}
 
-    ChannelInputs inputs;
-    inputs.positions = node_positions(truth.bodies, static_cast<int>(node_count));
+  bool ready(TickIndex) const override { return true; }
+
+  std::optional<lockstep::Received<ChannelInputs>> receive(TickIndex k) override {
+    const GroundTruthFrame truth = shoal::to_frame(*truths_.wait(k, lockstep::LiveSet{0}).samples.front());
+    const lockstep::LiveSet senders{std::span<const lockstep::ProducerId>(truth.transmitted)};
+    live_ = lockstep::LiveSet{std::span<const lockstep::ProducerId>(truth.live)};
+    lockstep::Received<ChannelInputs> received{.k = k, .last = truth.last, .inputs = {}};
+    ChannelInputs& inputs = received.inputs;
+    inputs.positions = node_positions(truth.bodies, node_count_);
     if (k > 0) {
       // Usually nobody transmitted: then the wait returns at once.
-      for (const auto& transmission : transmission_barrier.wait(k - 1, senders).samples) {
+      for (const auto& transmission : transmissions_.wait(k - 1, senders).samples) {
         append_frames(*transmission, inputs.frames);
       }
     }
-    inputs.fault_commands = take_fault_commands(links.commands, k);
-
-    const ChannelOutputs out = channel.step(k, inputs);
-    if (k > 0) {
-      for (const ReceiverDeliveries& deliveries : out.deliveries) {
-        if (live.contains(deliveries.dst)) write_deliveries(links.deliveries_writers, k, deliveries);
-      }
-    }
-    record_step(links, recorder, comms_csv, out, truth.t_s);
-    if (truth.last) break;
+    inputs.fault_commands = take_fault_commands(links_.commands, k);
+    return received;
   }
-  recorder.flush();
-  log_counters(channel.counters(), "ModemTransmission", transmission_barrier.duplicates(),
-               transmission_barrier.stale());
-}
+
+  // Deliveries go to live agents only: a dead agent's reader stays matched until its
+  // participant's lease runs out, and what it cannot acknowledge would fill the writer's history
+  // until a write blocks. (comms.csv still records every node's fates.)
+  void send(TickIndex k, ChannelOutputs out) override {
+    for (const ReceiverDeliveries& deliveries : out.deliveries) {
+      if (live_.contains(deliveries.dst)) write_deliveries(links_.deliveries_writers, k, deliveries);
+    }
+    for (const FaultEventRecord& event : out.fault_events) write_fault_event(links_.event_writer, event);
+  }
+
+  std::uint64_t duplicates() const { return transmissions_.duplicates(); }
+  std::uint64_t stale() const { return transmissions_.stale(); }
+
+ private:
+  const ChannelLinks& links_;
+  int node_count_;
+  lockstep::Barrier<shoal_msg_GroundTruth> truths_;
+  lockstep::Barrier<shoal_msg_ModemTransmission> transmissions_;
+  lockstep::LiveSet live_;  // tick k's
+};
 
 // ---- realtime ------------------------------------------------------------------------------
 
@@ -332,70 +321,77 @@ class DeliveryTimer {
 // body's velocity for one tick. Every delivery then goes out at wall time epoch + t_rx; its
 // error (actual publish time − (epoch + t_rx)) is measured, logged and written to
 // <run_dir>/comms_realtime.json. Nothing is published for a receiver with nothing due.
-class RealtimeChannel {
+class RealtimePort final : public lockstep::Port<ChannelInputs, ChannelOutputs> {
  public:
-  RealtimeChannel(ChannelLinks& links, const Scenario& scenario, const ProcessOptions& options,
-                  std::chrono::nanoseconds watchdog)
+  RealtimePort(const ChannelLinks& links, const Scenario& scenario, const ProcessOptions& options,
+               std::chrono::nanoseconds watchdog)
       : links_(links),
+        run_dir_(options.run_dir),
         node_count_(scenario.vehicles.count + 1),
         tick_s_(scenario.run.tick_s),
         output_wait_ns_(std::llround(scenario.run.tick_s * 1e9) / 4),
         watchdog_(watchdog),
-        channel_(scenario),
-        recorder_(options.run_dir),
-        comms_csv_(recorder_.table("comms", comms_csv_columns())),
-        waitset_(links.participant) {
+        waitset_(links.participant),
+        last_progress_(std::chrono::steady_clock::now()) {
     waitset_.attach(links_.ticks->condition(), 1);
     waitset_.attach(links_.truths.condition(), 2);
     waitset_.attach(links_.outputs->condition(), 3);
   }
 
-  void run() {
-    auto last_progress = std::chrono::steady_clock::now();
+  bool ready(TickIndex) const override { return true; }
+
+  // Waits until step j can run, publishing the deliveries that fall due meanwhile.
+  std::optional<lockstep::Received<ChannelInputs>> receive(TickIndex j) override {
     for (;;) {
-      if (take_samples()) last_progress = std::chrono::steady_clock::now();
+      if (take_samples()) last_progress_ = std::chrono::steady_clock::now();
+      // Step j − 1 was the last: its Tick came after the step.
+      if (last_tick_ && j > *last_tick_) return std::nullopt;
       std::optional<std::int64_t> wake_ns;  // a wall time the loop must act at, besides samples
-      while (step_ready(wake_ns)) step();
+      if (step_ready(j, wake_ns)) return inputs_of(j);
       if (timer_) timer_->publish_due(links_.deliveries_writers, errors_);
-      if (finished()) break;
 
       if (timer_ && !timer_->empty()) wake_ns = wake_ns ? std::min(*wake_ns, timer_->next_due_ns()) : timer_->next_due_ns();
-      const auto waited = std::chrono::steady_clock::now() - last_progress;
+      const auto waited = std::chrono::steady_clock::now() - last_progress_;
       if (waited >= watchdog_) {
         throw lockstep::WatchdogExpired("realtime channel: no Tick, GroundTruth or AgentOutput for " +
                                         std::to_string(std::chrono::duration_cast<std::chrono::seconds>(waited).count()) +
-                                        " s (next step " + std::to_string(next_step_) + ")");
+                                        " s (next step " + std::to_string(j) + ")");
       }
-      std::chrono::nanoseconds timeout = std::min<std::chrono::nanoseconds>(std::chrono::milliseconds(500),
-                                                                            watchdog_ - waited);
-      if (wake_ns) {
-        // The waitset wakes within tens of µs; the last stretch is an exact absolute sleep.
-        constexpr std::int64_t kSleepExactly_ns = 300'000;
-        const std::int64_t remaining_ns = *wake_ns - lockstep::wall_now_ns();
-        if (remaining_ns <= kSleepExactly_ns) {
-          lockstep::sleep_until_wall_ns(*wake_ns);
-          continue;
-        }
-        timeout = std::min<std::chrono::nanoseconds>(timeout, std::chrono::nanoseconds(remaining_ns - kSleepExactly_ns));
-      }
-      waitset_.wait(timeout);
+      sleep_or_wait(wake_ns, std::min<std::chrono::nanoseconds>(std::chrono::milliseconds(500), watchdog_ - waited));
     }
-    recorder_.flush();
-    log_counters(channel_.counters(), "AgentOutput", 0, stale_outputs_);
+  }
+
+  // As in lockstep, nothing goes to an agent out of the live set (its reader would hold on).
+  void send(TickIndex j, ChannelOutputs out) override {
+    for (const ReceiverDeliveries& deliveries : out.deliveries) {
+      if (!live_ || live_->contains(deliveries.dst)) timer_->add(j, deliveries);
+    }
+    for (const FaultEventRecord& event : out.fault_events) write_fault_event(links_.event_writer, event);
+    ticks_.erase(ticks_.begin(), ticks_.lower_bound(j));
+    steps_ = j + 1;
+    timer_->publish_due(links_.deliveries_writers, errors_);
+  }
+
+  // Every delivery the last steps settled goes out at its wall time.
+  void finish() override {
+    while (timer_ && !timer_->empty()) {
+      lockstep::sleep_until_wall_ns(timer_->next_due_ns());
+      timer_->publish_due(links_.deliveries_writers, errors_);
+    }
     const lockstep::LatenessSummary summary = errors_.summary();
     spdlog::info("realtime delivery error (publish − (epoch + t_rx)): {}; {} steps, {} AgentOutputs late for their "
                  "step",
-                 lockstep::to_string(summary), next_step_, late_outputs_);
-    if (!recorder_.run_dir().empty()) {
-      lockstep::write_lateness_json(
-          recorder_.run_dir() / "comms_realtime.json",
-          "delivery error: wall time a delivery was published minus epoch + t_rx", summary,
-          {{"steps", static_cast<double>(next_step_)},
-           {"late_outputs", static_cast<double>(late_outputs_)},
-           {"output_wait_ms", static_cast<double>(output_wait_ns_) * 1e-6},
-           {"tick_s", tick_s_}});
-    }
+                 lockstep::to_string(summary), steps_, late_outputs_);
+    if (run_dir_.empty()) return;
+    lockstep::write_lateness_json(run_dir_ / "comms_realtime.json",
+                                  "delivery error: wall time a delivery was published minus epoch + t_rx", summary,
+                                  {{"steps", static_cast<double>(steps_)},
+                                   {"late_outputs", static_cast<double>(late_outputs_)},
+                                   {"output_wait_ms", static_cast<double>(output_wait_ns_) * 1e-6},
+                                   {"tick_s", tick_s_}});
   }
+
+  std::uint64_t stale() const { return stale_outputs_; }
 
  private:
   struct TickInfo {
@@ -428,10 +424,9 @@ class RealtimeChannel {
     return any;
   }
 
-  // Whether step next_step_ can run now; sets wake_ns when only the agents' outputs are
-  // missing (the step runs without them at that wall time).
-  bool step_ready(std::optional<std::int64_t>& wake_ns) const {
-    const TickIndex j = next_step_;
+  // Whether step j can run now; sets wake_ns when only the agents' outputs are missing (the
+  // step runs without them at that wall time).
+  bool step_ready(TickIndex j, std::optional<std::int64_t>& wake_ns) const {
     if (!timer_ || !truth_) return false;
     if (last_tick_ && j > *last_tick_) return false;
     if (j == 0) return true;
@@ -449,33 +444,29 @@ class RealtimeChannel {
     return false;
   }
 
-  void step() {
-    const TickIndex j = next_step_;
+  // Step j's inputs; @pre step_ready(j)
+  lockstep::Received<ChannelInputs> inputs_of(TickIndex j) {
     const double t_j = j * tick_s_;
     const GroundTruthFrame truth = shoal::to_frame(**truth_);
-    ChannelInputs inputs;
+    lockstep::Received<ChannelInputs> received{.k = j, .last = last_tick_ && j == *last_tick_, .inputs = {}};
+    ChannelInputs& inputs = received.inputs;
     inputs.positions = node_positions(truth.bodies, node_count_, t_j - truth.t_s);
-    if (j > 0) take_frames(j, inputs.frames);
-    inputs.fault_commands = take_fault_commands(links_.commands, j);
-    const ChannelOutputs out = channel_.step(j, inputs);
-    // As in lockstep, nothing goes to an agent out of the live set (its reader would hold on).
-    const lockstep::LiveSet* live = j > 0 ? &ticks_.at(j - 1).live : nullptr;
-    for (const ReceiverDeliveries& deliveries : out.deliveries) {
-      if (live == nullptr || live->contains(deliveries.dst)) timer_->add(j, deliveries);
+    live_.reset();
+    if (j > 0) {
+      live_ = ticks_.at(j - 1).live;
+      take_frames(j, inputs.frames);
     }
-    record_step(links_, recorder_, comms_csv_, out, t_j);
-    ticks_.erase(ticks_.begin(), ticks_.lower_bound(j));
-    ++next_step_;
+    inputs.fault_commands = take_fault_commands(links_.commands, j);
+    return received;
   }
 
   // The frames of every live agent's AgentOutput of tick j−1 or earlier (an earlier one came
   // too late for its own step), by producer then tick; later ones wait for their step.
   void take_frames(TickIndex j, std::vector<ModemFrame>& frames) {
-    const lockstep::LiveSet& live = ticks_.at(j - 1).live;
     std::vector<const shoal_msg_AgentOutput*> due;
     for (const auto& output : pending_outputs_) {
       if (output->k > j - 1) continue;
-      if (!live.contains(output->id)) {
+      if (!live_->contains(output->id)) {
         ++stale_outputs_;
         continue;
       }
@@ -489,18 +480,29 @@ class RealtimeChannel {
     std::erase_if(pending_outputs_, [&](const dds::Owned<shoal_msg_AgentOutput>& o) { return o->k <= j - 1; });
   }
 
-  // The last tick has been stepped and every delivery it settled is out.
-  bool finished() const { return last_tick_ && next_step_ > *last_tick_ && timer_ && timer_->empty(); }
+  // Until wake_ns (when set) or a sample, at most `timeout`. The waitset wakes within tens of
+  // µs; the last stretch before wake_ns is an exact absolute sleep.
+  void sleep_or_wait(std::optional<std::int64_t> wake_ns, std::chrono::nanoseconds timeout) {
+    if (wake_ns) {
+      constexpr std::int64_t kSleepExactly_ns = 300'000;
+      const std::int64_t remaining_ns = *wake_ns - lockstep::wall_now_ns();
+      if (remaining_ns <= kSleepExactly_ns) {
+        lockstep::sleep_until_wall_ns(*wake_ns);
+        return;
+      }
+      timeout = std::min<std::chrono::nanoseconds>(timeout, std::chrono::nanoseconds(remaining_ns - kSleepExactly_ns));
+    }
+    waitset_.wait(timeout);
+  }
 
-  ChannelLinks& links_;
+  const ChannelLinks& links_;
+  std::filesystem::path run_dir_;
   const int node_count_;
   const double tick_s_;
   const std::int64_t output_wait_ns_;
   const std::chrono::nanoseconds watchdog_;
-  AcousticChannel channel_;
-  RunRecorder recorder_;
-  CsvTable& comms_csv_;
   dds::WaitSet waitset_;
+  std::chrono::steady_clock::time_point last_progress_;
 
   std::int64_t epoch_ns_ = 0;
   std::optional<DeliveryTimer> timer_;  // from the first Tick, which carries the epoch
@@ -509,7 +511,8 @@ class RealtimeChannel {
   std::optional<dds::Owned<shoal_msg_GroundTruth>> truth_;  // the newest
   std::vector<dds::Owned<shoal_msg_AgentOutput>> pending_outputs_;
   std::map<lockstep::ProducerId, std::int64_t> newest_output_;  // producer → newest k received
-  TickIndex next_step_ = 0;
+  std::optional<lockstep::LiveSet> live_;                       // step j's receivers (tick j − 1's live set)
+  TickIndex steps_ = 0;
   std::uint64_t late_outputs_ = 0;
   std::uint64_t stale_outputs_ = 0;
   lockstep::LatenessLog errors_;
@@ -536,10 +539,17 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
   spdlog::info("start gate passed: {} nodes on the {} channel; {}", node_count, to_string(scenario.comms.profile),
                to_string(scenario.run.mode));
 
+  RecordedChannel core(scenario, options.run_dir);
   if (realtime) {
-    RealtimeChannel(links, scenario, options, watchdog).run();
+    RealtimePort port(links, scenario, options, watchdog);
+    lockstep::Runner<RecordedChannel>(options.name, core, port).run();
+    core.flush();
+    log_counters(core.channel().counters(), "AgentOutput", 0, port.stale());
   } else {
-    run_lockstep(links, scenario, options, watchdog);
+    LockstepPort port(links, static_cast<int>(node_count), watchdog);
+    lockstep::Runner<RecordedChannel>(options.name, core, port).run();
+    core.flush();
+    log_counters(core.channel().counters(), "ModemTransmission", port.duplicates(), port.stale());
   }
   return 0;
 }

@@ -12,7 +12,9 @@
 #include "shoal/common/agent_output_messages.hpp"
 #include "shoal/common/ground_truth_messages.hpp"
 #include "shoal/common/lockstep_dds.hpp"
+#include "shoal/common/runner.hpp"
 #include "shoal/common/sensor_messages.hpp"
+#include "shoal/physics_server/physics_step.hpp"
 
 namespace shoal::physics {
 namespace {
@@ -102,14 +104,6 @@ class TickPublisher {
  public:
   explicit TickPublisher(const PhysicsLinks& links) : links_(links) {}
 
-  // Lockstep: the agents whose AgentOutput{k} carried frames, for GroundTruth{k+1}.
-  void note_transmitted(const std::vector<dds::Owned<shoal_msg_AgentOutput>>& outputs) {
-    transmitted_.clear();
-    for (const auto& output : outputs) {
-      if (output->frames._length > 0) transmitted_.push_back(output->id);
-    }
-  }
-
   // wall_epoch_ns: 0 in lockstep.
   void write_tick(const TickSnapshot& snapshot, const LiveSet& live, std::int64_t wall_epoch_ns) const {
     shoal_msg_Tick tick{};
@@ -123,14 +117,15 @@ class TickPublisher {
 
   // GroundTruth first: the channel needs it for ModemDeliveries{k}, which every agent waits
   // for, so the sooner the channel starts the sooner the tick ends. Then the sensors.
-  void write_state(const TickSnapshot& snapshot) {
+  // transmitted: the agents whose AgentOutput{k−1} carried frames (lockstep; empty in realtime).
+  void write_state(const TickSnapshot& snapshot, const std::vector<ProducerId>& transmitted) {
     const TickIndex k = snapshot.k;
     const double t_s = snapshot.t_s;
     const GroundTruthSample truth(GroundTruthFrame{.k = k,
                                                    .t_s = t_s,
                                                    .live = snapshot.live.ids(),
                                                    .last = snapshot.last,
-                                                   .transmitted = transmitted_,
+                                                   .transmitted = transmitted,
                                                    .bodies = snapshot.bodies});
     links_.truth_writer.write(truth.sample());
     // Sensors only to live agents: a dead agent's reader stays matched until its participant's
@@ -152,80 +147,96 @@ class TickPublisher {
  private:
   const PhysicsLinks& links_;
   std::vector<double> obstacle_storage_;
-  std::vector<std::uint16_t> transmitted_;
 };
 
-// The channel's FaultEvents that have arrived → faults.csv.
-void record_fault_events(PhysicsCore& core, const PhysicsLinks& links) {
+// The channel's FaultEvents that have arrived, for faults.csv.
+std::vector<ChannelFault> take_channel_faults(const PhysicsLinks& links) {
+  std::vector<ChannelFault> faults;
   for (const auto& event : links.events.take()) {
-    core.record_channel_fault(event->k, event->t, fault_kind_name(event->kind), event->fault_id, event->active,
-                              event->description);
+    faults.push_back({.k = event->k,
+                      .t_s = event->t,
+                      .kind = fault_kind_name(event->kind),
+                      .fault_id = event->fault_id,
+                      .active = event->active,
+                      .description = event->description});
   }
+  return faults;
 }
 
-// progress.json once per simulated second and at the last tick.
-class ProgressReporter {
- public:
-  explicit ProgressReporter(const std::filesystem::path& run_dir)
-      : run_dir_(run_dir), started_(std::chrono::steady_clock::now()) {}
+// An agent found dead while tick k's outputs were awaited: out of the live set from tick k + 1.
+AgentExit leave(LiveSet& live, const PhysicsLinks& links, ProducerId dead, TickIndex k) {
+  live.erase(dead);
+  spdlog::warn("tick {}: {} left; live set from tick {} is {}", k, links.exits.describe(dead), k + 1,
+               live.to_string());
+  return {.id = dead, .reason = links.exits.describe(dead) + " exited at tick " + std::to_string(k)};
+}
 
-  void on_tick(const PhysicsCore& core, TickIndex k, double t_s, bool last) {
-    const auto second = static_cast<std::int64_t>(std::floor(t_s));
-    if ((second == reported_second_ && !last) || run_dir_.empty()) return;
-    reported_second_ = second;
-    RunProgress progress;
-    progress.k = k;
-    progress.t_s = t_s;
-    progress.last_k = core.last_tick();
-    progress.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-    progress.real_time_factor = progress.wall_s > 0 ? t_s / progress.wall_s : 0.0;
-    progress.min_clearance_m = core.min_object_clearance_m();
-    write_progress(run_dir_, progress);
+// What both modes' ports share: the live set, physics' last step, the publisher; step k's
+// inputs are what came of tick k − 1 (nothing at k = 0).
+class PhysicsPort : public lockstep::Port<PhysicsInputs, PhysicsOutputs> {
+ public:
+  bool ready(TickIndex) const override { return true; }
+
+  std::optional<lockstep::Received<PhysicsInputs>> receive(TickIndex next) final {
+    lockstep::Received<PhysicsInputs> received{.k = next, .last = next == last_step_, .inputs = {}};
+    if (next > 0) collect(next - 1, received.inputs);
+    received.inputs.live = live_;
+    return received;
   }
 
- private:
-  std::filesystem::path run_dir_;
-  std::chrono::steady_clock::time_point started_;
-  std::int64_t reported_second_ = -1;
+ protected:
+  PhysicsPort(PhysicsLinks& links, LiveSet live, TickIndex last_step)
+      : links_(links), live_(std::move(live)), last_step_(last_step), publisher_(links) {}
+
+  // Every live agent's AgentOutput{k} (as the mode has them), the agents found dead meanwhile
+  // (out of live_ from now on) and the channel's fault events so far.
+  virtual void collect(TickIndex k, PhysicsInputs& inputs) = 0;
+
+  PhysicsLinks& links_;
+  LiveSet live_;
+  const TickIndex last_step_;
+  TickPublisher publisher_;
 };
 
 // ---- lockstep ------------------------------------------------------------------------------
 
-std::uint32_t run_lockstep(PhysicsCore& core, PhysicsLinks& links, const PhysicsProcessOptions& options) {
-  lockstep::Barrier<shoal_msg_AgentOutput> barrier(links.participant, links.outputs, &links.exits,
-                                                   {"AgentOutput", options.watchdog});
-  TickPublisher publisher(links);
-  ProgressReporter progress(options.run_dir);
-  LiveSet live = core.all_producers();
-  std::vector<AgentOutputFrame> reports;
-  for (TickIndex k = 0;; ++k) {
-    const TickSnapshot& snapshot = core.begin_tick(k, live);
-    publisher.write_state(snapshot);
-    publisher.write_tick(snapshot, live, 0);
-    core.record_pending();  // while the channel and the agents work on tick k
+// Step 1 goes out as soon as the core has the state; step k + 1's inputs are every live agent's
+// AgentOutput{k}, waited for at the barrier (an agent found dead meanwhile leaves the live set).
+class LockstepPort final : public PhysicsPort {
+ public:
+  LockstepPort(PhysicsLinks& links, LiveSet live, TickIndex last_step, const PhysicsProcessOptions& options)
+      : PhysicsPort(links, std::move(live), last_step),
+        options_(options),
+        barrier_(links.participant, links.outputs, &links.exits, {"AgentOutput", options.watchdog}) {}
 
-    auto result = barrier.wait(k, live);
-    publisher.note_transmitted(result.samples);
-    reports.clear();
-    for (const auto& sample : result.samples) reports.push_back(to_frame(*sample));
-    for (ProducerId dead : result.exited) {
-      live.erase(dead);
-      core.note_exit_reason(dead, links.exits.describe(dead) + " exited at tick " + std::to_string(k));
-      spdlog::warn("tick {}: {} left; live set from tick {} is {}", k, links.exits.describe(dead), k + 1,
-                   live.to_string());
-    }
-    record_fault_events(core, links);
-    progress.on_tick(core, k, snapshot.t_s, snapshot.last);
-    const bool last = snapshot.last;
-    core.finish_tick(k, reports);
-    if (last) {
-      core.flush();
-      spdlog::info("{}: last tick {} done; {} duplicate and {} stale AgentOutput samples refused", options.name, k,
-                   barrier.duplicates(), barrier.stale());
-      return static_cast<std::uint32_t>(k + 1);
-    }
+  void send(TickIndex, PhysicsOutputs snapshot) override {
+    if (snapshot == nullptr) return;
+    publisher_.write_state(*snapshot, transmitted_);
+    publisher_.write_tick(*snapshot, live_, 0);
   }
-}
+
+  void finish() override {
+    spdlog::info("{}: last tick {} done; {} duplicate and {} stale AgentOutput samples refused", options_.name,
+                 last_step_ - 1, barrier_.duplicates(), barrier_.stale());
+  }
+
+ private:
+  void collect(TickIndex k, PhysicsInputs& inputs) override {
+    auto result = barrier_.wait(k, live_);
+    // The agents whose AgentOutput{k} carried frames, for GroundTruth{k + 1}.
+    transmitted_.clear();
+    for (const auto& sample : result.samples) {
+      if (sample->frames._length > 0) transmitted_.push_back(sample->id);
+      inputs.outputs.push_back(to_frame(*sample));
+    }
+    for (ProducerId dead : result.exited) inputs.exits.push_back(leave(live_, links_, dead, k));
+    inputs.channel_faults = take_channel_faults(links_);
+  }
+
+  const PhysicsProcessOptions& options_;
+  lockstep::Barrier<shoal_msg_AgentOutput> barrier_;
+  std::vector<ProducerId> transmitted_;
+};
 
 // ---- realtime ------------------------------------------------------------------------------
 
@@ -287,76 +298,87 @@ class StepCost {
   std::int64_t peak_ns_ = 2'000'000;
 };
 
-std::uint32_t run_realtime(PhysicsCore& core, PhysicsLinks& links, const Scenario& scenario,
-                           const PhysicsProcessOptions& options) {
-  const std::int64_t tick_ns = std::llround(scenario.run.tick_s * 1e9);
-  TickPublisher publisher(links);
-  ProgressReporter progress(options.run_dir);
-  dds::WaitSet waitset(links.participant);
-  waitset.attach(links.outputs.condition(), 1);
-  for (dds_entity_t c : links.exits.conditions()) waitset.attach(c, 2);
-  NewestOutputs outputs;
-  StepCost cost;
-  lockstep::LatenessLog lateness;
+// Step 1 of tick k goes out at wall time epoch + t_k, on an absolute deadline; step k + 1's
+// inputs are the AgentOutputs that came until every live one of tick k is in or the integration
+// must start, the newest of each producer.
+class RealtimePort final : public PhysicsPort {
+ public:
+  RealtimePort(PhysicsLinks& links, LiveSet live, TickIndex last_step, const Scenario& scenario,
+               const PhysicsProcessOptions& options)
+      : PhysicsPort(links, std::move(live), last_step),
+        options_(options),
+        tick_s_(scenario.run.tick_s),
+        tick_ns_(std::llround(scenario.run.tick_s * 1e9)),
+        waitset_(links.participant) {
+    waitset_.attach(links.outputs.condition(), 1);
+    for (dds_entity_t c : links.exits.conditions()) waitset_.attach(c, 2);
+  }
 
-  LiveSet live = core.all_producers();
-  const TickSnapshot* snapshot = &core.begin_tick(0, live);
-  // The epoch one tick from now: tick 0 is ready, and every process has passed the gate.
-  const std::int64_t epoch_ns = lockstep::wall_now_ns() + tick_ns;
-  spdlog::info("realtime: wall epoch {} ns (CLOCK_REALTIME), tick 0 at it", epoch_ns);
-  for (TickIndex k = 0;; ++k) {
-    // Step 1 at wall time epoch + t_k, on an absolute deadline.
-    const std::int64_t due_ns = epoch_ns + static_cast<std::int64_t>(k) * tick_ns;
-    lockstep::sleep_until_wall_ns(due_ns);
-    publisher.write_tick(*snapshot, live, epoch_ns);
-    lateness.add(lockstep::wall_now_ns() - due_ns);
-    publisher.write_state(*snapshot);
-    core.record_pending();
+  void send(TickIndex k, PhysicsOutputs snapshot) override {
+    if (k == 0) {
+      // The epoch one tick from now: tick 0 is ready, and every process has passed the gate.
+      epoch_ns_ = lockstep::wall_now_ns() + tick_ns_;
+      spdlog::info("realtime: wall epoch {} ns (CLOCK_REALTIME), tick 0 at it", epoch_ns_);
+    } else {
+      cost_.add(lockstep::wall_now_ns() - step_started_ns_);
+    }
+    if (snapshot == nullptr) return;
+    lockstep::sleep_until_wall_ns(due_ns(k));
+    publisher_.write_tick(*snapshot, live_, epoch_ns_);
+    lateness_.add(lockstep::wall_now_ns() - due_ns(k));
+    publisher_.write_state(*snapshot, {});
+  }
 
-    // Outputs as they come, until every live one of tick k is in or the integration must start.
-    const std::int64_t integrate_by_ns = due_ns + tick_ns - cost.reserve_ns(tick_ns);
+  void finish() override {
+    const lockstep::LatenessSummary jitter = lateness_.summary();
+    spdlog::info("{}: last tick {} done; control-period jitter (Tick lateness): {}; agent outputs fresh {}, "
+                 "reused {}, missing {}",
+                 options_.name, last_step_ - 1, lockstep::to_string(jitter), outputs_.fresh(), outputs_.reused(),
+                 outputs_.missing());
+    if (options_.run_dir.empty()) return;
+    lockstep::write_lateness_json(options_.run_dir / "realtime_jitter.json",
+                                  "control-period jitter: wall time at which Tick{k} went out minus epoch + t_k",
+                                  jitter,
+                                  {{"tick_s", tick_s_},
+                                   {"ticks", static_cast<double>(last_step_)},
+                                   {"outputs_fresh", static_cast<double>(outputs_.fresh())},
+                                   {"outputs_reused", static_cast<double>(outputs_.reused())},
+                                   {"outputs_missing", static_cast<double>(outputs_.missing())}});
+  }
+
+ private:
+  void collect(TickIndex k, PhysicsInputs& inputs) override {
+    const std::int64_t integrate_by_ns = due_ns(k) + tick_ns_ - cost_.reserve_ns(tick_ns_);
     for (;;) {
-      for (const auto& sample : links.outputs.take()) outputs.add(*sample);
-      for (ProducerId dead : links.exits.poll()) {
-        if (!live.erase(dead)) continue;
-        outputs.forget(dead);
-        core.note_exit_reason(dead, links.exits.describe(dead) + " exited at tick " + std::to_string(k));
-        spdlog::warn("tick {}: {} left; live set from tick {} is {}", k, links.exits.describe(dead), k + 1,
-                     live.to_string());
+      for (const auto& sample : links_.outputs.take()) outputs_.add(*sample);
+      for (ProducerId dead : links_.exits.poll()) {
+        if (!live_.contains(dead)) continue;
+        outputs_.forget(dead);
+        inputs.exits.push_back(leave(live_, links_, dead, k));
       }
-      if (outputs.complete(k, live)) break;
+      if (outputs_.complete(k, live_)) break;
       const std::int64_t now_ns = lockstep::wall_now_ns();
       if (now_ns >= integrate_by_ns) break;
-      waitset.wait(std::chrono::nanoseconds(integrate_by_ns - now_ns));
+      waitset_.wait(std::chrono::nanoseconds(integrate_by_ns - now_ns));
     }
-    record_fault_events(core, links);
-    progress.on_tick(core, k, snapshot->t_s, snapshot->last);
-
-    const bool last = snapshot->last;
-    const std::int64_t step_started_ns = lockstep::wall_now_ns();
-    core.finish_tick(k, outputs.for_tick(k, live));
-    if (last) {
-      core.flush();
-      const lockstep::LatenessSummary jitter = lateness.summary();
-      spdlog::info("{}: last tick {} done; control-period jitter (Tick lateness): {}; agent outputs fresh {}, "
-                   "reused {}, missing {}",
-                   options.name, k, lockstep::to_string(jitter), outputs.fresh(), outputs.reused(), outputs.missing());
-      if (!options.run_dir.empty()) {
-        lockstep::write_lateness_json(
-            options.run_dir / "realtime_jitter.json",
-            "control-period jitter: wall time at which Tick{k} went out minus epoch + t_k", jitter,
-            {{"tick_s", scenario.run.tick_s},
-             {"ticks", static_cast<double>(k + 1)},
-             {"outputs_fresh", static_cast<double>(outputs.fresh())},
-             {"outputs_reused", static_cast<double>(outputs.reused())},
-             {"outputs_missing", static_cast<double>(outputs.missing())}});
-      }
-      return static_cast<std::uint32_t>(k + 1);
-    }
-    snapshot = &core.begin_tick(k + 1, live);
-    cost.add(lockstep::wall_now_ns() - step_started_ns);
+    inputs.channel_faults = take_channel_faults(links_);
+    inputs.outputs = outputs_.for_tick(k, live_);
+    step_started_ns_ = lockstep::wall_now_ns();
   }
-}
+
+  // [ns] the wall time tick k is due at
+  std::int64_t due_ns(TickIndex k) const { return epoch_ns_ + static_cast<std::int64_t>(k) * tick_ns_; }
+
+  const PhysicsProcessOptions& options_;
+  double tick_s_;
+  std::int64_t tick_ns_;
+  dds::WaitSet waitset_;
+  NewestOutputs outputs_;
+  StepCost cost_;
+  lockstep::LatenessLog lateness_;
+  std::int64_t epoch_ns_ = 0;
+  std::int64_t step_started_ns_ = 0;
+};
 
 }  // namespace
 
@@ -368,13 +390,21 @@ std::vector<std::string> default_peer_names(const Scenario& scenario) {
 
 std::uint32_t run_physics_process(const Scenario& scenario, const PhysicsProcessOptions& options) {
   PhysicsCore core(scenario, options.run_dir);
+  ProgressReporter progress(options.run_dir, nullptr);
+  PhysicsStep step(core, progress);
   PhysicsLinks links(options.domain_id, options.name, static_cast<std::size_t>(scenario.vehicles.count));
   pass_start_gate(links, scenario, options);
   spdlog::info("start gate passed: {} vehicles, ROSV and channel; {} ticks of {} s, substep {} s; {}",
                scenario.vehicles.count, core.last_tick() + 1, scenario.run.tick_s, scenario.run.substep_s,
                to_string(scenario.run.mode));
-  return scenario.run.mode == RunMode::kRealtime ? run_realtime(core, links, scenario, options)
-                                                 : run_lockstep(core, links, options);
+  if (scenario.run.mode == RunMode::kRealtime) {
+    RealtimePort port(links, core.all_producers(), step.last_step(), scenario, options);
+    lockstep::Runner<PhysicsStep>(options.name, step, port).run();
+  } else {
+    LockstepPort port(links, core.all_producers(), step.last_step(), options);
+    lockstep::Runner<PhysicsStep>(options.name, step, port).run();
+  }
+  return static_cast<std::uint32_t>(core.last_tick() + 1);
 }
 
 }  // namespace shoal::physics

@@ -489,6 +489,27 @@ TEST_F(RosvAgentTest, NonFiniteSensorValuesAreRefusedAsDropouts) {
   EXPECT_TRUE(out.v_W_cmd.allFinite());
 }
 
+// The USBL tracks the reference vehicle only: a fix that says it is of another one is refused as
+// a dropout (the estimate stays), in every transport alike, since the core decides.
+TEST_F(RosvAgentTest, AUsblFixOfAnotherVehicleIsRefused) {
+  const Scenario s = scenario(kLongRosvSlot);
+  const auto reference = static_cast<lockstep::ProducerId>(s.vehicles.reference + 1);
+  const auto other = static_cast<lockstep::ProducerId>(reference == 1 ? 2 : 1);
+  RosvAgent agent(s);
+  const Eigen::Vector3d p_W_ref(0, 0, 10);
+  RosvOutputs out = agent.step(0, {exact_sensors({0, 0, 0}, 0.0, p_W_ref), {}, reference});
+  ASSERT_TRUE(out.diag.p_W_ref_est.has_value());
+  EXPECT_EQ(*out.diag.p_W_ref_est, p_W_ref);
+
+  out = agent.step(1, {exact_sensors({0, 0, 0}, 0.0, Eigen::Vector3d(7, 7, 10)), {}, other});
+  EXPECT_EQ(*out.diag.p_W_ref_est, p_W_ref);
+  EXPECT_EQ(out.diag.t_fix_s, 0.0);
+
+  // Unset: the reference's (the transports always say; tests that build inputs by hand need not).
+  out = agent.step(2, {exact_sensors({0, 0, 0}, 0.0, Eigen::Vector3d(1, 2, 10)), {}, std::nullopt});
+  EXPECT_LE((*out.diag.p_W_ref_est - Eigen::Vector3d(1, 2, 10)).norm(), 1e-12);
+}
+
 TEST_F(RosvAgentTest, ABroadcastTheCodecRefusesIsNotSent) {
   // A (bad but finite) GPS fix 3 km from the origin: beyond the codec's ±2000 m.
   const Scenario s = scenario(kLongRosvSlot);

@@ -1,8 +1,8 @@
 #pragma once
 // The pure part of the lockstep protocol (DESIGN.md, "Time and the lockstep protocol"): the
 // interface every component core implements, the live set, and the bookkeeping of a barrier
-// (which (producer, tick) samples are in, which are missing). No DDS here: the processes wrap
-// this in lockstep_dds.hpp, and the in-process engine uses it directly.
+// (which (producer, tick) samples are in, which are missing). No DDS here: runner.hpp steps
+// the cores, lockstep_dds.hpp carries their samples between processes.
 #include <algorithm>
 #include <cstdint>
 #include <initializer_list>
@@ -17,12 +17,18 @@ namespace shoal::lockstep {
 using ProducerId = uint16_t;
 using TickIndex = uint32_t;
 
-// Every component core: inputs of tick k in, outputs of tick k out, no I/O of its own.
+// Every component core: inputs of tick k in, outputs of tick k out, no I/O of its own
+// (common/runner.hpp moves them).
 template <class Inputs, class Outputs>
 class StepCore {
  public:
+  using InputType = Inputs;
+  using OutputType = Outputs;
   virtual ~StepCore() = default;
   virtual Outputs step(TickIndex k, const Inputs& inputs) = 0;
+  // Called once tick k's outputs are out: work that may overlap the other components' steps on
+  // them (physics writes its records here).
+  virtual void after_send() {}
 };
 
 // The producers a tick waits for, kept sorted; physics announces it in every Tick.

@@ -1,14 +1,10 @@
 #pragma once
 // The `inprocess` mode (DESIGN.md, "Time and the lockstep protocol", Modes; issue 6): the same
 // cores as the DDS processes — physics, the acoustic channel, the ROSV and one agent per
-// vehicle — composed in one process in the lockstep order, the channel in memory, the same
-// recorder, no DDS. Tick k:
-//   1. physics.begin_tick(k): sensors and truth at t_k;
-//   2. channel.step(k) with the truth's positions and every AgentOutput{k−1}'s frames (by
-//      producer); deliveries for tick k (empty at k = 0, as the process publishes them);
-//   3. the ROSV and every vehicle agent step on their sensors and deliveries;
-//   4. physics.finish_tick(k) with their outputs, sorted by producer id.
-// The same scenario and seed give the same records as `lockstep`, bit for bit.
+// vehicle — each behind the same runner (common/runner.hpp) as in its process, over the
+// in-process transport (inprocess_transport.hpp) instead of DDS, in one thread: a core steps as
+// soon as its inputs are in, so a tick runs physics, the channel, the agents, physics again, as
+// the data dictates. The same scenario and seed give the same records as `lockstep`, bit for bit.
 #include <filesystem>
 #include <functional>
 

@@ -1,8 +1,9 @@
 #pragma once
 // The physics side of one lockstep tick as a pure core (DESIGN.md, "Time and the lockstep
 // protocol", steps 1 and 4; "Run records"): the World, the sensor models, the live set and the
-// physics' run records, with no DDS. shoal-physics moves samples to and from it; the in-process
-// engine calls it directly, so both modes write the same records, bit for bit.
+// physics' run records, with no DDS. PhysicsStep (physics_step.hpp) makes it a step core for the
+// one runner, which shoal-physics and the in-process engine both drive, so both modes write the
+// same records, bit for bit.
 //
 // Per tick k (t_k = k·run.tick_s, k = 0 … last_tick()):
 //   begin_tick(k, live): the state at t_k → every vehicle's sensors, the ROSV's sensors and
@@ -10,7 +11,7 @@
 //     thrust, joints at their last reference) and logged in faults.csv.
 //   record_pending(): writes the rows tick k still owes — truth.csv and contacts.csv of t_k,
 //     commands.csv and estimates.csv of tick k−1. Optional: finish_tick calls it when the shell
-//     has not. shoal-physics calls it once tick k's samples are out, so the writing overlaps
+//     has not. PhysicsStep calls it once tick k's samples are out, so the writing overlaps
 //     the channel's and the agents' work instead of delaying their samples.
 //   finish_tick(k, outputs): every live agent's output of tick k (sorted by producer id) →
 //     commands.csv and estimates.csv rows (written by the next record_pending, at once on the

@@ -60,6 +60,9 @@ struct RosvInputs {
   RosvSensorFrame sensors;
   // ModemDeliveries{rosv, k}: every frame due at the ROSV by t_k (counted, not used yet)
   std::vector<comms::Delivery> deliveries;
+  // the producer id of the vehicle the USBL fixed (RosvSensors.usbl_target); a fix of any but
+  // the reference vehicle is refused as if it had dropped out (warned once). Unset: the reference.
+  std::optional<lockstep::ProducerId> usbl_target;
 };
 
 // Totals since the start of the run.
@@ -135,7 +138,7 @@ class RosvAgent final : public lockstep::StepCore<RosvInputs, RosvOutputs> {
   Eigen::Vector3d G_d() const;
   Eigen::Vector3d v_G_d() const;
   void dead_reckon(double t_s);
-  void take_sensors(double t_s, const RosvSensorFrame& sensors, RosvDiagnostics& diag);
+  void take_sensors(lockstep::TickIndex k, double t_s, const RosvInputs& inputs, RosvDiagnostics& diag);
   void command(double t_s, RosvOutputs& out) const;
   void broadcast(double t_s, RosvOutputs& out);
   void count_deliveries(const std::vector<comms::Delivery>& deliveries);
@@ -147,6 +150,8 @@ class RosvAgent final : public lockstep::StepCore<RosvInputs, RosvOutputs> {
   CommsConfig comms_;
   CodecConfig codec_;
   double broadcast_air_time_s_;
+  lockstep::ProducerId reference_id_;  // the USBL's vehicle (vehicles.reference + 1)
+  bool warned_usbl_target_ = false;
 
   // estimates
   std::optional<lockstep::TickIndex> last_k_;
@@ -167,6 +172,20 @@ class RosvAgent final : public lockstep::StepCore<RosvInputs, RosvOutputs> {
   std::uint32_t broadcast_seq_ = 0;
 
   RosvCounters counters_;
+};
+
+// The ROSV as the runner steps it (common/runner.hpp): its outputs as AgentOutput carries them.
+class RosvStep final : public lockstep::StepCore<RosvInputs, AgentOutputFrame> {
+ public:
+  // @pre tick_s = run.tick_s of the agent's scenario
+  RosvStep(RosvAgent& agent, double tick_s) : agent_(agent), tick_s_(tick_s) {}
+  AgentOutputFrame step(lockstep::TickIndex k, const RosvInputs& inputs) override {
+    return agent_output(static_cast<double>(k) * tick_s_, agent_.step(k, inputs));
+  }
+
+ private:
+  RosvAgent& agent_;
+  double tick_s_;
 };
 
 }  // namespace shoal::rosv

@@ -134,4 +134,17 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
   std::uint64_t frames_sent_ = 0;
 };
 
+// A vehicle agent as the runner steps it (common/runner.hpp): its outputs as AgentOutput
+// carries them, under its producer id.
+class VehicleStep final : public lockstep::StepCore<VehicleInputs, AgentOutputFrame> {
+ public:
+  explicit VehicleStep(VehicleAgent& agent) : agent_(agent) {}
+  AgentOutputFrame step(lockstep::TickIndex k, const VehicleInputs& inputs) override {
+    return agent_output(agent_.node_id(), agent_.step(k, inputs));
+  }
+
+ private:
+  VehicleAgent& agent_;
+};
+
 }  // namespace shoal::vehicle
