@@ -3,7 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <chrono>
 #include <memory>
 #include <vector>
 
@@ -15,9 +14,9 @@
 namespace shoal::deploy {
 
 InprocessResult run_inprocess(const Scenario& scenario, const InprocessOptions& options) {
-  const auto started = std::chrono::steady_clock::now();
-  physics::PhysicsCore physics(scenario, options.run_dir);
+  // The wall clock of progress.json and the result starts before the cores are built.
   physics::ProgressReporter progress(options.run_dir, options.on_progress);
+  physics::PhysicsCore physics(scenario, options.run_dir);
   physics::PhysicsStep physics_step(physics, progress);
   comms::RecordedChannel channel(scenario, options.run_dir);
   rosv::RosvAgent rosv_agent(scenario);
@@ -54,7 +53,7 @@ InprocessResult run_inprocess(const Scenario& scenario, const InprocessOptions& 
   InprocessResult result;
   result.ticks = physics.last_tick() + 1;
   result.simulated_s = static_cast<double>(physics.last_tick()) * scenario.run.tick_s;
-  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.wall_s = progress.wall_s();
   result.min_object_clearance_m = physics.min_object_clearance_m();
   result.contact_rows = physics.contact_rows();
   spdlog::info("inprocess: {} ticks, {:.1f} s simulated in {:.1f} s wall ({:.1f}x real time)", result.ticks,

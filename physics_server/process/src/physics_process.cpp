@@ -390,10 +390,11 @@ std::vector<std::string> default_peer_names(const Scenario& scenario) {
 
 std::uint32_t run_physics_process(const Scenario& scenario, const PhysicsProcessOptions& options) {
   PhysicsCore core(scenario, options.run_dir);
-  ProgressReporter progress(options.run_dir, nullptr);
-  PhysicsStep step(core, progress);
   PhysicsLinks links(options.domain_id, options.name, static_cast<std::size_t>(scenario.vehicles.count));
   pass_start_gate(links, scenario, options);
+  // progress.json's wall clock starts with tick 0, after the gate (docs/records.md).
+  ProgressReporter progress(options.run_dir, nullptr);
+  PhysicsStep step(core, progress);
   spdlog::info("start gate passed: {} vehicles, ROSV and channel; {} ticks of {} s, substep {} s; {}",
                scenario.vehicles.count, core.last_tick() + 1, scenario.run.tick_s, scenario.run.substep_s,
                to_string(scenario.run.mode));
