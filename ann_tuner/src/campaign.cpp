@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -28,15 +29,6 @@ nlohmann::json read_json(const std::filesystem::path& file) {
   if (!in) return nlohmann::json();
   nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   return j.is_discarded() ? nlohmann::json() : j;
-}
-
-// The run folder `shoal run` created under run_parent (the one with a manifest.json).
-std::optional<std::filesystem::path> find_run_folder(const std::filesystem::path& run_parent) {
-  std::error_code error;
-  for (const auto& entry : std::filesystem::directory_iterator(run_parent, error)) {
-    if (entry.is_directory() && std::filesystem::exists(entry.path() / "manifest.json")) return entry.path();
-  }
-  return std::nullopt;
 }
 
 std::string wait_text(int wait_status) {
@@ -60,22 +52,6 @@ std::string last_error_line(const std::filesystem::path& log) {
   return last;
 }
 
-void append_line(const std::filesystem::path& file, const std::string& line, bool sync) {
-  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot append to " + file.string() + ": " + std::strerror(errno));
-  std::size_t written = 0;
-  while (written < line.size()) {
-    const ssize_t n = ::write(fd, line.data() + written, line.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      ::close(fd);
-      throw std::runtime_error("cannot append to " + file.string() + ": " + std::strerror(errno));
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (sync) ::fsync(fd);
-  ::close(fd);
-}
 
 std::string clock_text(double seconds) {
   const long s = std::lround(std::max(0.0, seconds));
@@ -90,8 +66,9 @@ std::string clock_text(double seconds) {
 // supervisor, without a parent-death signal) running until their mission ends, on a domain
 // whose lease died with it. Before a half-done run is rerun, `shoal down` ends whatever its
 // launcher.json still lists (it checks the recorded process groups itself).
-void tear_down_leftover(const SimulationCommand& command, const std::filesystem::path& run_parent) {
-  if (command.mode != "lockstep") return;
+void tear_down_leftover(const std::filesystem::path& shoal_binary, const std::string& mode,
+                        const std::filesystem::path& run_parent) {
+  if (mode != "lockstep") return;
   const auto folder = find_run_folder(run_parent);
   if (!folder || !std::filesystem::exists(*folder / "launcher.json")) return;
   const pid_t child = ::fork();
@@ -103,7 +80,7 @@ void tear_down_leftover(const SimulationCommand& command, const std::filesystem:
       ::dup2(null, STDOUT_FILENO);
       ::dup2(null, STDERR_FILENO);
     }
-    ::execl(command.shoal_binary.c_str(), command.shoal_binary.c_str(), "down", "--run-dir", folder->c_str(),
+    ::execl(shoal_binary.c_str(), shoal_binary.c_str(), "down", "--run-dir", folder->c_str(),
             "--timeout", "10", static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -114,14 +91,53 @@ void tear_down_leftover(const SimulationCommand& command, const std::filesystem:
 
 }  // namespace
 
+std::optional<std::filesystem::path> find_run_folder(const std::filesystem::path& run_parent) {
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(run_parent, error)) {
+    if (entry.is_directory() && std::filesystem::exists(entry.path() / "manifest.json")) return entry.path();
+  }
+  return std::nullopt;
+}
+
+bool run_plot_script(const std::string& script, const std::vector<std::string>& args) {
+  const char* source = std::getenv("SHOAL_SOURCE_DIR");
+  const std::filesystem::path path = source && *source ? std::filesystem::path(source) / "ann_tuner" / script
+                                                       : std::filesystem::path(SHOAL_ANN_TUNER_SOURCE_DIR) / script;
+  std::vector<std::string> all{"python3", path.string()};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  std::cerr.flush();
+  const pid_t child = ::fork();
+  if (child == 0) {
+    ::execv("/usr/bin/python3", argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  if (child > 0) {
+    while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
+  return child > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 std::vector<std::string> SimulationCommand::argv(const RunRequest& request,
                                                  const std::filesystem::path& run_parent) const {
-  std::vector<std::string> args{shoal_binary.string(), "run", scenario.string(), "--mode", mode,
-                                "--seed", std::to_string(request.seed)};
-  for (const std::string& set : sets) args.insert(args.end(), {"--set", set});
+  std::vector<std::string> potentials;
   for (std::size_t p = 0; p < kParameterCount; ++p) {
-    args.insert(args.end(), {"--set", std::string(parameters()[p].key) + "=" + exact_decimal(request.values[p])});
+    potentials.push_back(std::string(parameters()[p].key) + "=" + exact_decimal(request.values[p]));
   }
+  return argv(request.seed, potentials, run_parent);
+}
+
+std::vector<std::string> SimulationCommand::argv(std::uint64_t seed, const std::vector<std::string>& more_sets,
+                                                 const std::filesystem::path& run_parent) const {
+  std::vector<std::string> args{shoal_binary.string(), "run", scenario.string(), "--mode", mode,
+                                "--seed", std::to_string(seed)};
+  for (const std::string& set : sets) args.insert(args.end(), {"--set", set});
+  for (const std::string& set : more_sets) args.insert(args.end(), {"--set", set});
   args.insert(args.end(), {"--runs-dir", run_parent.string()});
   if (!keep_records) args.emplace_back("--no-plots");
   return args;
@@ -197,26 +213,26 @@ LocalPool::LocalPool(unsigned jobs) : jobs_(jobs) {
   if (jobs < 1) throw std::invalid_argument("a pool needs at least one job slot");
 }
 
-void LocalPool::run(const std::vector<RunRequest>& requests, const SimulationCommand& command,
-                    const std::function<std::filesystem::path(const RunRequest&)>& run_parent,
-                    const std::function<void(const RunRequest&)>& on_started,
-                    const std::function<void(const RunResult&)>& on_finished) {
-  std::map<pid_t, std::size_t> running;  // child -> request
+void prepare_run_folder(const std::filesystem::path& shoal_binary, const std::string& mode,
+                        const std::filesystem::path& run_parent) {
+  tear_down_leftover(shoal_binary, mode, run_parent);
+  std::filesystem::remove_all(run_parent);  // what a killed campaign left half-done
+  std::filesystem::create_directories(run_parent);
+}
+
+void LocalPool::run(const std::vector<RunJob>& jobs, const std::function<void(const RunJob&)>& on_started,
+                    const std::function<void(const RunJob&, int wait_status)>& on_finished) {
+  std::map<pid_t, std::size_t> running;  // child -> job
   std::size_t next = 0;
   const pid_t parent = ::getpid();
-  while (next < requests.size() || !running.empty()) {
-    while (running.size() < jobs_ && next < requests.size()) {
-      const RunRequest& request = requests[next];
-      const std::filesystem::path folder = run_parent(request);
-      tear_down_leftover(command, folder);
-      std::filesystem::remove_all(folder);  // what a killed campaign left half-done
-      std::filesystem::create_directories(folder);
-      const std::vector<std::string> args = command.argv(request, folder);
+  while (next < jobs.size() || !running.empty()) {
+    while (running.size() < jobs_ && next < jobs.size()) {
+      const RunJob& job = jobs[next];
       std::vector<char*> argv;
-      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      for (const std::string& a : job.argv) argv.push_back(const_cast<char*>(a.c_str()));
       argv.push_back(nullptr);
-      const std::string log = (folder / "shoal-run.log").string();
-      on_started(request);
+      const std::string log = (job.folder / "shoal-run.log").string();
+      on_started(job);
       std::cout.flush();
       std::cerr.flush();
       const pid_t child = ::fork();
@@ -234,7 +250,7 @@ void LocalPool::run(const std::vector<RunRequest>& requests, const SimulationCom
         }
         if (null >= 0) ::dup2(null, STDIN_FILENO);
         ::execv(argv[0], argv.data());
-        std::perror("shoal-tuner: exec");
+        std::perror("shoal: exec");
         ::_exit(127);
       }
       ::setpgid(child, child);
@@ -247,12 +263,9 @@ void LocalPool::run(const std::vector<RunRequest>& requests, const SimulationCom
       int status = 0;
       const pid_t pid = ::waitpid(it->first, &status, WNOHANG);
       if (pid == it->first) {
-        const RunRequest& request = requests[it->second];
-        const std::filesystem::path folder = run_parent(request);
-        RunResult result = collect_run(request, folder, status);
-        if (!command.keep_records) prune_run_records(folder);
+        const RunJob& job = jobs[it->second];
         it = running.erase(it);
-        on_finished(result);
+        on_finished(job, status);
         reaped = true;
       } else {
         ++it;
@@ -262,8 +275,9 @@ void LocalPool::run(const std::vector<RunRequest>& requests, const SimulationCom
   }
 }
 
-ProgressBar::ProgressBar(std::string label, std::size_t total, std::size_t already_done)
+ProgressBar::ProgressBar(std::string label, std::size_t total, std::size_t already_done, std::string prefix)
     : label_(std::move(label)),
+      prefix_(std::move(prefix)),
       total_(total),
       already_(already_done),
       start_(std::chrono::steady_clock::now()),
@@ -271,9 +285,9 @@ ProgressBar::ProgressBar(std::string label, std::size_t total, std::size_t alrea
   print(false);
 }
 
-void ProgressBar::finished(const RunResult& result) {
+void ProgressBar::finished(bool ok) {
   ++finished_;
-  if (result.status != RunStatus::kOk) ++failed_;
+  if (!ok) ++failed_;
   print(false);
 }
 
@@ -285,7 +299,7 @@ void ProgressBar::print(bool final_line) {
   constexpr int kWidth = 30;
   const int filled = total_ ? static_cast<int>(kWidth * done / total_) : kWidth;
   std::ostringstream line;
-  line << "shoal-tuner: " << label_ << " [" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] "
+  line << prefix_ << ": " << label_ << " [" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] "
        << done << "/" << total_ << " runs";
   if (failed_) line << ", " << failed_ << " not ok";
   line << ", elapsed " << clock_text(elapsed);
@@ -331,20 +345,29 @@ std::vector<RunResult> Campaign::run(const std::vector<RunRequest>& requests, Ru
     if (!done.count(r.index)) todo.push_back(r);
   }
   ProgressBar bar(label, requests.size(), rows.size());
-  const auto parent = [&](const RunRequest& r) {
+  std::vector<RunJob> jobs;
+  std::map<std::size_t, const RunRequest*> by_index;
+  for (const RunRequest& r : todo) {
     std::ostringstream name;
     name << std::setw(4) << std::setfill('0') << r.index;
-    return files_.runs_dir / name.str();
-  };
+    const std::filesystem::path folder = files_.runs_dir / name.str();
+    jobs.push_back({.index = r.index, .folder = folder, .argv = command.argv(r, folder)});
+    by_index[r.index] = &r;
+  }
   engine.run(
-      todo, command, parent,
-      [&](const RunRequest& r) { append_line(files_.log, "start " + std::to_string(r.index) + "\n", false); },
-      [&](const RunResult& result) {
+      jobs,
+      [&](const RunJob& job) {
+        prepare_run_folder(command.shoal_binary, command.mode, job.folder);
+        append_line(files_.log, "start " + std::to_string(job.index) + "\n", false);
+      },
+      [&](const RunJob& job, int wait_status) {
+        const RunResult result = collect_run(*by_index.at(job.index), job.folder, wait_status);
+        if (!command.keep_records) prune_run_records(job.folder);
         append_line(files_.csv, format_result_row(result), true);
         append_line(files_.log,
                     "done " + std::to_string(result.request.index) + " " + to_string(result.status) + "\n", false);
         rows.push_back(result);
-        bar.finished(result);
+        bar.finished(result.status == RunStatus::kOk);
       });
   bar.done();
   write_dataset(files_.csv, rows);

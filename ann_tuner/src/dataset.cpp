@@ -112,26 +112,43 @@ CsvLines read_lines(const std::filesystem::path& file, const std::string& header
   return lines;
 }
 
-void write_atomically(const std::filesystem::path& file, const std::string& text) {
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+}  // namespace
+
+namespace {
+
+// Writes all of text to fd; @throws std::runtime_error naming file.
+void write_all(int fd, const std::string& text, const std::filesystem::path& file) {
   std::size_t written = 0;
   while (written < text.size()) {
     const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) {
       ::close(fd);
-      throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+      throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(errno));
     }
     written += static_cast<std::size_t>(n);
   }
+}
+
+}  // namespace
+
+void write_atomically(const std::filesystem::path& file, const std::string& text) {
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  write_all(fd, text, tmp);
   ::fsync(fd);
   ::close(fd);
   std::filesystem::rename(tmp, file);
 }
 
-}  // namespace
+void append_line(const std::filesystem::path& file, const std::string& line, bool sync) {
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot append to " + file.string() + ": " + std::strerror(errno));
+  write_all(fd, line, file);
+  if (sync) ::fsync(fd);
+  ::close(fd);
+}
 
 const char* to_string(RunStatus status) {
   switch (status) {

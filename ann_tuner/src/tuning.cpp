@@ -140,13 +140,6 @@ std::vector<TrainingSample> training_samples(const std::vector<RunResult>& rows,
   return samples;
 }
 
-std::filesystem::path plot_script() {
-  if (const char* dir = std::getenv("SHOAL_SOURCE_DIR"); dir && *dir) {
-    return std::filesystem::path(dir) / "ann_tuner" / "plot_tuning.py";
-  }
-  return std::filesystem::path(SHOAL_ANN_TUNER_SOURCE_DIR) / "plot_tuning.py";
-}
-
 nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
   if (o.design_size < 4) throw std::invalid_argument("the design needs at least 4 vectors");
   if (o.verification_seeds < 1) throw std::invalid_argument("verification needs at least one seed");
@@ -552,18 +545,8 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
   write_text(o.output_dir / "report.md", md.str());
 
   // 12. Plots (python3 + matplotlib).
-  if (o.plots) {
-    const std::filesystem::path script = plot_script();
-    std::cout.flush();
-    std::cerr.flush();
-    const pid_t child = ::fork();
-    if (child == 0) {
-      ::execl("/usr/bin/python3", "python3", script.c_str(), o.output_dir.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    int status = 0;
-    if (child > 0) ::waitpid(child, &status, 0);
-    if (child < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) say("the plots could not be drawn (" + script.string() + ")");
+  if (o.plots && !run_plot_script("plot_tuning.py", {o.output_dir.string()})) {
+    say("the plots could not be drawn (ann_tuner/plot_tuning.py)");
   }
   say("report: " + (o.output_dir / "report.md").string());
   return summary;

@@ -28,6 +28,7 @@ std::string host_name() {
 }  // namespace
 
 std::string utc_now_iso8601() { return utc_now("%Y-%m-%dT%H:%M:%SZ"); }
+std::string utc_now_stamp() { return utc_now("%Y%m%d-%H%M%S"); }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
   std::string temp_name = path.filename().string();
@@ -48,7 +49,7 @@ RunFolder::RunFolder(std::filesystem::path path, nlohmann::json manifest)
 
 RunFolder RunFolder::create(const std::filesystem::path& base, const std::string& name, uint64_t seed,
                             const std::vector<std::string>& command_line) {
-  const std::string stem = utc_now("%Y%m%d-%H%M%S") + "-" + name + "-s" + std::to_string(seed);
+  const std::string stem = utc_now_stamp() + "-" + name + "-s" + std::to_string(seed);
   std::filesystem::create_directories(base);
   std::filesystem::path dir = base / stem;
   for (int n = 2; !std::filesystem::create_directory(dir); ++n) dir = base / (stem + "-" + std::to_string(n));

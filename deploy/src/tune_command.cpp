@@ -3,12 +3,12 @@
 // sensitivity, NLopt — into tuning/<id>/ (ann_tuner/include/shoal/ann_tuner/tuning.hpp).
 // Each simulation is `shoal run` (this binary) in its own child process; the same command
 // with the same --id resumes a killed tuning without rerunning what finished.
-#include <ctime>
 #include <iostream>
 #include <thread>
 
 #include "shoal/ann_tuner/input_error.hpp"
 #include "shoal/ann_tuner/tuning.hpp"
+#include "shoal/common/run_folder.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/instances.hpp"
@@ -30,12 +30,7 @@ struct TuneCommandOptions {
 };
 
 std::string default_id(const std::string& name, std::uint64_t seed) {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &utc);
-  return std::string(stamp) + "-" + name + "-s" + std::to_string(seed);
+  return utc_now_stamp() + "-" + name + "-s" + std::to_string(seed);
 }
 
 std::vector<int> hidden_candidates(const std::string& text) {

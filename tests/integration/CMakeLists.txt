@@ -86,6 +86,11 @@ shoal_integration_test(realtime_success 420 bash ${CMAKE_CURRENT_SOURCE_DIR}/rea
 if(TARGET shoal AND TARGET shoal-tuner)
   shoal_integration_test(tune_campaign 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_campaign.sh ${mission_args})
 endif()
+# `shoal sweep` (issue 14): bad grids refused with exit 2 before any run; a 2 x 2 x 2-seed sweep
+# in inprocess and in lockstep gives 8 rows, 4 summary points and a plot; again, it runs nothing.
+if(TARGET shoal)
+  shoal_integration_test(sweep 240 bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh ${mission_args})
+endif()
 # docs/topics.md against `shoal topics` on a lockstep and a realtime mission; the C example
 # subscriber reads the monitoring publication, and a stopped one does not hold lockstep back.
 shoal_integration_test(topics_doc 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/topics_doc.sh ${mission_args})

@@ -58,6 +58,12 @@ std::vector<RunResult> read_dataset(const std::filesystem::path& file, bool allo
 // Writes rows sorted by design index through a temp file, fsync and a rename.
 void write_dataset(const std::filesystem::path& file, std::vector<RunResult> rows);
 
+// Writes text to file through a temp file, fsync and a rename: a reader sees the old or the new.
+void write_atomically(const std::filesystem::path& file, const std::string& text);
+// Appends one line (with its '\n') to file, created if missing; sync: fsync before returning, so
+// a row written is a row kept. @throws std::runtime_error when the file cannot be written.
+void append_line(const std::filesystem::path& file, const std::string& line, bool sync);
+
 // Splits one CSV line (RFC 4180 quoting, no embedded newlines); throws InputError naming
 // `where` on an unterminated quote.
 std::vector<std::string> split_csv_line(const std::string& line, const std::string& where);

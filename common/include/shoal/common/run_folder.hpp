@@ -37,5 +37,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 
 // UTC wall time as ISO 8601, e.g. 2026-12-13T08:13:08Z.
 std::string utc_now_iso8601();
+// UTC wall time as the stamp that starts a folder name, e.g. 20261213-081308.
+std::string utc_now_stamp();
 
 }  // namespace shoal

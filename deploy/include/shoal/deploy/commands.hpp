@@ -20,6 +20,8 @@
 //   shoal tune SCENARIO [--id ID] [--mode inprocess|lockstep] [--seed N] [--duration S]
 //              [--design-size N] [--test-runs N] [--verification-candidates N]
 //              [--verification-seeds N] [--direct-budget N] [--jobs N] ...  (issue 12)
+//   shoal sweep SCENARIO --grid KEY=V1,V2,... [--grid ...] [--seeds N] [--seed FIRST] [--id ID]
+//               [--mode inprocess|lockstep] [--set KEY=VALUE]... [--duration S] [--jobs N]  (issue 14)
 //
 // The run dir defaults to .shoal/ in the current directory.
 #include <CLI/CLI.hpp>
@@ -233,5 +235,12 @@ Subcommand add_demo_command(CLI::App& app, std::vector<ExitObserverFactory> obse
 // dataset.csv, model.json, report.md, plots); each simulation is `shoal run` of this binary.
 // Exit 0 when the report is written, 2 for a bad scenario, command line or tuning folder.
 Subcommand add_tune_command(CLI::App& app);
+
+// --- sweep (issue 14) -----------------------------------------------------------------------
+
+// `shoal sweep SCENARIO --grid KEY=V1,V2,... [--grid ...] --seeds N`: one run per grid point and
+// seed into sweeps/<id>/ (results.csv, summary.csv, plots), resumable. Exit 0 when the summary is
+// written, 2 for a bad grid key or value (before any run starts) or a folder of another sweep.
+Subcommand add_sweep_command(CLI::App& app);
 
 }  // namespace shoal::deploy
