@@ -79,6 +79,9 @@ def main(argv):
     metrics = argv[2:] or DEFAULT_METRICS
     with open(os.path.join(folder, "sweep.json")) as f:
         keys = [g["key"] for g in json.load(f)["grids"]]
+    if not keys:
+        print("plot_sweep.py: a sweep over seeds alone has nothing to plot against", file=sys.stderr)
+        return 0
     with open(os.path.join(folder, "summary.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     os.makedirs(os.path.join(folder, "plots"), exist_ok=True)

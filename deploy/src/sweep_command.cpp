@@ -5,9 +5,11 @@
 // killed sweep without running anything twice. Every grid point is loaded and validated before
 // the first run starts, so a key that does not exist or a value out of range is exit 2.
 #include <iostream>
+#include <memory>
 #include <thread>
 
 #include "shoal/ann_tuner/input_error.hpp"
+#include "shoal/ann_tuner/slurm_engine.hpp"
 #include "shoal/ann_tuner/sweep.hpp"
 #include "shoal/common/run_folder.hpp"
 #include "shoal/common/scenario.hpp"
@@ -25,6 +27,7 @@ struct SweepCommandOptions {
   std::string id;  // empty: <UTC time>-<scenario>
   std::filesystem::path sweeps_dir = "sweeps";
   std::string mode = "inprocess";
+  std::string engine = "local";
   std::vector<std::string> sets;
   std::optional<double> duration_s;
   unsigned jobs = 1;
@@ -78,9 +81,9 @@ int run_sweep(SweepCommandOptions& o) {
             << o.jobs << " at once) in " << sweep.dir.string()
             << "\nshoal: resume a stopped sweep with the same command and --id " << sweep.dir.filename().string()
             << std::endl;
-  ann_tuner::LocalPool pool(o.jobs);
+  const auto engine = ann_tuner::make_run_engine(o.engine, o.jobs, sweep.dir / "slurm", "shoal-sweep");
   try {
-    ann_tuner::run_sweep(sweep, pool);
+    ann_tuner::run_sweep(sweep, *engine);
   } catch (const ann_tuner::InputError& e) {
     throw UsageError(e.what());
   }
@@ -97,8 +100,8 @@ Subcommand add_sweep_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand("sweep", "a grid of scenario values x seeds, one run each, into sweeps/<id>/");
   c->add_option("scenario", o->scenario, "scenario YAML file")->required()->check(CLI::ExistingFile);
   c->add_option("--grid", o->grids,
-                "KEY=V1,V2,... one grid (repeat for a cross product); list values: 'KEY=[a,b];[c,d]'")
-      ->required();
+                "KEY=V1,V2,... one grid (repeat for a cross product; none: the seeds alone); list values: "
+                "'KEY=[a,b];[c,d]'");
   c->add_option("--seeds", o->seeds, "seeds per grid point")->capture_default_str()->check(CLI::Range(1, 100000));
   c->add_option("--seed", o->first_seed, "the first seed (then +1, +2, ...)")->capture_default_str();
   c->add_option("--id", o->id, "the sweep's folder name under --sweeps-dir (an existing one is resumed)");
@@ -106,6 +109,9 @@ Subcommand add_sweep_command(CLI::App& app) {
   c->add_option("--mode", o->mode, "inprocess | lockstep (each lockstep run in its own DDS domain)")
       ->capture_default_str()
       ->check(CLI::IsMember({"inprocess", "lockstep"}));
+  c->add_option("--engine", o->engine, "local (child processes here) | slurm (one sbatch job array; --jobs is its limit)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"local", "slurm"}));
   c->add_option("--set", o->sets, "override a scenario value for every run (repeat)");
   c->add_option("--duration", o->duration_s, "[s] simulated time of every run (run.duration_s)")
       ->check(CLI::PositiveNumber);

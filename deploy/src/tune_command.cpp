@@ -4,9 +4,11 @@
 // Each simulation is `shoal run` (this binary) in its own child process; the same command
 // with the same --id resumes a killed tuning without rerunning what finished.
 #include <iostream>
+#include <memory>
 #include <thread>
 
 #include "shoal/ann_tuner/input_error.hpp"
+#include "shoal/ann_tuner/slurm_engine.hpp"
 #include "shoal/ann_tuner/tuning.hpp"
 #include "shoal/common/run_folder.hpp"
 #include "shoal/common/scenario.hpp"
@@ -21,6 +23,7 @@ struct TuneCommandOptions {
   std::string id;                              // empty: <UTC time>-<scenario>-s<seed>
   std::filesystem::path tuning_dir = "tuning";
   std::string mode = "inprocess";
+  std::string engine = "local";
   std::uint64_t seed = 1;
   std::vector<std::string> sets;
   std::optional<double> duration_s;
@@ -74,9 +77,9 @@ int run_tune(TuneCommandOptions& o) {
             << scenario.run.duration_s << " s per run, l_opt " << t.l_opt_m << " m) in " << t.output_dir.string()
             << "\nshoal: resume a stopped tuning with the same command and --id " << t.output_dir.filename().string()
             << std::endl;
-  ann_tuner::LocalPool pool(t.jobs);
+  const auto engine = ann_tuner::make_run_engine(o.engine, t.jobs, t.output_dir / "slurm", "shoal-tune");
   try {
-    ann_tuner::run_tuning(t, pool);
+    ann_tuner::run_tuning(t, *engine);
   } catch (const ann_tuner::InputError& e) {
     throw UsageError(e.what());
   }
@@ -99,6 +102,9 @@ Subcommand add_tune_command(CLI::App& app) {
   c->add_option("--tuning-dir", o->tuning_dir, "where tuning folders are created")->capture_default_str();
   c->add_option("--mode", o->mode, "inprocess | lockstep (each lockstep run in its own DDS domain)")
       ->capture_default_str()->check(CLI::IsMember({"inprocess", "lockstep"}));
+  c->add_option("--engine", o->engine, "local (child processes here) | slurm (sbatch job arrays; --jobs is their limit)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"local", "slurm"}));
   c->add_option("--seed", o->seed, "the runs' scenario seed; also seeds the design and the training")->capture_default_str();
   c->add_option("--set", o->sets, "override a scenario value for every run (repeat)");
   c->add_option("--duration", o->duration_s, "[s] simulated time of every run (run.duration_s)")->check(CLI::PositiveNumber);

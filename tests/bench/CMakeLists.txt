@@ -57,3 +57,10 @@ if(TARGET shoal_ann_tuner_lib)
   add_test(NAME bench.tuner COMMAND tuner_bench --benchmark_min_time=0.5)
   set_tests_properties(bench.tuner PROPERTIES LABELS bench TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
+# Runs per hour through `shoal sweep`, local and through a single-node Slurm started by the
+# bench (issue 14). The suite runs 2 runs of 20 s; docs/performance.md gives the paper runs.
+if(TARGET shoal)
+  add_test(NAME bench.sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_bench.sh ${CMAKE_BINARY_DIR}/bin 2 20)
+  set_tests_properties(bench.sweep PROPERTIES LABELS bench TIMEOUT 300 RUN_SERIAL TRUE
+    ENVIRONMENT "CYCLONEDDS_URI=file://${SHOAL_DDS_CONFIG}")
+endif()

@@ -90,6 +90,8 @@ endif()
 # in inprocess and in lockstep gives 8 rows, 4 summary points and a plot; again, it runs nothing.
 if(TARGET shoal)
   shoal_integration_test(sweep 240 bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh ${mission_args})
+  # The same sweep through a single-node Slurm started by the test (munged, slurmctld, slurmd).
+  shoal_integration_test(slurm_sweep 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep.sh ${mission_args})
 endif()
 # docs/topics.md against `shoal topics` on a lockstep and a realtime mission; the C example
 # subscriber reads the monitoring publication, and a stopped one does not hold lockstep back.

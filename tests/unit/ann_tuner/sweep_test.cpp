@@ -40,6 +40,8 @@ TEST(SweepPlanTest, TheLastGridVariesFastestAndTheSeedsOfAPointStayTogether) {
   EXPECT_EQ(runs[2], (SweepRun{2, {"1", "y"}, 5}));
   EXPECT_EQ(runs[11], (SweepRun{11, {"2", "z"}, 6}));
   EXPECT_EQ(grid_sets(grids, runs[7]), (std::vector<std::string>{"a=2", "b=x"}));
+  // No grid: one point, the seeds alone.
+  EXPECT_EQ(sweep_runs({}, 3, 1), (std::vector<SweepRun>{{0, {}, 1}, {1, {}, 2}, {2, {}, 3}}));
 }
 
 TEST(SweepMetricsTest, NestedObjectsAndArraysBecomeDottedColumns) {
