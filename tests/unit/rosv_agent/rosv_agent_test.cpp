@@ -106,7 +106,7 @@ TEST_F(RosvAgentTest, BroadcastIsExactWithinCodecResolutionWithoutNoise) {
   const Eigen::Vector3d p_W_ref(p_W_rosv.x() - 1.5, p_W_rosv.y() + 2.5, 11.2);
 
   RosvAgent agent(s);
-  const RosvOutputs out = agent.step(k, {exact_sensors(p_W_rosv, heading_rad, p_W_ref), {}});
+  const RosvOutputs out = agent.step(k, {exact_sensors(p_W_rosv, heading_rad, p_W_ref), {}, std::nullopt});
   ASSERT_EQ(out.frames.size(), 1u);
   EXPECT_EQ(out.frames[0].payload.size(), kRosvBroadcastFrameBytes);
   EXPECT_EQ(out.frames[0].src, kRosvNodeId);
@@ -155,7 +155,7 @@ TEST_F(RosvAgentTest, BroadcastMatchesTruthWithinGpsHeadingAndUsblNoise) {
     sensors.p_R_ref += sigma_usbl * Eigen::Vector3d(gauss(), gauss(), gauss());
 
     RosvAgent agent(s);
-    const RosvOutputs out = agent.step(k, {sensors, {}});
+    const RosvOutputs out = agent.step(k, {sensors, {}, std::nullopt});
     ASSERT_EQ(out.frames.size(), 1u);
     const RosvBroadcast b = decode_broadcast(out.frames[0]);
     ASSERT_NEAR(b.t_s, t_s, kTimeResolution_s);
@@ -205,7 +205,7 @@ TEST_F(RosvAgentTest, BeforeTheFirstGpsFixTheInitialPoseStands) {
   RosvSensorFrame sensors;
   sensors.usbl_fresh = true;
   sensors.p_R_ref = Eigen::Vector3d(1.0, 0.0, 9.0);  // 1 m ahead, i.e. 1 m east
-  const RosvOutputs out = agent.step(0, {sensors, {}});
+  const RosvOutputs out = agent.step(0, {sensors, {}, std::nullopt});
   ASSERT_EQ(out.frames.size(), 1u);
   const RosvBroadcast b = decode_broadcast(out.frames[0]);
   EXPECT_LE((b.p_W_Gd - Eigen::Vector3d(5, -3, s.rosv.depth_offset_m)).cwiseAbs().maxCoeff(),
@@ -225,7 +225,7 @@ TEST_F(RosvAgentTest, NoBroadcastBeforeTheFirstUsblFix) {
     sensors.p_W_gps = Eigen::Vector3d(0.15 * k * s.run.tick_s, 0, 0);
     sensors.usbl_fresh = k == 360;  // in the second cycle's slot, which starts at 7 s
     sensors.p_R_ref = Eigen::Vector3d(0, 0, 10);
-    const RosvOutputs out = agent.step(k, {sensors, {}});
+    const RosvOutputs out = agent.step(k, {sensors, {}, std::nullopt});
     EXPECT_EQ(out.frames.size(), k == 360 ? 1u : 0u) << k;
   }
 }
@@ -242,7 +242,7 @@ TEST_F(RosvAgentTest, AUsblFixBetweenGpsFixesUsesTheDeadReckonedPose) {
     RosvSensorFrame sensors = exact_sensors(p_W_rosv, 0.0, p_W_rosv + d_W);
     sensors.gps_fresh = sensors.heading_fresh = k == 0;
     sensors.usbl_fresh = k == 37;
-    const RosvOutputs out = agent.step(k, {sensors, {}});
+    const RosvOutputs out = agent.step(k, {sensors, {}, std::nullopt});
     if (k == 37) {
       ASSERT_EQ(out.frames.size(), 1u);
       const RosvBroadcast b = decode_broadcast(out.frames[0]);
@@ -271,7 +271,7 @@ std::vector<lockstep::TickIndex> broadcast_ticks(const Scenario& s, double durat
   const auto last = static_cast<lockstep::TickIndex>(std::lround(duration_s / s.run.tick_s));
   for (lockstep::TickIndex k = 0; k < last; ++k) {
     const Eigen::Vector3d p_W_ref = p_W_rosv + Eigen::Vector3d(0, 0, 10);
-    const RosvOutputs out = agent.step(k, {exact_sensors(p_W_rosv, 0.0, p_W_ref), {}});
+    const RosvOutputs out = agent.step(k, {exact_sensors(p_W_rosv, 0.0, p_W_ref), {}, std::nullopt});
     EXPECT_LE(out.frames.size(), 1u);
     for (const comms::ModemFrame& frame : out.frames) {
       EXPECT_EQ(frame.seq, ticks.size());
@@ -345,7 +345,7 @@ RosvOutputs step_with_gps(RosvAgent& agent, lockstep::TickIndex k, const Eigen::
   sensors.gps_fresh = sensors.heading_fresh = true;
   sensors.p_W_gps = p_W_gps;
   sensors.heading_rad = heading_rad;
-  return agent.step(k, {sensors, {}});
+  return agent.step(k, {sensors, {}, std::nullopt});
 }
 
 TEST_F(RosvAgentTest, OnTrackTheCommandIsTheTrackVelocity) {
@@ -422,7 +422,7 @@ TEST_F(RosvAgentTest, ClosedLoopReturnsToTheTrackBetweenSparseGpsFixes) {
     RosvSensorFrame sensors;
     sensors.gps_fresh = k % 50 == 0;
     sensors.p_W_gps = p_W_rosv;
-    out = agent.step(k, {sensors, {}});
+    out = agent.step(k, {sensors, {}, std::nullopt});
     max_estimate_error_m =
         std::max(max_estimate_error_m, (out.diag.p_W_rosv_est - p_W_rosv).norm());
     p_W_rosv += out.v_W_cmd * s.run.tick_s;
@@ -458,7 +458,7 @@ TEST_F(RosvAgentTest, NonFiniteSensorValuesAreRefusedAsDropouts) {
   const Scenario s = scenario(kLongRosvSlot);
   RosvAgent agent(s);
   const Eigen::Vector3d p_W_ref(0, 0, 10);
-  RosvOutputs out = agent.step(0, {exact_sensors({0, 0, 0}, 0.0, p_W_ref), {}});
+  RosvOutputs out = agent.step(0, {exact_sensors({0, 0, 0}, 0.0, p_W_ref), {}, std::nullopt});
   const Eigen::Vector3d v_W_0 = out.v_W_cmd;
 
   // Tick 1: every value flagged fresh but not finite.
@@ -467,7 +467,7 @@ TEST_F(RosvAgentTest, NonFiniteSensorValuesAreRefusedAsDropouts) {
   bad.p_W_gps = Eigen::Vector3d(kNaN, 0, 0);
   bad.heading_rad = std::numeric_limits<double>::infinity();
   bad.p_R_ref = Eigen::Vector3d(0, kNaN, 0);
-  out = agent.step(1, {bad, {}});
+  out = agent.step(1, {bad, {}, std::nullopt});
   EXPECT_EQ(out.diag.counters.gps_rejected, 1u);
   EXPECT_EQ(out.diag.counters.heading_rejected, 1u);
   EXPECT_EQ(out.diag.counters.usbl_rejected, 1u);
@@ -483,7 +483,7 @@ TEST_F(RosvAgentTest, NonFiniteSensorValuesAreRefusedAsDropouts) {
 
   // Values not flagged fresh are never read, whatever they hold.
   bad.gps_fresh = bad.heading_fresh = bad.usbl_fresh = false;
-  out = agent.step(2, {bad, {}});
+  out = agent.step(2, {bad, {}, std::nullopt});
   EXPECT_EQ(out.diag.counters.gps_rejected, 1u);
   EXPECT_EQ(out.diag.counters.usbl_rejected, 1u);
   EXPECT_TRUE(out.v_W_cmd.allFinite());
@@ -515,16 +515,16 @@ TEST_F(RosvAgentTest, ABroadcastTheCodecRefusesIsNotSent) {
   const Scenario s = scenario(kLongRosvSlot);
   RosvAgent agent(s);
   RosvSensorFrame sensors = exact_sensors({3000, 0, 0}, 0.0, {3000, 0, 10});
-  RosvOutputs out = agent.step(0, {sensors, {}});
+  RosvOutputs out = agent.step(0, {sensors, {}, std::nullopt});
   EXPECT_TRUE(out.frames.empty());
   EXPECT_EQ(out.diag.counters.broadcasts_refused, 1u);
   EXPECT_EQ(out.diag.counters.broadcasts_sent, 0u);
   EXPECT_TRUE(out.v_W_cmd.allFinite());
   EXPECT_NEAR(out.v_W_cmd.norm(), s.rosv.max_speed_mps, 1e-12);  // heading back, limited
   // Not retried within the slot; the next slot carries a good fix.
-  out = agent.step(1, {exact_sensors({0, 0, 0}, 0.0, {0, 0, 10}), {}});
+  out = agent.step(1, {exact_sensors({0, 0, 0}, 0.0, {0, 0, 10}), {}, std::nullopt});
   EXPECT_TRUE(out.frames.empty());
-  out = agent.step(349, {exact_sensors({52.35, 0, 0}, 0.0, {52.35, 0, 10}), {}});
+  out = agent.step(349, {exact_sensors({52.35, 0, 0}, 0.0, {52.35, 0, 10}), {}, std::nullopt});
   ASSERT_EQ(out.frames.size(), 1u);
   EXPECT_EQ(decode_broadcast(out.frames[0]).seq, 0);
   EXPECT_EQ(out.diag.counters.broadcasts_sent, 1u);
@@ -548,10 +548,10 @@ TEST_F(RosvAgentTest, DeliveriesAreCountedAndMalformedOnesRejected) {
       encode(VehicleState{.sender_id = 1, .p_obj_V = {1, 2, 0}, .seq = 4, .t_s = 0}, CodecConfig{});
   comms::Delivery corrupt = good;
   corrupt.frame.payload[3] ^= 0x10;
-  RosvOutputs out = agent.step(0, {{}, {good, corrupt}});
+  RosvOutputs out = agent.step(0, {{}, {good, corrupt}, std::nullopt});
   EXPECT_EQ(out.diag.counters.deliveries_received, 2u);
   EXPECT_EQ(out.diag.counters.frames_rejected, 1u);
-  out = agent.step(1, {{}, {good}});
+  out = agent.step(1, {{}, {good}, std::nullopt});
   EXPECT_EQ(out.diag.counters.deliveries_received, 3u);
   EXPECT_EQ(out.diag.counters.frames_rejected, 1u);
 }
