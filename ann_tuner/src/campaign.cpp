@@ -213,6 +213,12 @@ LocalPool::LocalPool(unsigned jobs) : jobs_(jobs) {
   if (jobs < 1) throw std::invalid_argument("a pool needs at least one job slot");
 }
 
+std::string run_folder_name(std::size_t index) {
+  std::ostringstream name;
+  name << std::setw(4) << std::setfill('0') << index;
+  return name.str();
+}
+
 void prepare_run_folder(const std::filesystem::path& shoal_binary, const std::string& mode,
                         const std::filesystem::path& run_parent) {
   tear_down_leftover(shoal_binary, mode, run_parent);
@@ -348,9 +354,7 @@ std::vector<RunResult> Campaign::run(const std::vector<RunRequest>& requests, Ru
   std::vector<RunJob> jobs;
   std::map<std::size_t, const RunRequest*> by_index;
   for (const RunRequest& r : todo) {
-    std::ostringstream name;
-    name << std::setw(4) << std::setfill('0') << r.index;
-    const std::filesystem::path folder = files_.runs_dir / name.str();
+    const std::filesystem::path folder = files_.runs_dir / run_folder_name(r.index);
     jobs.push_back({.index = r.index, .folder = folder, .argv = command.argv(r, folder)});
     by_index[r.index] = &r;
   }

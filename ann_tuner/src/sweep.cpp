@@ -90,6 +90,19 @@ const std::vector<std::string>& fixed_columns_after_grids() {
   return columns;
 }
 
+// run, the grid keys, then the fixed columns: what precedes the metrics in results.csv.
+std::size_t leading_columns(std::size_t grids) { return 1 + grids + fixed_columns_after_grids().size(); }
+
+// The row's cells in the order of columns (a missing cell is empty).
+std::vector<std::string> cells_of(const std::vector<std::string>& columns, const std::map<std::string, std::string>& row) {
+  std::vector<std::string> cells;
+  for (const std::string& c : columns) {
+    const auto it = row.find(c);
+    cells.push_back(it == row.end() ? std::string() : it->second);
+  }
+  return cells;
+}
+
 std::vector<std::string> results_columns(const std::vector<SweepGrid>& grids, const std::set<std::string>& metrics) {
   std::vector<std::string> columns{"run"};
   for (const SweepGrid& g : grids) columns.push_back(g.key);
@@ -212,21 +225,14 @@ Table read_table(const std::filesystem::path& file, bool allow_torn_tail) {
 
 void write_table(const std::filesystem::path& file, const Table& table) {
   std::string text = csv_line(table.columns);
-  for (const auto& row : table.rows) {
-    std::vector<std::string> cells;
-    for (const std::string& c : table.columns) {
-      const auto it = row.find(c);
-      cells.push_back(it == row.end() ? std::string() : it->second);
-    }
-    text += csv_line(cells);
-  }
+  for (const auto& row : table.rows) text += csv_line(cells_of(table.columns, row));
   write_atomically(file, text);
 }
 
 Table summarise(const std::vector<SweepGrid>& grids, const std::vector<SweepRun>& plan, const Table& results) {
   const std::set<std::string> own{results.columns.begin(),
                                   results.columns.begin() + static_cast<std::ptrdiff_t>(std::min(
-                                                                results.columns.size(), grids.size() + 4))};
+                                                                results.columns.size(), leading_columns(grids.size())))};
   // Rows by run index, grouped by grid point in plan order.
   std::map<std::size_t, const std::map<std::string, std::string>*> by_run;
   for (const auto& row : results.rows) {
@@ -316,8 +322,8 @@ Table run_sweep(const SweepOptions& o, RunEngine& engine) {
     if (!same) throw InputError(results_file.string() + ": run " + row.at("run") + " is not this sweep's");
     done.insert(index);
   }
-  const std::size_t fixed = 1 + o.grids.size() + fixed_columns_after_grids().size();
-  for (std::size_t c = std::min(fixed, results.columns.size()); c < results.columns.size(); ++c) {
+  for (std::size_t c = std::min(leading_columns(o.grids.size()), results.columns.size()); c < results.columns.size();
+       ++c) {
     metric_columns.insert(results.columns[c]);
   }
   if (results.columns.empty()) {
@@ -328,9 +334,7 @@ Table run_sweep(const SweepOptions& o, RunEngine& engine) {
   std::vector<RunJob> jobs;
   for (const SweepRun& run : plan) {
     if (done.count(run.index)) continue;
-    std::ostringstream name;
-    name << std::setw(4) << std::setfill('0') << run.index;
-    const std::filesystem::path folder = o.dir / "runs" / name.str();
+    const std::filesystem::path folder = o.dir / "runs" / run_folder_name(run.index);
     jobs.push_back(
         {.index = run.index, .folder = folder, .argv = o.simulation.argv(run.seed, grid_sets(o.grids, run), folder)});
   }
@@ -369,12 +373,7 @@ Table run_sweep(const SweepOptions& o, RunEngine& engine) {
           results.columns = results_columns(o.grids, metric_columns);
           write_table(results_file, results);
         } else {
-          std::vector<std::string> cells;
-          for (const std::string& c : results.columns) {
-            const auto it = row.find(c);
-            cells.push_back(it == row.end() ? std::string() : it->second);
-          }
-          append_line(results_file, csv_line(cells), true);
+          append_line(results_file, csv_line(cells_of(results.columns, row)), true);
         }
         append_line(o.dir / "runs.log",
                     "done " + std::to_string(run.index) + " " + to_string(outcome.status) + "\n", false);

@@ -225,6 +225,7 @@ class LockstepPort final : public PhysicsPort {
     auto result = barrier_.wait(k, live_);
     // The agents whose AgentOutput{k} carried frames, for GroundTruth{k + 1}.
     transmitted_.clear();
+    inputs.outputs.reserve(result.samples.size());
     for (const auto& sample : result.samples) {
       if (sample->frames._length > 0) transmitted_.push_back(sample->id);
       inputs.outputs.push_back(to_frame(*sample));

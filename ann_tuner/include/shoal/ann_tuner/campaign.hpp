@@ -59,6 +59,9 @@ void prune_run_records(const std::filesystem::path& run_parent);
 void prepare_run_folder(const std::filesystem::path& shoal_binary, const std::string& mode,
                         const std::filesystem::path& run_parent);
 
+// The folder name of run `index` under a campaign's runs folder: 0007.
+std::string run_folder_name(std::size_t index);
+
 // One child run of a batch.
 struct RunJob {
   std::size_t index = 0;          // its identity in the batch's CSV
