@@ -29,6 +29,8 @@ constexpr int kTagBits = 4;
 constexpr std::size_t kCrcBytes = 2;
 constexpr int kVehicleSeqBits = 16;
 constexpr int kBroadcastSeqBits = 8;
+constexpr int kFailsafeStageBits = 2;
+constexpr std::uint64_t kMaxFailsafeStage = 2;
 
 constexpr QuantisedField kSenderIdField{8, 1.0, 0, 255, ""};
 constexpr QuantisedField kObjectPositionField{17, 1000.0, -50'000, 50'000, "m"};       // 1 mm
@@ -194,6 +196,7 @@ VehicleState read_vehicle_state(FrameReader& reader) {
   m.p_obj_V = reader.get_vector(kObjectPositionField);
   m.seq = static_cast<std::uint16_t>(reader.get(kVehicleSeqBits));
   m.t_s = reader.get_quantised(kTimeField);
+  m.failsafe_stage = static_cast<std::uint8_t>(reader.get(kFailsafeStageBits));
   return m;
 }
 
@@ -236,6 +239,11 @@ std::vector<std::uint8_t> encode(const VehicleState& message, const CodecConfig&
   put_vector(writer, message.p_obj_V, kObjectPositionField, kName, "p_obj_V");
   writer.put(message.seq, kVehicleSeqBits);
   writer.put(quantise(message.t_s, kTimeField, kName, "t_s"), kTimeField.bits);
+  if (message.failsafe_stage > kMaxFailsafeStage) {
+    throw std::invalid_argument("VehicleState.failsafe_stage " + std::to_string(message.failsafe_stage) +
+                                " is not a stage (0, 1 or 2)");
+  }
+  writer.put(message.failsafe_stage, kFailsafeStageBits);
   return std::move(writer).finish();
 }
 
@@ -277,6 +285,9 @@ DecodeResult decode(std::span<const std::uint8_t> frame, const CodecConfig& conf
                                 ? AcousticMessage(read_vehicle_state(reader))
                                 : AcousticMessage(read_rosv_broadcast(reader, config));
   if (!reader.fields_in_range()) return {DecodeStatus::kFieldOutOfRange, std::nullopt};
+  if (const auto* state = std::get_if<VehicleState>(&message); state && state->failsafe_stage > kMaxFailsafeStage) {
+    return {DecodeStatus::kFieldOutOfRange, std::nullopt};
+  }
   if (!reader.padding_is_zero()) return {DecodeStatus::kReservedBitsSet, std::nullopt};
   return {DecodeStatus::kOk, std::move(message)};
 }

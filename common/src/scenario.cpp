@@ -498,6 +498,15 @@ void fields(V& v, ControlConfig& c) {
 }
 
 template <class V>
+void fields(V& v, FailsafeConfig& c) {
+  v.field("enabled", c.enabled);
+  v.field("hold_after_missed_cycles", c.hold_after_missed_cycles, Range::at_least(1.0));
+  v.field("abort_after_missed_cycles", c.abort_after_missed_cycles, Range::at_least(1.0));
+  v.field("ascent_speed_mps", c.ascent_speed_mps, Range::positive());
+  v.field("abort_depth_m", c.abort_depth_m, Range::non_negative());
+}
+
+template <class V>
 void fields(V& v, RosvConfig& c) {
   v.field("depth_offset_m", c.depth_offset_m, Range::positive());
   v.field("p_gain_per_s", c.p_gain_per_s, Range::non_negative());
@@ -563,6 +572,7 @@ void fields(V& v, Scenario& c) {
   v.section("track", c.track);
   v.section("potentials", c.potentials);
   v.section("control", c.control);
+  v.section("failsafe", c.failsafe);
   v.section("sensors", c.sensors);
   v.section("comms", c.comms);
   v.section("rosv", c.rosv);

@@ -26,6 +26,11 @@ class Checks {
     sensors();
     comms();
     faults();
+    if (s_.failsafe.abort_after_missed_cycles <= s_.failsafe.hold_after_missed_cycles) {
+      either("failsafe.abort_after_missed_cycles", "failsafe.hold_after_missed_cycles")
+          .fail("does not lie beyond the hold threshold",
+                "abort_after_missed_cycles > hold_after_missed_cycles (" + format_number(s_.failsafe.hold_after_missed_cycles) + ")");
+    }
     if (s_.rosv.max_speed_mps < s_.track.speed_mps) {
       at("rosv.max_speed_mps")
           .fail("is below track.speed_mps",

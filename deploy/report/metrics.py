@@ -619,6 +619,28 @@ class MetricsBuilder:
         died.sort(key=lambda d: (d["t"] if d["t"] is not None else math.inf, node_key(d["agent"])))
         return events, died
 
+    # ---- failsafes -----------------------------------------------------------------------------
+
+    @staticmethod
+    def failsafes(events):
+        """Every failsafe stage change of faults.csv, and per vehicle when it first held and aborted."""
+        changes = [ev for ev in events if (ev.get("kind") or "").startswith("failsafe_")]
+        per_vehicle = {}
+        for ev in changes:
+            v = per_vehicle.setdefault(ev["subject"], {"first_hold_t": None, "first_abort_t": None, "changes": 0})
+            v["changes"] += 1
+            stage = ev["kind"][len("failsafe_"):]
+            key = {"hold": "first_hold_t", "abort": "first_abort_t"}.get(stage)
+            if key and v[key] is None:
+                v[key] = ev["t"]
+        firsts = [v[k] for v in per_vehicle.values() for k in ("first_hold_t", "first_abort_t") if v[k] is not None]
+        return {"tripped": bool(changes),
+                "first_t": min(firsts) if firsts else None,
+                "aborted": any(v["first_abort_t"] is not None for v in per_vehicle.values()),
+                "per_vehicle": {k: per_vehicle[k] for k in sorted(per_vehicle, key=node_key)},
+                "changes": [{"t": ev["t"], "vehicle": ev["subject"], "stage": ev["kind"][len("failsafe_"):],
+                             "description": ev["description"]} for ev in changes]}
+
     # ---- timing ------------------------------------------------------------------------------
 
     def timing(self):
@@ -731,6 +753,7 @@ class MetricsBuilder:
             "comms": comms,
             "thrust": thrust,
             "faults": faults,
+            "failsafe": self.failsafes(faults),
             "agents_died": died,
             "records": records,
             "notes": self.notes,

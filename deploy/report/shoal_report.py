@@ -161,6 +161,17 @@ def render_report(m, plot_errors, run):
                                                 "ended_at")) + " |")
         lines.append("")
 
+    fs = m.get("failsafe") or {}
+    lines += ["## Failsafes", ""]
+    if fs.get("changes"):
+        lines += ["| t [s] | vehicle | stage | why |", "|---|---|---|---|"]
+        for c in fs["changes"]:
+            t = "" if c["t"] is None else f"{c['t']:g}"
+            lines.append(f"| {t} | {cell(c['vehicle'] or '')} | {cell(c['stage'])} | {cell(c['description'] or '')} |")
+    else:
+        lines.append("No vehicle entered a failsafe stage (the scenario's `failsafe:` section sets them).")
+    lines.append("")
+
     lines += ["## Faults", ""]
     if m["faults"]:
         lines += ["| t [s] | source | kind | subject | description |", "|---|---|---|---|---|"]

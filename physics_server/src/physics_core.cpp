@@ -3,9 +3,11 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -38,7 +40,8 @@ std::vector<std::string> estimate_columns() {
   for (const char* force : {"f_swarm", "f_obstacle", "f_total"}) {
     for (const char* axis : {"_x", "_y", "_z"}) columns.push_back(std::string(force) + axis);
   }
-  for (const char* c : {"thrust_scale", "saturated", "frames_rejected", "v_ref_x", "v_ref_y", "v_ref_z", "speed_limited"}) {
+  for (const char* c : {"thrust_scale", "saturated", "frames_rejected", "v_ref_x", "v_ref_y", "v_ref_z", "speed_limited",
+                        "failsafe_stage"}) {
     columns.emplace_back(c);
   }
   return columns;
@@ -100,7 +103,8 @@ PhysicsCore::PhysicsCore(const Scenario& scenario, const std::filesystem::path& 
       min_object_clearance_m_(std::numeric_limits<double>::infinity()),
       joint_lower_rad_(scenario.vehicles.arm.joint_lower_deg * (std::numbers::pi / 180.0)),
       joint_upper_rad_(scenario.vehicles.arm.joint_upper_deg * (std::numbers::pi / 180.0)),
-      at_joint_limit_(static_cast<std::size_t>(scenario.vehicles.count), std::array<bool, 7>{}) {
+      at_joint_limit_(static_cast<std::size_t>(scenario.vehicles.count), std::array<bool, 7>{}),
+      failsafe_stage_(static_cast<std::size_t>(scenario.vehicles.count) + 1, 0) {
   vehicle_sensors_.reserve(static_cast<std::size_t>(scenario.vehicles.count));
   for (int i = 0; i < scenario.vehicles.count; ++i) vehicle_sensors_.emplace_back(scenario, i);
   snapshot_.vehicles.resize(static_cast<std::size_t>(scenario.vehicles.count));
@@ -404,8 +408,39 @@ void PhysicsCore::record_outputs(TickIndex k, double t_s, std::span<const AgentO
     add_vector(estimate, output.diag.f_total_W);
     estimate.add(output.diag.thrust_scale).add(output.diag.thrust_saturated).add(output.diag.frames_rejected);
     add_vector(estimate, output.diag.v_ref_W).add(output.diag.speed_limited);
+    estimate.add(static_cast<int>(output.diag.failsafe_stage));
     estimates_->row_cells(estimate.cells());
+    record_failsafe(k, t_s, output);
   }
+}
+
+// A vehicle's failsafe stage changed: one faults.csv row (docs/experiments.md, "Failsafes").
+void PhysicsCore::record_failsafe(TickIndex k, double t_s, const AgentOutputFrame& output) {
+  static const std::array<const char*, 3> kStages{"none", "hold", "abort"};
+  const std::uint8_t stage = std::min<std::uint8_t>(output.diag.failsafe_stage, 2);
+  std::uint8_t& before = failsafe_stage_[output.id];
+  if (stage == before) return;
+  const std::string name = producer_name(output.id);
+  std::string why;
+  const std::string peer =
+      output.diag.failsafe_peer == AgentDiagnostics::kNoPeer ? "?" : producer_name(output.diag.failsafe_peer);
+  switch (output.diag.failsafe_cause) {
+    case 1: why = "G_d estimate"; break;
+    case 2: why = "world fix"; break;
+    case 3: why = "position of peer " + peer; break;
+    case 4: why = "peer " + peer + " announced its stage"; break;
+    default: why = "information fresh again"; break;
+  }
+  std::ostringstream description;
+  description << (stage > before ? "entered " : "left ") << kStages[before] << " -> " << kStages[stage] << ": " << why;
+  if (output.diag.failsafe_cause >= 1 && output.diag.failsafe_cause <= 3) {
+    description << " " << output.diag.failsafe_age_s << " s old";
+  } else if (output.diag.failsafe_cause == 0) {
+    description << " (oldest " << output.diag.failsafe_age_s << " s)";
+  }
+  spdlog::info("tick {}: {} failsafe {}", k, name, description.str());
+  faults_->row(k, t_s, name, std::string("failsafe_") + kStages[stage], name, description.str());
+  before = stage;
 }
 
 }  // namespace shoal::physics

@@ -75,6 +75,9 @@ shoal_integration_test(mission_determinism 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/
 shoal_integration_test(mission_kill_agent 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_kill_agent.sh ${mission_args})
 # 30 s of ideal.yaml inprocess: localisation error below 5 mm.
 shoal_integration_test(mission_ideal 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_ideal.sh ${mission_args})
+# The failsafes: a vehicle cut off from the ROSV holds then aborts within a tick of each
+# threshold, the others follow; 30 % loss over the paper run trips nothing (two inprocess runs).
+shoal_integration_test(mission_failsafe 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_failsafe.sh ${mission_args})
 # paper.yaml whole: success with |l - l_opt| <= 0.5 m; no_avoidance.yaml (k_O = 0) collides.
 shoal_integration_test(mission_paper 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_paper.sh ${mission_args})
 # 20 s of paper.yaml in realtime at 1x: last tick reached, jitter and delivery error reported.

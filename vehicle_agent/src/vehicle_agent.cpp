@@ -37,7 +37,8 @@ VehicleAgent::VehicleAgent(const Scenario& scenario, int index, VehicleAgentOpti
       allocator_(scenario.vehicles.thrusters),
       field_(scenario.potentials, scenario.vehicles.ws_min_m),
       estimator_(scenario, index),
-      guidance_(scenario.control.guidance) {}
+      guidance_(scenario.control.guidance),
+      failsafe_(scenario, index) {}
 
 VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& inputs) {
   if (last_k_ && k <= *last_k_) throw std::logic_error("vehicle agent: tick " + std::to_string(k) + " after " + std::to_string(*last_k_));
@@ -61,6 +62,13 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
   own.p_V_obs = held_.p_V_obs;
   own.obstacle_t_s = obstacle_t_s_;
   const LocalisationEstimate estimate = estimator_.update(own);
+  out.diag.failsafe = failsafe_.update(t_s, estimate);
+  // In a failsafe stage the field and the controllers steer by the failsafe's swarm centre.
+  LocalisationEstimate steer = estimate;
+  if (out.diag.failsafe.stage != FailsafeStage::kNone) {
+    steer.p_W_Gd.value = out.diag.failsafe.p_W_Gd;
+    steer.v_W_Gd = out.diag.failsafe.v_W_Gd;
+  }
 
   // 3. The potential field from the estimates (eqs. 1–9), all in W.
   std::vector<Eigen::Vector3d> p_W_peers;
@@ -72,7 +80,7 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
   const Eigen::Vector3d p_W_B = estimate.p_W_V.value + own.R_W_V * X_V_B_.translation();
   PotentialInputs field_inputs;
   field_inputs.p_W_V = estimate.p_W_V.value;
-  field_inputs.p_W_Gd = estimate.p_W_Gd.value;
+  field_inputs.p_W_Gd = steer.p_W_Gd.value;
   field_inputs.p_W_peers = p_W_peers;
   field_inputs.p_W_B = p_W_B;
   field_inputs.p_W_EE = p_W_B - estimate.d_B_EE_W.value;  // eq. 15: d = p_B − p_EE
@@ -80,7 +88,7 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
   out.diag.forces = field_.forces(field_inputs);
 
   // 4. The wrench in V, allocated to the thrusters (τ = H·S).
-  out.diag.wrench_V << own.R_W_V.transpose() * translation_force_W(estimate, own.R_W_V, dt_s, out.diag),
+  out.diag.wrench_V << own.R_W_V.transpose() * translation_force_W(steer, own.R_W_V, dt_s, out.diag),
       attitude_moment(dt_s);
   const ThrustAllocation thrust = allocator_.allocate(out.diag.wrench_V);
   out.thrusts_n = thrust.thrusts_n;
@@ -89,7 +97,7 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
   last_saturated_ = out.diag.thrust_saturated;
 
   // 5. The arm follows the object (DESIGN.md, "The arm").
-  out.diag.v_e_B = arm_task_twist(estimate);
+  out.diag.v_e_B = arm_task_twist(steer);
   JointVelocityOptions arm_options;
   arm_options.dt_s = tick_s_;
   arm_options.null_space_gain = options_.null_space_gain;
@@ -123,6 +131,7 @@ void VehicleAgent::hear(const std::vector<comms::Delivery>& deliveries) {
         continue;
       }
       estimator_.receive(peer, *state);
+      failsafe_.hear(peer, static_cast<FailsafeStage>(state->failsafe_stage), state->t_s);
     } else if (const auto* broadcast = std::get_if<RosvBroadcast>(&*decoded.message)) {
       estimator_.receive(*broadcast);
     }
@@ -214,6 +223,7 @@ void VehicleAgent::send_state(double t_s, const LocalisationEstimate& estimate, 
   state.p_obj_V = estimate.X_obj_V.value.translation();
   state.seq = static_cast<std::uint16_t>(seq_);  // wraps at 2^16 (codec)
   state.t_s = t_s;
+  state.failsafe_stage = static_cast<std::uint8_t>(failsafe_.own_stage());
   comms::ModemFrame frame;
   frame.src = node_id();
   frame.dst = comms::kBroadcast;
@@ -259,6 +269,11 @@ AgentOutputFrame agent_output(lockstep::ProducerId id, const VehicleOutputs& out
   d.frames_rejected = static_cast<std::uint32_t>(out.diag.frames_rejected);
   d.v_ref_W = out.diag.v_ref_W;
   d.speed_limited = out.diag.speed_limited;
+  const FailsafeStatus& failsafe = out.diag.failsafe;
+  d.failsafe_stage = static_cast<std::uint8_t>(failsafe.stage);
+  d.failsafe_cause = static_cast<std::uint8_t>(failsafe.cause);
+  d.failsafe_peer = failsafe.peer >= 0 ? static_cast<lockstep::ProducerId>(failsafe.peer + 1) : AgentDiagnostics::kNoPeer;
+  d.failsafe_age_s = failsafe.oldest_age_s;
   return r;
 }
 

@@ -49,6 +49,10 @@ AgentOutputSample::AgentOutputSample(lockstep::TickIndex k, const AgentOutputFra
   d.frames_rejected = e.frames_rejected;
   set_vector3(d.v_ref_W, e.v_ref_W);
   d.speed_limited = e.speed_limited;
+  d.failsafe_stage = e.failsafe_stage;
+  d.failsafe_cause = e.failsafe_cause;
+  d.failsafe_peer = e.failsafe_peer;
+  d.failsafe_age = e.failsafe_age_s;
 }
 
 AgentOutputFrame to_frame(const shoal_msg_AgentOutput& sample) {
@@ -88,6 +92,10 @@ AgentOutputFrame to_frame(const shoal_msg_AgentOutput& sample) {
   e.frames_rejected = d.frames_rejected;
   e.v_ref_W = to_vector3(d.v_ref_W);
   e.speed_limited = d.speed_limited;
+  e.failsafe_stage = d.failsafe_stage;
+  e.failsafe_cause = d.failsafe_cause;
+  e.failsafe_peer = d.failsafe_peer;
+  e.failsafe_age_s = d.failsafe_age;
   return r;
 }
 

@@ -55,6 +55,7 @@ class AcousticCodecTest : public test::ShoalTest {
     m.p_obj_V = uniform_vector(kObjectRange_m);
     m.seq = uniform_int<std::uint16_t>();
     m.t_s = uniform(0.0, kMaxTime_s);
+    m.failsafe_stage = std::uniform_int_distribution<int>(0, 2)(rng_) & 0xFF;
     return m;
   }
 
@@ -114,6 +115,7 @@ void expect_round_trip(const VehicleState& sent, const VehicleState& got) {
   expect_near(sent.p_obj_V, got.p_obj_V, kHalfMillimetre, "p_obj_V");
   EXPECT_EQ(sent.seq, got.seq);
   EXPECT_NEAR(sent.t_s, got.t_s, kHalfMillisecond);
+  EXPECT_EQ(sent.failsafe_stage, got.failsafe_stage);
 }
 
 void expect_round_trip(const RosvBroadcast& sent, const RosvBroadcast& got) {
@@ -151,7 +153,8 @@ Frame frame_from_bits(std::string bits, std::size_t payload_bytes) {
 
 // VehicleState bits with raw (already offset) position steps, as the header's table says.
 std::string vehicle_state_bits(std::uint64_t sender, std::uint64_t x, std::uint64_t y,
-                               std::uint64_t z, std::uint64_t seq, std::uint64_t t_ms) {
+                               std::uint64_t z, std::uint64_t seq, std::uint64_t t_ms,
+                               std::uint64_t failsafe_stage = 0) {
   std::string bits;
   append_bits(bits, 1, 4);
   append_bits(bits, sender, 8);
@@ -160,6 +163,7 @@ std::string vehicle_state_bits(std::uint64_t sender, std::uint64_t x, std::uint6
   append_bits(bits, z, 17);
   append_bits(bits, seq, 16);
   append_bits(bits, t_ms, 27);
+  append_bits(bits, failsafe_stage, 2);
   return bits;
 }
 
@@ -191,6 +195,24 @@ TEST_F(AcousticCodecTest, VehicleStateFrameMatchesTheDocumentedLayout) {
       vehicle_state_bits(3, 50'000 + 1'500, 50'000 - 2'250, 50'000 + 1, 0xBEEF, 12'345), 14);
   EXPECT_EQ(encode(m, CodecConfig{}), expected);
   EXPECT_EQ(encode(AcousticMessage(m), CodecConfig{}), expected);
+}
+
+// The failsafe stage takes 2 of the 6 bits that were padding: stage 0 leaves the frame as it was.
+TEST_F(AcousticCodecTest, VehicleStateCarriesTheFailsafeStageInTwoBits) {
+  VehicleState m;
+  m.sender_id = 2;
+  m.seq = 7;
+  m.t_s = 1.0;
+  for (std::uint8_t stage : {0, 1, 2}) {
+    m.failsafe_stage = stage;
+    const Frame expected = frame_from_bits(vehicle_state_bits(2, 50'000, 50'000, 50'000, 7, 1'000, stage), 14);
+    ASSERT_EQ(encode(m, CodecConfig{}), expected) << "stage " << int(stage);
+    EXPECT_EQ(decode_vehicle_state(expected).failsafe_stage, stage);
+  }
+  m.failsafe_stage = 3;
+  EXPECT_THROW(encode(m, CodecConfig{}), std::invalid_argument);
+  const Frame reserved = frame_from_bits(vehicle_state_bits(2, 50'000, 50'000, 50'000, 7, 1'000, 3), 14);
+  EXPECT_EQ(decode(reserved, CodecConfig{}).status, DecodeStatus::kFieldOutOfRange);
 }
 
 TEST_F(AcousticCodecTest, RosvBroadcastFrameMatchesTheDocumentedLayout) {
@@ -446,8 +468,8 @@ TEST_F(AcousticCodecTest, OutOfRangeStepCountsAreRejectedOnDecode) {
 
 TEST_F(AcousticCodecTest, NonZeroPaddingIsRejected) {
   std::string bits = vehicle_state_bits(1, 0, 0, 0, 0, 0);
-  ASSERT_EQ(bits.size(), 106U);
-  bits += "000001";
+  ASSERT_EQ(bits.size(), 108U);
+  bits += "0001";
   const DecodeResult result = decode(frame_from_bits(bits, 14), config_);
   EXPECT_EQ(result.status, DecodeStatus::kReservedBitsSet);
   EXPECT_FALSE(result.message);

@@ -500,6 +500,16 @@ TEST_F(ScenarioTest, UnknownOrBadOverridesAreRefusedNamingTheOverride) {
             "sensors.obstacle.range_m=5");
 }
 
+TEST_F(ScenarioTest, FailsafeThresholdsAreOrdered) {
+  const Scenario s = load_scenario_from_string("failsafe: {enabled: true, hold_after_missed_cycles: 3}\n", "inline");
+  EXPECT_TRUE(s.failsafe.enabled);
+  EXPECT_EQ(s.failsafe.abort_after_missed_cycles, 16.0);
+  EXPECT_EQ(error_of("failsafe: {hold_after_missed_cycles: 6, abort_after_missed_cycles: 6}\n").key(),
+            "failsafe.abort_after_missed_cycles");
+  EXPECT_EQ(error_of("failsafe: {hold_after_missed_cycles: 20}\n").key(), "failsafe.hold_after_missed_cycles");
+  EXPECT_EQ(error_of("failsafe: {hold_after_missed_cycles: 0.5}\n").key(), "failsafe.hold_after_missed_cycles");
+}
+
 // ---- files, dump and round trip -----------------------------------------------------------
 
 TEST_F(ScenarioTest, LoadsFilesAndNamesThemInErrors) {

@@ -16,14 +16,15 @@
 // step count falls outside the stated range makes encode throw std::invalid_argument
 // naming the field; nothing is clamped.
 //
-// VehicleState — 16 bytes (106 field bits + 6 padding bits + 16 CRC bits):
+// VehicleState — 16 bytes (108 field bits + 4 padding bits + 16 CRC bits):
 //   field            bits  resolution  range
 //   tag                 4  -           1 (AcousticMessageType::kVehicleState)
 //   sender_id           8  1           0 .. 255
 //   p_obj_V.x/.y/.z  3x17  1 mm        -50.000 .. +50.000 m per axis (object frame)
 //   seq                16  1           0 .. 65535, wraps (std::uint16_t)
 //   t_s                27  1 ms        0 .. 134217.727 s (37.28 h)
-//   padding             6  -           must be 0
+//   failsafe_stage      2  1           0 none, 1 hold, 2 abort (3: field out of range)
+//   padding             4  -           must be 0
 //   crc                16  -           CRC-16/CCITT-FALSE of bytes 0..13
 //
 // RosvBroadcast — 32 bytes (240 field bits + 16 CRC bits):
@@ -68,6 +69,8 @@ struct VehicleState {
   Eigen::Vector3d p_obj_V = Eigen::Vector3d::Zero();  // sender's position in the object frame [m]
   std::uint16_t seq = 0;                               // per-sender counter, wraps at 2^16
   double t_s = 0.0;                                    // mission time of p_obj_V [s]
+  // the sender's own failsafe stage (vehicle_agent failsafe.hpp): 0 none, 1 hold, 2 abort
+  std::uint8_t failsafe_stage = 0;
 };
 
 // The ROSV's broadcast: desired swarm centre G_d with its velocity (eq. 14), and the USBL

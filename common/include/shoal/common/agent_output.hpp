@@ -59,6 +59,14 @@ struct AgentDiagnostics {
   // [m/s] guidance's reference velocity in W (0 in force mode); whether it was speed-limited
   Eigen::Vector3d v_ref_W = Eigen::Vector3d::Zero();
   bool speed_limited = false;
+  // the failsafe (vehicle failsafe.hpp): the stage acted on (0 none, 1 hold, 2 abort), its cause
+  // (0 none, 1 G_d age, 2 world fix age, 3 peer age, 4 a peer's stage), the peer behind it
+  // (producer id, kNoPeer for none) and [s] the oldest of the G_d, world-fix and peer ages
+  static constexpr lockstep::ProducerId kNoPeer = 65535;
+  std::uint8_t failsafe_stage = 0;
+  std::uint8_t failsafe_cause = 0;
+  lockstep::ProducerId failsafe_peer = kNoPeer;
+  double failsafe_age_s = 0.0;
 
   // [s] the oldest peer estimate (0 with none): estimates.csv's peer_age_max.
   double peer_age_max_s() const {

@@ -531,6 +531,34 @@ struct ControlConfig {
   bool operator==(const ControlConfig&) const = default;
 };
 
+// ---- failsafes (issue 14) -----------------------------------------------------------------
+
+// Two stages, taken by the swarm as a whole (vehicle_agent's failsafe.hpp; docs/experiments.md
+// gives the reasons): a vehicle whose G_d estimate, world fix or a peer's position is older
+// than a threshold enters the stage, announces it in its VehicleState, and every vehicle that
+// hears it takes the stage too, since the four are welded to one object.
+//   hold (stage 1): stop following G_d; the swarm centre stays where this vehicle estimated it
+//     when the stage began. Left when every age is back under the hold threshold.
+//   abort (stage 2): a slow joint ascent from there, to abort_depth_m. It is not left.
+// Thresholds count missed TDMA cycles (comms.schedule.cycle_s): every node speaks once a cycle,
+// and a message is up to one cycle old when the next is due, so N cycles missed in a row make
+// the information older than (N + 1) cycles; that age is the threshold. (It counts misses
+// exactly while a message's own delay, GPS fix age plus acoustic delay, stays under a cycle:
+// 1.8 s of the default 5 s cycle on paper.yaml; a longer delay trips a cycle earlier.)
+struct FailsafeConfig {
+  // off: the paper's controller, which follows whatever it last heard however old
+  bool enabled = false;
+  // [TDMA cycles] stage 1 begins once the information is older than this + 1 cycles; >= 1
+  double hold_after_missed_cycles = 8.0;
+  // [TDMA cycles] stage 2 likewise; > hold_after_missed_cycles
+  double abort_after_missed_cycles = 16.0;
+  // [m/s] vertical speed of the joint ascent; > 0
+  double ascent_speed_mps = 0.1;
+  // [m] depth of the swarm centre at which the ascent stops; >= 0
+  double abort_depth_m = 2.0;
+  bool operator==(const FailsafeConfig&) const = default;
+};
+
 // ---- ROSV, faults, ocean, metrics ---------------------------------------------------------
 
 struct RosvConfig {
@@ -611,6 +639,7 @@ struct Scenario {
   TrackConfig track;
   PotentialParams potentials;
   ControlConfig control;
+  FailsafeConfig failsafe;
   SensorsConfig sensors;
   CommsConfig comms;
   RosvConfig rosv;

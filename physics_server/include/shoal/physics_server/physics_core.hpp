@@ -104,6 +104,7 @@ class PhysicsCore {
   // and when it leaves it again.
   void record_limit_hits(lockstep::TickIndex k, double t_s, int vehicle, const Vector7d& margin_rad);
   void record_outputs(lockstep::TickIndex k, double t_s, std::span<const AgentOutputFrame> outputs);
+  void record_failsafe(lockstep::TickIndex k, double t_s, const AgentOutputFrame& output);
   double object_clearance_m() const;
 
   Scenario scenario_;
@@ -121,6 +122,7 @@ class PhysicsCore {
   std::uint64_t contact_rows_ = 0;
   Vector7d joint_lower_rad_, joint_upper_rad_;
   std::vector<std::array<bool, 7>> at_joint_limit_;  // by vehicle index
+  std::vector<std::uint8_t> failsafe_stage_;          // by producer id: the last recorded stage
   bool truth_pending_ = false;  // truth and contacts of snapshot_
   std::optional<std::pair<lockstep::TickIndex, std::vector<AgentOutputFrame>>> outputs_pending_;
 

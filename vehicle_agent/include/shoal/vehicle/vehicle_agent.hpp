@@ -18,7 +18,11 @@
 //   5. arm: q̇ = J⁺ v_e + null-space joint-limit term (DESIGN.md, "The arm"), v_e the twist of
 //      the grasp relative to the arm base in B (scenario vehicles.arm.task, ArmTask: by default
 //      the reference keeps the posture in V and the drives are soft);
-//   6. VehicleState{p_obj_V, seq, t} in the vehicle's TDMA slot (once per slot).
+//   6. VehicleState{p_obj_V, seq, t, own failsafe stage} in the vehicle's TDMA slot (once per
+//      slot).
+// Failsafe (failsafe.hpp, scenario failsafe): after step 2 the ages of the estimates give the
+// swarm's stage; in hold or abort, steps 3–5 steer by the failsafe's swarm centre instead of
+// the G_d estimate (the records keep the estimate).
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -33,6 +37,7 @@
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/common/thruster_allocation.hpp"
+#include "shoal/vehicle/failsafe.hpp"
 #include "shoal/vehicle/guidance.hpp"
 #include "shoal/vehicle/localisation.hpp"
 #include "shoal/vehicle/potentials.hpp"
@@ -67,6 +72,7 @@ struct VehicleDiagnostics {
   bool arm_near_singular = false;       // J⁺ was damped: J·q̇ = v_e only approximately
   std::uint64_t frames_rejected = 0;      // malformed acoustic frames so far
   std::uint64_t frames_sent = 0;
+  FailsafeStatus failsafe;                // the stage acted on, and the centre steered by
 };
 
 struct VehicleOutputs {
@@ -118,6 +124,7 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
   PotentialField field_;
   DistanceEstimator estimator_;
   GuidanceController guidance_;
+  Failsafe failsafe_;
 
   std::optional<lockstep::TickIndex> last_k_;
   // held sensor samples and their times
