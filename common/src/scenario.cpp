@@ -34,11 +34,26 @@ constexpr Table<ModemProfile, 5> kModemProfiles{{{"whoi_fsk_80", ModemProfile::k
 constexpr Table<LossModel, 3> kLossModels{{{"bernoulli", LossModel::kBernoulli},
                                            {"gilbert_elliott", LossModel::kGilbertElliott},
                                            {"snr", LossModel::kSnr}}};
-constexpr Table<FaultKind, 5> kFaultKinds{{{"cut_link", FaultKind::kCutLink},
+constexpr Table<FaultKind, 7> kFaultKinds{{{"cut_link", FaultKind::kCutLink},
                                            {"silence_node", FaultKind::kSilenceNode},
                                            {"set_loss", FaultKind::kSetLoss},
                                            {"set_latency", FaultKind::kSetLatency},
-                                           {"partition", FaultKind::kPartition}}};
+                                           {"partition", FaultKind::kPartition},
+                                           {"cut_downlink", FaultKind::kCutDownlink},
+                                           {"sensor", FaultKind::kSensor}}};
+
+constexpr Table<SensorName, 8> kSensorNames{{{"imu", SensorName::kImu},
+                                            {"dvl", SensorName::kDvl},
+                                            {"depth", SensorName::kDepth},
+                                            {"joints", SensorName::kJoints},
+                                            {"obstacle", SensorName::kObstacle},
+                                            {"gps", SensorName::kGps},
+                                            {"heading", SensorName::kHeading},
+                                            {"usbl", SensorName::kUsbl}}};
+
+constexpr Table<SensorFaultMode, 3> kSensorFaultModes{{{"off", SensorFaultMode::kOff},
+                                                      {"stuck", SensorFaultMode::kStuck},
+                                                      {"garbage", SensorFaultMode::kGarbage}}};
 
 constexpr Table<ArmTask, 4> kArmTasks{{{"compliant", ArmTask::kCompliant},
                                         {"rigid", ArmTask::kRigid},
@@ -543,6 +558,13 @@ void fields(V& v, Fault& c) {
     case FaultKind::kPartition:
       v.required("groups", c.groups);
       break;
+    case FaultKind::kCutDownlink:
+      break;
+    case FaultKind::kSensor:
+      v.required("node", c.node);
+      v.choice("sensor", c.sensor, kSensorNames, /*required=*/true);
+      v.choice("mode", c.mode, kSensorFaultModes, /*required=*/true);
+      break;
   }
 }
 
@@ -697,6 +719,13 @@ std::string_view to_string(LossModel model) {
 std::string_view to_string(FaultKind kind) {
   return choice_name(kind, Choices<FaultKind>(kFaultKinds));
 }
+std::string_view to_string(SensorName sensor) {
+  return choice_name(sensor, Choices<SensorName>(kSensorNames));
+}
+std::string_view to_string(SensorFaultMode mode) {
+  return choice_name(mode, Choices<SensorFaultMode>(kSensorFaultModes));
+}
+bool is_channel_fault(FaultKind kind) { return kind != FaultKind::kSensor; }
 
 Eigen::Isometry3d to_isometry(const PoseConfig& pose) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();

@@ -308,6 +308,16 @@ class Checks {
             .fail("is given without its other end", "both src and dst, or neither (every link)");
       }
       if (f.kind == FaultKind::kPartition) partition(key, f.groups);
+      if (f.kind == FaultKind::kSensor && f.node) {
+        const bool rosv_sensor = f.sensor == SensorName::kGps || f.sensor == SensorName::kHeading ||
+                                 f.sensor == SensorName::kUsbl;
+        if (rosv_sensor != (*f.node == kRosvNode)) {
+          at(key + ".sensor")
+              .fail(std::string("is not a sensor of ") + (*f.node == kRosvNode ? "the ROSV" : "a vehicle"),
+                    *f.node == kRosvNode ? "gps, heading, usbl" : "imu, dvl, depth, joints, obstacle",
+                    std::string(to_string(f.sensor)));
+        }
+      }
     }
   }
 

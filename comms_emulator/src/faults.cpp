@@ -29,6 +29,7 @@ FaultSchedule::FaultSchedule(const Scenario& scenario)
       silenced_by_(node_count_, 0) {
   for (std::size_t i = 0; i < scenario.faults.size(); ++i) {
     const Fault& fault = scenario.faults[i];
+    if (!is_channel_fault(fault.kind)) continue;  // physics applies it; its id stays i + 1
     std::string why;
     const std::optional<Resolved> resolved = resolve(fault, why);
     if (!resolved) {
@@ -166,6 +167,11 @@ std::optional<FaultSchedule::Resolved> FaultSchedule::resolve(const Fault& fault
         out.extra_latency_s = *fault.extra_latency_s;
       }
       break;
+    case FaultKind::kCutDownlink:
+      break;
+    case FaultKind::kSensor:
+      why = "a sensor fault is not the channel's (physics applies it)";
+      break;
     case FaultKind::kPartition: {
       if (fault.groups.size() < 2) {
         why = "partition needs at least 2 groups";
@@ -205,6 +211,11 @@ std::string FaultSchedule::describe(const Resolved& fault, const std::string& or
       break;
     case FaultKind::kSilenceNode:
       text += node_name(*fault.node);
+      break;
+    case FaultKind::kCutDownlink:
+      text += "rosv->every vehicle";
+      break;
+    case FaultKind::kSensor:
       break;
     case FaultKind::kSetLoss:
     case FaultKind::kSetLatency:
@@ -298,6 +309,12 @@ void FaultSchedule::recompute_links() {
     switch (f.kind) {
       case FaultKind::kCutLink:
         each_link(f.src, f.dst, f.both_ways, cut);
+        break;
+      case FaultKind::kCutDownlink:
+        // node 0 is the ROSV, 1..n-1 the vehicles
+        for (std::size_t vehicle = 1; vehicle < n; ++vehicle) cut(links_[vehicle]);
+        break;
+      case FaultKind::kSensor:
         break;
       case FaultKind::kSilenceNode:
         if (silenced_by_[*f.node] == 0) silenced_by_[*f.node] = id;

@@ -104,7 +104,8 @@ PhysicsCore::PhysicsCore(const Scenario& scenario, const std::filesystem::path& 
       joint_lower_rad_(scenario.vehicles.arm.joint_lower_deg * (std::numbers::pi / 180.0)),
       joint_upper_rad_(scenario.vehicles.arm.joint_upper_deg * (std::numbers::pi / 180.0)),
       at_joint_limit_(static_cast<std::size_t>(scenario.vehicles.count), std::array<bool, 7>{}),
-      failsafe_stage_(static_cast<std::size_t>(scenario.vehicles.count) + 1, 0) {
+      failsafe_stage_(static_cast<std::size_t>(scenario.vehicles.count) + 1, 0),
+      sensor_faults_(scenario) {
   vehicle_sensors_.reserve(static_cast<std::size_t>(scenario.vehicles.count));
   for (int i = 0; i < scenario.vehicles.count; ++i) vehicle_sensors_.emplace_back(scenario, i);
   snapshot_.vehicles.resize(static_cast<std::size_t>(scenario.vehicles.count));
@@ -187,6 +188,8 @@ const TickSnapshot& PhysicsCore::begin_tick(TickIndex k, const lockstep::LiveSet
     snapshot_.vehicles[static_cast<std::size_t>(i)] =
         vehicle_sensors_[static_cast<std::size_t>(i)].sample(k, truth, scenario_.obstacles);
   }
+  record_sensor_faults(k, t_s, sensor_faults_.advance(k));
+  for (int i = 0; i < world_->vehicle_count(); ++i) sensor_faults_.apply(i, snapshot_.vehicles[static_cast<std::size_t>(i)]);
   if (world_->has_object()) {
     const Eigen::Isometry3d X_W_obj = world_->X_W_obj();
     snapshot_.bodies.push_back(body_truth(BodyKind::kObject, 0, X_W_obj, world_->v_W_obj(), world_->w_W_obj()));
@@ -196,6 +199,8 @@ const TickSnapshot& PhysicsCore::begin_tick(TickIndex k, const lockstep::LiveSet
   rosv.p_W_R = X_W_R.translation();
   rosv.p_W_ref = world_->X_W_V(scenario_.vehicles.reference).translation();
   snapshot_.rosv = rosv_sensors_.sample(k, rosv);
+  sensor_faults_.apply_rosv(snapshot_.rosv);
+  if (snapshot_.last) record_sensor_faults(k, t_s, sensor_faults_.finish(k));
 
   min_object_clearance_m_ = std::min(min_object_clearance_m_, object_clearance_m());
   truth_pending_ = true;
@@ -279,6 +284,14 @@ void PhysicsCore::record_channel_fault(TickIndex k, double t_s, const std::strin
   // "cleared (…): …", "refused (…): …").
   faults_->row(k, t_s, "comms", kind, fault_id, active ? "started: " + description : description);
   recorder_->flush();
+}
+
+void PhysicsCore::record_sensor_faults(TickIndex k, double t_s, const std::vector<SensorFaultEvent>& events) {
+  for (const SensorFaultEvent& event : events) {
+    spdlog::info("tick {}: fault {} {}", k, event.fault_id, event.description);
+    if (faults_) faults_->row(k, t_s, "physics", "sensor", event.fault_id, event.description);
+  }
+  if (!events.empty() && recorder_) recorder_->flush();
 }
 
 void PhysicsCore::flush() {

@@ -87,6 +87,9 @@ std::optional<FaultCommand> to_core(const shoal_msg_FaultCommand& sample) {
       for (auto& [group, names] : groups) fault.groups.push_back(std::move(names));
       break;
     }
+    case shoal_msg_FAULT_CUT_DOWNLINK:
+      fault.kind = FaultKind::kCutDownlink;
+      break;
     default:
       return std::nullopt;
   }
@@ -102,6 +105,8 @@ shoal_msg_FaultKind to_idl(FaultKind kind) {
     case FaultKind::kSetLoss: return shoal_msg_FAULT_OVERRIDE_LOSS;
     case FaultKind::kSetLatency: return shoal_msg_FAULT_OVERRIDE_LATENCY;
     case FaultKind::kPartition: return shoal_msg_FAULT_PARTITION;
+    case FaultKind::kCutDownlink: return shoal_msg_FAULT_CUT_DOWNLINK;
+    case FaultKind::kSensor: return shoal_msg_FAULT_SENSOR;
   }
   return shoal_msg_FAULT_CUT_LINK;
 }

@@ -33,6 +33,8 @@ const char* fault_kind_name(shoal_msg_FaultKind kind) {
     case shoal_msg_FAULT_OVERRIDE_LATENCY: return "set_latency";
     case shoal_msg_FAULT_PARTITION: return "partition";
     case shoal_msg_FAULT_CLEAR: return "clear";
+    case shoal_msg_FAULT_CUT_DOWNLINK: return "cut_downlink";
+    case shoal_msg_FAULT_SENSOR: return "sensor";
   }
   return "unknown";
 }

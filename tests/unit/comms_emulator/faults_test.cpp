@@ -115,6 +115,32 @@ TEST_F(FaultsTest, FaultWindowStartsAndEndsAtItsScheduledTick) {
   EXPECT_EQ(events[1].description, "ended: cut_link v0->rosv (scenario)");
 }
 
+// The ROSV downlink: every rosv -> vehicle link, nothing else; a sensor fault before it keeps
+// its id (1) and is not the channel's.
+TEST_F(FaultsTest, CutDownlinkCutsEveryRosvToVehicleLinkOnly) {
+  ChannelDriver driver(
+      scenario("comms: {profile: ideal}\n"
+               "faults:\n  - {kind: sensor, at_s: 0, node: v0, sensor: dvl, mode: off}\n"
+               "  - {kind: cut_downlink, at_s: 0.2, duration_s: 0.2}\n"));
+  everyone_talks(driver, 30);
+  int cut = 0;
+  for (const FrameRecord& r : driver.records()) {
+    const bool window = r.t_tx_s > 0.2 - 1e-9 && r.t_tx_s < 0.4 - 1e-9;
+    if (window && r.src == kRosv) {
+      EXPECT_EQ(r.fate, Fate::kFault) << node_name(r.dst);
+      EXPECT_EQ(r.cause, "cut_downlink (fault 2)");
+      ++cut;
+    } else {
+      EXPECT_EQ(r.fate, Fate::kDelivered) << node_name(r.src) << "->" << node_name(r.dst) << " at " << r.t_tx_s;
+    }
+  }
+  EXPECT_EQ(cut, 10 * 4);
+  const std::vector<FaultEventRecord> events = all_events(driver);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].fault_id, 2u);
+  EXPECT_EQ(events[0].description, "cut_downlink rosv->every vehicle (scenario)");
+}
+
 TEST_F(FaultsTest, PartitionCutsExactlyTheLinksBetweenGroups) {
   ChannelDriver driver(
       scenario("comms: {profile: ideal}\n"

@@ -34,6 +34,7 @@ class FailsafeTest : public test::ShoalTest {
     for (int j = 1; j < scenario_.vehicles.count; ++j) {
       PeerEstimate peer;
       peer.index = j;
+      peer.p_obj_V.value = peer.d_W.value = peer.p_W_V.value = Eigen::Vector3d::Zero();
       peer.p_obj_V.age_s = t_s - (t_peer_s < 0 ? t_s : t_peer_s);
       peer.d_W.age_s = 0.0;
       e.peers.push_back(peer);

@@ -571,12 +571,25 @@ struct RosvConfig {
   bool operator==(const RosvConfig&) const = default;
 };
 
-enum class FaultKind { kCutLink, kSilenceNode, kSetLoss, kSetLatency, kPartition };
+enum class FaultKind { kCutLink, kSilenceNode, kSetLoss, kSetLatency, kPartition, kCutDownlink, kSensor };
 
-// A scheduled channel fault. Which fields a kind takes (others are refused at load):
-//   cut_link: src, dst, both_ways   silence_node: node   partition: groups
-//   set_loss: loss [, src, dst, both_ways]   set_latency: extra_latency_s [, src, dst, both_ways]
-// (set_* without src/dst act on every link).
+// The sensors a sensor fault can hit: imu, dvl, depth, joints, obstacle on a vehicle; gps,
+// heading, usbl on the ROSV.
+enum class SensorName { kImu, kDvl, kDepth, kJoints, kObstacle, kGps, kHeading, kUsbl };
+// off: no sample is fresh (a dropout); stuck: every fresh sample repeats the values the sensor
+// held when the fault began; garbage: every fresh sample is finite noise drawn uniformly over
+// the sensor's plausible range (physics_server sensor_faults.hpp gives the ranges).
+enum class SensorFaultMode { kOff, kStuck, kGarbage };
+
+// A scheduled fault. Which fields a kind takes (others are refused at load):
+//   channel (the comms emulator applies them):
+//     cut_link: src, dst, both_ways   silence_node: node   partition: groups
+//     set_loss: loss [, src, dst, both_ways]   set_latency: extra_latency_s [, src, dst, both_ways]
+//     (set_* without src/dst act on every link)
+//     cut_downlink: no fields: every ROSV -> vehicle link (the vehicles still hear each other
+//     and the ROSV still hears them)
+//   sensors (physics applies them, in every mode): sensor: node, sensor, mode (a USBL dropout
+//     is {kind: sensor, node: rosv, sensor: usbl, mode: off})
 struct Fault {
   // required in YAML
   FaultKind kind = FaultKind::kCutLink;
@@ -596,6 +609,9 @@ struct Fault {
   std::optional<double> loss;
   // [s] >= 0 (set_latency)
   std::optional<double> extra_latency_s;
+  // sensor: which sensor of `node`, and how it fails
+  SensorName sensor = SensorName::kImu;
+  SensorFaultMode mode = SensorFaultMode::kOff;
   // partition: >= 2 disjoint non-empty groups of node names
   std::vector<std::vector<std::string>> groups;
   bool operator==(const Fault&) const = default;
@@ -674,6 +690,10 @@ std::string_view to_string(ObstacleSensing mode);
 std::string_view to_string(ModemProfile profile);
 std::string_view to_string(LossModel model);
 std::string_view to_string(FaultKind kind);
+std::string_view to_string(SensorName sensor);
+std::string_view to_string(SensorFaultMode mode);
+// Whether the comms emulator applies faults of this kind (else physics does).
+bool is_channel_fault(FaultKind kind);
 std::string_view to_string(ArmTask task);
 std::string_view to_string(ControlMode mode);
 

@@ -8,7 +8,9 @@
 // Per tick k (t_k = k·run.tick_s, k = 0 … last_tick()):
 //   begin_tick(k, live): the state at t_k → every vehicle's sensors, the ROSV's sensors and
 //     the ground truth; an agent that left the live set since the last tick is held (zero
-//     thrust, joints at their last reference) and logged in faults.csv.
+//     thrust, joints at their last reference) and logged in faults.csv. The scenario's sensor
+//     faults (sensor_faults.hpp) alter the samples and are logged in faults.csv as they start
+//     and end.
 //   record_pending(): writes the rows tick k still owes — truth.csv and contacts.csv of t_k,
 //     commands.csv and estimates.csv of tick k−1. Optional: finish_tick calls it when the shell
 //     has not. PhysicsStep calls it once tick k's samples are out, so the writing overlaps
@@ -37,6 +39,7 @@
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/run_recorder.hpp"
 #include "shoal/common/scenario.hpp"
+#include "shoal/physics_server/sensor_faults.hpp"
 #include "shoal/physics_server/sensors.hpp"
 #include "shoal/physics_server/world.hpp"
 
@@ -105,6 +108,7 @@ class PhysicsCore {
   void record_limit_hits(lockstep::TickIndex k, double t_s, int vehicle, const Vector7d& margin_rad);
   void record_outputs(lockstep::TickIndex k, double t_s, std::span<const AgentOutputFrame> outputs);
   void record_failsafe(lockstep::TickIndex k, double t_s, const AgentOutputFrame& output);
+  void record_sensor_faults(lockstep::TickIndex k, double t_s, const std::vector<SensorFaultEvent>& events);
   double object_clearance_m() const;
 
   Scenario scenario_;
@@ -123,6 +127,7 @@ class PhysicsCore {
   Vector7d joint_lower_rad_, joint_upper_rad_;
   std::vector<std::array<bool, 7>> at_joint_limit_;  // by vehicle index
   std::vector<std::uint8_t> failsafe_stage_;          // by producer id: the last recorded stage
+  SensorFaultSchedule sensor_faults_;
   bool truth_pending_ = false;  // truth and contacts of snapshot_
   std::optional<std::pair<lockstep::TickIndex, std::vector<AgentOutputFrame>>> outputs_pending_;
 
