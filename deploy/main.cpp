@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
       deploy::add_demo_command(app, {deploy::process_exit_publisher_factory()}),
       deploy::add_tune_command(app),
       deploy::add_sweep_command(app),
+      deploy::add_experiment_command(app),
       deploy::add_topics_command(app),
   };
   return deploy::run_cli(app, subcommands, argc, argv);

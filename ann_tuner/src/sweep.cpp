@@ -114,12 +114,14 @@ std::vector<std::string> results_columns(const std::vector<SweepGrid>& grids, co
 nlohmann::json plan_json(const SweepOptions& o) {
   nlohmann::json grids = nlohmann::json::array();
   for (const SweepGrid& g : o.grids) grids.push_back({{"key", g.key}, {"values", g.values}});
-  return {{"scenario", o.simulation.scenario.string()},
-          {"mode", o.simulation.mode},
-          {"sets", o.simulation.sets},
-          {"grids", grids},
-          {"seeds", o.seeds},
-          {"first_seed", o.first_seed}};
+  nlohmann::json plan{{"scenario", o.simulation.scenario.string()},
+                      {"mode", o.simulation.mode},
+                      {"sets", o.simulation.sets},
+                      {"grids", grids},
+                      {"seeds", o.seeds},
+                      {"first_seed", o.first_seed}};
+  if (!o.plan_extra.is_null()) plan["extra"] = o.plan_extra;  // sweeps' sweep.json stays as it was
+  return plan;
 }
 
 }  // namespace
@@ -336,10 +338,10 @@ Table run_sweep(const SweepOptions& o, RunEngine& engine) {
     if (done.count(run.index)) continue;
     const std::filesystem::path folder = o.dir / "runs" / run_folder_name(run.index);
     jobs.push_back(
-        {.index = run.index, .folder = folder, .argv = o.simulation.argv(run.seed, grid_sets(o.grids, run), folder)});
+        {.index = run.index, .folder = folder, .argv = o.simulation.argv(run.seed, o.sets_of ? o.sets_of(run) : grid_sets(o.grids, run), folder)});
   }
 
-  ProgressBar bar("sweep " + o.dir.filename().string(), plan.size(), done.size(), "shoal");
+  ProgressBar bar(o.label + " " + o.dir.filename().string(), plan.size(), done.size(), "shoal");
   engine.run(
       jobs,
       [&](const RunJob& job) {

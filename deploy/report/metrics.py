@@ -7,6 +7,7 @@ time series the plots draw.
 import itertools
 import math
 import operator
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -238,6 +239,8 @@ class MetricsBuilder:
         self.bot_within_s = float(met.get("back_on_track_within_s", 60.0))
         self.bot_per_m_s = float(met.get("back_on_track_per_deflection_s_per_m", 60.0))
         self.swarm_radius_m = float((sc.get("potentials") or {}).get("R", 5.0))
+        self.scheduled_faults = [f for f in (sc.get("faults") or []) if isinstance(f, dict)]
+        self.node_names = ["rosv"] + [f"v{i}" for i in range(self.vehicle_count)]
 
         self.bodies = read_truth(run.tables["truth"], self.notes)
         self.object = self.bodies.get("object")
@@ -619,6 +622,75 @@ class MetricsBuilder:
         died.sort(key=lambda d: (d["t"] if d["t"] is not None else math.inf, node_key(d["agent"])))
         return events, died
 
+    # ---- did each scheduled fault take effect? ------------------------------------------------
+
+    CUTTING_KINDS = ("cut_link", "silence_node", "partition", "cut_downlink")
+
+    def fault_links(self, f):
+        """The directed links (src, dst) a set_loss / set_latency fault acts on."""
+        if f.get("src") and f.get("dst"):
+            links = {(f["src"], f["dst"])}
+            if f.get("both_ways", True):
+                links.add((f["dst"], f["src"]))
+            return links
+        return {(a, b) for a in self.node_names for b in self.node_names if a != b}
+
+    def fault_checks(self, events):
+        """Per scheduled fault (id = index + 1): when it started and ended, the evidence in the
+        records that it did something (frames it cut or delayed or lost, samples it altered), how
+        long until the first failsafe stage after it, and the object's largest lateral error after it."""
+        table = self.run.tables["comms"]
+        comms = []
+        if table.status == "ok":
+            itx, isrc, idst, ifate, icause = (table.index(c) for c in ("t_tx", "src", "dst", "fate", "cause"))
+            if None not in (itx, isrc, idst, ifate, icause):
+                comms = [(parse_float(r[itx]), r[isrc], r[idst], r[ifate], r[icause]) for r in table.rows]
+        obj_t = self.object.t if self.object is not None else []
+        checks = []
+        for i, f in enumerate(self.scheduled_faults):
+            fid, kind = str(i + 1), str(f.get("kind"))
+            mine = [ev for ev in events if ev.get("subject") == fid and ev.get("source") in ("comms", "physics")
+                    and (ev.get("kind") == kind or ev.get("kind") == "sensor")]
+            started = next((ev for ev in mine if (ev.get("description") or "").startswith("started")), None)
+            ended = next((ev for ev in mine if ev is not started and started is not None
+                          and not (ev.get("description") or "").startswith("started")), None)
+            c = {"id": i + 1, "kind": kind, "at_s": f.get("at_s"), "started_t": None, "ended_t": None,
+                 "took_effect": False, "evidence": "it never started", "detected_after_s": None,
+                 "max_lateral_after_m": None}
+            if started is None:
+                checks.append(c)
+                continue
+            t0 = started["t"]
+            t1 = ended["t"] if ended is not None else math.inf
+            c["started_t"], c["ended_t"] = t0, (None if ended is None else t1)
+            if kind == "sensor":
+                m = re.search(r"(\d+) samples altered", (ended or {}).get("description") or "")
+                n = int(m.group(1)) if m else 0
+                c["took_effect"], c["evidence"] = n > 0, f"{n} samples altered"
+            elif kind in self.CUTTING_KINDS:
+                n = sum(1 for row in comms if row[3] == "fault" and row[4].endswith(f"(fault {fid})"))
+                c["took_effect"], c["evidence"] = n > 0, f"{n} frames cut"
+            elif kind in ("set_loss", "set_latency"):
+                links = self.fault_links(f)
+                inside = [row for row in comms if finite(row[0]) and t0 - 1e-9 <= row[0] < t1 - 1e-9
+                          and (row[1], row[2]) in links]
+                if kind == "set_loss":
+                    lost = sum(1 for row in inside if row[3] == "random_loss")
+                    n = lost if float(f.get("loss", 0.0)) > 0.0 else len(inside)
+                    c["took_effect"], c["evidence"] = n > 0, f"{lost} of {len(inside)} frames on its links lost"
+                else:
+                    n = sum(1 for row in inside if row[3] == "delivered")
+                    c["took_effect"], c["evidence"] = n > 0, f"{n} frames on its links delivered late"
+            else:
+                c["evidence"] = f"no check for kind {kind}"
+            fs = [ev["t"] for ev in events if (ev.get("kind") or "").startswith("failsafe_")
+                  and ev.get("kind") != "failsafe_none" and finite(ev["t"]) and ev["t"] >= t0 - 1e-9]
+            c["detected_after_s"] = (min(fs) - t0) if fs else None
+            after = [abs(e) for t, e in zip(obj_t, self.e_obj) if t >= t0 - 1e-9]
+            c["max_lateral_after_m"] = max(after) if after else None
+            checks.append(c)
+        return {"all_took_effect": all(c["took_effect"] for c in checks), "faults": checks}
+
     # ---- failsafes -----------------------------------------------------------------------------
 
     @staticmethod
@@ -754,6 +826,7 @@ class MetricsBuilder:
             "thrust": thrust,
             "faults": faults,
             "failsafe": self.failsafes(faults),
+            "fault_checks": self.fault_checks(faults),
             "agents_died": died,
             "records": records,
             "notes": self.notes,

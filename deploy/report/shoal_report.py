@@ -161,6 +161,18 @@ def render_report(m, plot_errors, run):
                                                 "ended_at")) + " |")
         lines.append("")
 
+    checks = (m.get("fault_checks") or {}).get("faults") or []
+    if checks:
+        lines += ["## Scheduled faults: did each take effect?", "",
+                  "| id | kind | started [s] | ended [s] | took effect | evidence | first failsafe after [s] "
+                  "| max lateral error after [m] |", "|---|---|---|---|---|---|---|---|"]
+        for c in checks:
+            lines.append("| " + " | ".join(cell("" if c.get(k) is None else
+                                                (f"{c[k]:.3g}" if isinstance(c[k], float) else c[k]))
+                                           for k in ("id", "kind", "started_t", "ended_t", "took_effect", "evidence",
+                                                     "detected_after_s", "max_lateral_after_m")) + " |")
+        lines.append("")
+
     fs = m.get("failsafe") or {}
     lines += ["## Failsafes", ""]
     if fs.get("changes"):

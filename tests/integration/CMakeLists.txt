@@ -78,6 +78,9 @@ shoal_integration_test(mission_ideal 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/missio
 # The failsafes: a vehicle cut off from the ROSV holds then aborts within a tick of each
 # threshold, the others follow; 30 % loss over the paper run trips nothing (two inprocess runs).
 shoal_integration_test(mission_failsafe 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_failsafe.sh ${mission_args})
+# `shoal experiment`: every fault kind and sensor mode injected and observed (inprocess, and the
+# cutting kinds in lockstep), a fault that did nothing fails the campaign, a bad one is exit 2.
+shoal_integration_test(experiment 600 bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment.sh ${mission_args})
 # paper.yaml whole: success with |l - l_opt| <= 0.5 m; no_avoidance.yaml (k_O = 0) collides.
 shoal_integration_test(mission_paper 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_paper.sh ${mission_args})
 # 20 s of paper.yaml in realtime at 1x: last tick reached, jitter and delivery error reported.

@@ -13,6 +13,7 @@
 // whose metrics bring a column the file lacks rewrites it (atomically) with the wider header.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -76,6 +77,13 @@ struct SweepOptions {
   // plots/<metric>.png of these metrics (ann_tuner/plot_sweep.py; empty: its defaults); none when false
   bool plots = true;
   std::vector<std::string> plot_metrics;
+  // A run's `--set`s; unset: grid_sets (each grid key is a scenario key). A fault campaign
+  // (experiment.hpp) has one grid, `case`, whose values name cases with sets of their own.
+  std::function<std::vector<std::string>(const SweepRun&)> sets_of;
+  // what the progress line calls it
+  std::string label = "sweep";
+  // More of the plan that sweep.json records, so a changed campaign in the same folder is refused.
+  nlohmann::json plan_extra;
 };
 
 // Runs every run of the plan not in results.csv yet, then writes summary.csv and the plots; returns the

@@ -22,6 +22,8 @@
 //              [--verification-seeds N] [--direct-budget N] [--jobs N] ...  (issue 12)
 //   shoal sweep SCENARIO --grid KEY=V1,V2,... [--grid ...] [--seeds N] [--seed FIRST] [--id ID]
 //               [--mode inprocess|lockstep] [--set KEY=VALUE]... [--duration S] [--jobs N]  (issue 14)
+//   shoal experiment CAMPAIGN.yaml [--id ID] [--experiments-dir DIR] [--jobs N] [--engine local|slurm]
+//                    [--keep-records]  (issue 14)
 //
 // The run dir defaults to .shoal/ in the current directory.
 #include <CLI/CLI.hpp>
@@ -242,5 +244,11 @@ Subcommand add_tune_command(CLI::App& app);
 // seed into sweeps/<id>/ (results.csv, summary.csv, plots), resumable. Exit 0 when the summary is
 // written, 2 for a bad grid key or value (before any run starts) or a folder of another sweep.
 Subcommand add_sweep_command(CLI::App& app);
+
+// `shoal experiment CAMPAIGN.yaml`: every case of a fault campaign over its seeds into
+// experiments/<id>/ (ann_tuner/include/shoal/ann_tuner/experiment.hpp), resumable. Exit 0 when
+// every scheduled fault took effect in every run, 1 when one did not (the table says which), 2
+// for a bad campaign or case (before any run starts) or a folder of another campaign.
+Subcommand add_experiment_command(CLI::App& app);
 
 }  // namespace shoal::deploy
