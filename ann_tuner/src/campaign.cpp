@@ -68,7 +68,7 @@ std::string clock_text(double seconds) {
 // launcher.json still lists (it checks the recorded process groups itself).
 void tear_down_leftover(const std::filesystem::path& shoal_binary, const std::string& mode,
                         const std::filesystem::path& run_parent) {
-  if (mode != "lockstep") return;
+  if (mode == "inprocess") return;
   const auto folder = find_run_folder(run_parent);
   if (!folder || !std::filesystem::exists(*folder / "launcher.json")) return;
   const pid_t child = ::fork();

@@ -109,8 +109,9 @@ ExperimentPlan load_experiment(const std::filesystem::path& file) {
     }
     plan.scenario = std::filesystem::weakly_canonical(plan.scenario);
     if (root["mode"]) plan.mode = root["mode"].as<std::string>();
-    if (plan.mode != "inprocess" && plan.mode != "lockstep") {
-      throw InputError(name + ": mode '" + plan.mode + "': inprocess or lockstep (every fault kind runs in both)");
+    if (plan.mode != "inprocess" && plan.mode != "lockstep" && plan.mode != "realtime") {
+      throw InputError(name + ": mode '" + plan.mode + "': inprocess, lockstep or realtime (docs/experiments.md says "
+                       "which fault kinds each supports)");
     }
     if (root["seeds"]) plan.seeds = root["seeds"].as<int>();
     if (plan.seeds < 1) throw InputError(name + ": seeds must be >= 1");

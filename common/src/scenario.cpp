@@ -34,13 +34,15 @@ constexpr Table<ModemProfile, 5> kModemProfiles{{{"whoi_fsk_80", ModemProfile::k
 constexpr Table<LossModel, 3> kLossModels{{{"bernoulli", LossModel::kBernoulli},
                                            {"gilbert_elliott", LossModel::kGilbertElliott},
                                            {"snr", LossModel::kSnr}}};
-constexpr Table<FaultKind, 7> kFaultKinds{{{"cut_link", FaultKind::kCutLink},
+constexpr Table<FaultKind, 9> kFaultKinds{{{"cut_link", FaultKind::kCutLink},
                                            {"silence_node", FaultKind::kSilenceNode},
                                            {"set_loss", FaultKind::kSetLoss},
                                            {"set_latency", FaultKind::kSetLatency},
                                            {"partition", FaultKind::kPartition},
                                            {"cut_downlink", FaultKind::kCutDownlink},
-                                           {"sensor", FaultKind::kSensor}}};
+                                           {"sensor", FaultKind::kSensor},
+                                           {"kill", FaultKind::kKill},
+                                           {"stop", FaultKind::kStop}}};
 
 constexpr Table<SensorName, 8> kSensorNames{{{"imu", SensorName::kImu},
                                             {"dvl", SensorName::kDvl},
@@ -565,6 +567,10 @@ void fields(V& v, Fault& c) {
       v.choice("sensor", c.sensor, kSensorNames, /*required=*/true);
       v.choice("mode", c.mode, kSensorFaultModes, /*required=*/true);
       break;
+    case FaultKind::kKill:
+    case FaultKind::kStop:
+      v.required("node", c.node);
+      break;
   }
 }
 
@@ -725,7 +731,8 @@ std::string_view to_string(SensorName sensor) {
 std::string_view to_string(SensorFaultMode mode) {
   return choice_name(mode, Choices<SensorFaultMode>(kSensorFaultModes));
 }
-bool is_channel_fault(FaultKind kind) { return kind != FaultKind::kSensor; }
+bool is_process_fault(FaultKind kind) { return kind == FaultKind::kKill || kind == FaultKind::kStop; }
+bool is_channel_fault(FaultKind kind) { return kind != FaultKind::kSensor && !is_process_fault(kind); }
 
 Eigen::Isometry3d to_isometry(const PoseConfig& pose) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();

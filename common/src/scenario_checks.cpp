@@ -308,6 +308,21 @@ class Checks {
             .fail("is given without its other end", "both src and dst, or neither (every link)");
       }
       if (f.kind == FaultKind::kPartition) partition(key, f.groups);
+      if (f.kind == FaultKind::kKill && s_.run.mode == RunMode::kInprocess) {
+        either("run.mode", key + ".kind")
+            .fail("cannot kill an agent in one process", "run.mode lockstep or realtime for a kill fault (" + key + ")");
+      }
+      if (f.kind == FaultKind::kStop && s_.run.mode != RunMode::kRealtime) {
+        either("run.mode", key + ".kind")
+            .fail("cannot stop an agent but in realtime (in lockstep a stopped agent pauses the whole swarm)",
+                  "run.mode realtime for a stop fault (" + key + ")");
+      }
+      if (f.kind == FaultKind::kStop && !f.duration_s) {
+        at(key + ".kind").fail("stop needs duration_s", "stop with duration_s: the agent is resumed after it");
+      }
+      if (f.kind == FaultKind::kKill && f.duration_s) {
+        at(key + ".duration_s").fail("is given for kill", "no duration_s: a killed agent stays dead");
+      }
       if (f.kind == FaultKind::kSensor && f.node) {
         const bool rosv_sensor = f.sensor == SensorName::kGps || f.sensor == SensorName::kHeading ||
                                  f.sensor == SensorName::kUsbl;

@@ -170,7 +170,9 @@ std::optional<FaultSchedule::Resolved> FaultSchedule::resolve(const Fault& fault
     case FaultKind::kCutDownlink:
       break;
     case FaultKind::kSensor:
-      why = "a sensor fault is not the channel's (physics applies it)";
+    case FaultKind::kKill:
+    case FaultKind::kStop:
+      why = "a sensor or process fault is not the channel's (physics or the launcher applies it)";
       break;
     case FaultKind::kPartition: {
       if (fault.groups.size() < 2) {
@@ -216,6 +218,8 @@ std::string FaultSchedule::describe(const Resolved& fault, const std::string& or
       text += "rosv->every vehicle";
       break;
     case FaultKind::kSensor:
+    case FaultKind::kKill:
+    case FaultKind::kStop:
       break;
     case FaultKind::kSetLoss:
     case FaultKind::kSetLatency:
@@ -315,6 +319,8 @@ void FaultSchedule::recompute_links() {
         for (std::size_t vehicle = 1; vehicle < n; ++vehicle) cut(links_[vehicle]);
         break;
       case FaultKind::kSensor:
+      case FaultKind::kKill:
+      case FaultKind::kStop:
         break;
       case FaultKind::kSilenceNode:
         if (silenced_by_[*f.node] == 0) silenced_by_[*f.node] = id;

@@ -594,9 +594,11 @@ class MetricsBuilder:
     # ---- faults and deaths -------------------------------------------------------------------
 
     def faults(self):
-        table = self.run.tables["faults"]
         events = []
-        if table.status == "ok":
+        for name in ("faults", "launcher_faults"):
+            table = self.run.tables.get(name)
+            if table is None or table.status != "ok":
+                continue
             cols = ("k", "t", "source", "kind", "subject", "description")
             idx = {c: table.index(c) for c in cols}
             for row in table.rows:
@@ -604,6 +606,7 @@ class MetricsBuilder:
                 ev["k"] = int(parse_float(ev["k"])) if finite(parse_float(ev["k"])) else None
                 ev["t"] = parse_float(ev["t"])
                 events.append(ev)
+        events.sort(key=lambda ev: ev["t"] if finite(ev["t"]) else math.inf)  # stable: each file's order kept
         died = []
         seen = set()
         for ev in events:
@@ -649,7 +652,7 @@ class MetricsBuilder:
         checks = []
         for i, f in enumerate(self.scheduled_faults):
             fid, kind = str(i + 1), str(f.get("kind"))
-            mine = [ev for ev in events if ev.get("subject") == fid and ev.get("source") in ("comms", "physics")
+            mine = [ev for ev in events if ev.get("subject") == fid and ev.get("source") in ("comms", "physics", "launcher")
                     and (ev.get("kind") == kind or ev.get("kind") == "sensor")]
             started = next((ev for ev in mine if (ev.get("description") or "").startswith("started")), None)
             ended = next((ev for ev in mine if ev is not started and started is not None
@@ -681,6 +684,25 @@ class MetricsBuilder:
                 else:
                     n = sum(1 for row in inside if row[3] == "delivered")
                     c["took_effect"], c["evidence"] = n > 0, f"{n} frames on its links delivered late"
+            elif kind == "kill":
+                node = f.get("node")
+                exits = [ev["t"] for ev in events if ev.get("kind") == "agent_exit" and ev.get("subject") == node
+                         and finite(ev["t"]) and ev["t"] >= t0 - 1.0]
+                c["took_effect"] = bool(exits)
+                c["evidence"] = (f"{node} left the live set at t = {exits[0]:g} s" if exits
+                                 else f"{node} never left the live set")
+            elif kind == "stop":
+                # Realtime physics applies a stalled agent's last output again; a run of 25 ticks
+                # or more is a stale_outputs row of faults.csv, "... again for N ticks from t = …".
+                node = f.get("node")
+                stale = 0
+                for ev in events:
+                    m = re.search(r"again for (\d+) ticks from t = ([-\d.e]+) s", ev.get("description") or "")
+                    if ev.get("kind") == "stale_outputs" and ev.get("subject") == node and m \
+                            and float(m.group(2)) < t1 and ev["t"] >= t0 - 1e-9:
+                        stale += int(m.group(1))
+                c["took_effect"] = stale > 0
+                c["evidence"] = f"{stale} ticks with {node}'s last output applied again"
             else:
                 c["evidence"] = f"no check for kind {kind}"
             fs = [ev["t"] for ev in events if (ev.get("kind") or "").startswith("failsafe_")

@@ -227,6 +227,10 @@ def load_run(run_dir):
     for name in CSV_FILES:
         tables[name] = read_csv(os.path.join(run_dir, name + ".csv"), name, notes,
                                 merge_tail=(name == "faults"))
+    # The launcher's process faults (kill, stop), in faults.csv's columns; only runs that had some.
+    launcher = os.path.join(run_dir, "launcher_faults.csv")
+    tables["launcher_faults"] = (read_csv(launcher, "launcher_faults", notes, merge_tail=True)
+                                 if os.path.isfile(launcher) else Table("launcher_faults", "missing"))
     return RunRecords(run_dir, scenario, from_file, manifest or {}, progress or {}, tables, notes)
 
 

@@ -24,6 +24,7 @@
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/inprocess_engine.hpp"
 #include "shoal/deploy/launcher_state.hpp"
+#include "shoal/deploy/process_faults.hpp"
 
 namespace shoal::deploy {
 namespace {
@@ -209,7 +210,9 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     up.manifest.domain_id = static_cast<int>(lease.id());
     up.manifest.seed = scenario.seed;
     ProgressPrinter printer(run_dir, scenario.run.duration_s);
+    ProcessFaultInjector process_faults(scenario, run_dir);
     const int up_code = run_up(up, observers);
+    process_faults.stop();
     printer.stop();
     const LauncherState state = read_launcher_state(launcher_state_path(run_dir));
     nlohmann::json processes = nlohmann::json::array();

@@ -277,6 +277,14 @@ void PhysicsCore::hold(ProducerId id) {
   }
 }
 
+void PhysicsCore::record_event(TickIndex k, double t_s, const std::string& kind, const std::string& subject,
+                               const std::string& description) {
+  spdlog::info("tick {}: {} {}: {}", k, kind, subject, description);
+  if (!faults_) return;
+  faults_->row(k, t_s, "physics", kind, subject, description);
+  recorder_->flush();
+}
+
 void PhysicsCore::record_channel_fault(TickIndex k, double t_s, const std::string& kind, std::uint32_t fault_id,
                                        bool active, const std::string& description) {
   if (!faults_) return;

@@ -35,6 +35,9 @@ PhysicsOutputs PhysicsStep::step(lockstep::TickIndex k, const PhysicsInputs& inp
     for (const ChannelFault& fault : inputs.channel_faults) {
       core_.record_channel_fault(fault.k, fault.t_s, fault.kind, fault.fault_id, fault.active, fault.description);
     }
+    for (const PhysicsEvent& event : inputs.events) {
+      core_.record_event(event.k, event.t_s, event.kind, event.subject, event.description);
+    }
     progress_.on_tick(core_, done, previous_t_s_, done == core_.last_tick());
     core_.finish_tick(done, inputs.outputs);
   }

@@ -81,6 +81,9 @@ shoal_integration_test(mission_failsafe 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mis
 # `shoal experiment`: every fault kind and sensor mode injected and observed (inprocess, and the
 # cutting kinds in lockstep), a fault that did nothing fails the campaign, a bad one is exit 2.
 shoal_integration_test(experiment 600 bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment.sh ${mission_args})
+# Process faults: SIGKILL and SIGSTOP/SIGCONT sent by `shoal run` in realtime (20 s) and a kill in
+# lockstep, each in the records; refused in the modes that cannot have them.
+shoal_integration_test(mission_process_faults 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_process_faults.sh ${mission_args})
 # paper.yaml whole: success with |l - l_opt| <= 0.5 m; no_avoidance.yaml (k_O = 0) collides.
 shoal_integration_test(mission_paper 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_paper.sh ${mission_args})
 # 20 s of paper.yaml in realtime at 1x: last tick reached, jitter and delivery error reported.

@@ -106,7 +106,9 @@ shoal_msg_FaultKind to_idl(FaultKind kind) {
     case FaultKind::kSetLatency: return shoal_msg_FAULT_OVERRIDE_LATENCY;
     case FaultKind::kPartition: return shoal_msg_FAULT_PARTITION;
     case FaultKind::kCutDownlink: return shoal_msg_FAULT_CUT_DOWNLINK;
-    case FaultKind::kSensor: return shoal_msg_FAULT_SENSOR;
+    case FaultKind::kSensor:
+    case FaultKind::kKill:
+    case FaultKind::kStop: return shoal_msg_FAULT_SENSOR;  // never the channel's (faults.cpp refuses them)
   }
   return shoal_msg_FAULT_CUT_LINK;
 }

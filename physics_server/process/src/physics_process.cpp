@@ -7,8 +7,10 @@
 #include <cmath>
 #include <map>
 #include <span>
+#include <sstream>
 #include <utility>
 
+#include "shoal/common/acoustic/nodes.hpp"
 #include "shoal/common/agent_output_messages.hpp"
 #include "shoal/common/ground_truth_messages.hpp"
 #include "shoal/common/lockstep_dds.hpp"
@@ -261,8 +263,11 @@ class NewestOutputs {
     });
   }
   // The newest output of every live producer that has sent one, sorted by producer id (a live
-  // producer without one is held by the core); counts fresh, reused and missing outputs.
-  std::vector<AgentOutputFrame> for_tick(TickIndex k, const LiveSet& live) {
+  // producer without one is held by the core); counts fresh, reused and missing outputs. A run of
+  // at least kStaleEventTicks reused outputs of one producer becomes one event when it ends (a
+  // fresh output, or the last tick): an agent that stalled, e.g. under SIGSTOP.
+  std::vector<AgentOutputFrame> for_tick(TickIndex k, const LiveSet& live, double tick_s, bool last,
+                                         std::vector<PhysicsEvent>& events) {
     std::vector<AgentOutputFrame> out;
     for (ProducerId id : live.ids()) {
       const auto it = newest_.find(id);
@@ -270,11 +275,27 @@ class NewestOutputs {
         ++missing_;
         continue;
       }
-      ++(it->second.first >= k ? fresh_ : reused_);
+      const bool fresh = it->second.first >= k;
+      ++(fresh ? fresh_ : reused_);
+      StaleRun& run = stale_[id];
+      if (!fresh && run.ticks++ == 0) run.first_k = k;
+      if ((fresh || last) && run.ticks > 0) {
+        if (run.ticks >= kStaleEventTicks) {
+          const std::string name = comms::node_name(static_cast<comms::NodeId>(id));
+          std::ostringstream text;
+          text << name << "'s last output (tick " << run.first_k - 1 << ") was applied again for " << run.ticks
+               << " ticks from t = " << static_cast<double>(run.first_k) * tick_s << " s"
+               << (fresh ? "" : " until the end of the run");
+          events.push_back({.k = k, .t_s = static_cast<double>(k) * tick_s, .kind = "stale_outputs", .subject = name,
+                            .description = text.str()});
+        }
+        run = {};
+      }
       out.push_back(it->second.second);
     }
     return out;
   }
+  static constexpr std::uint64_t kStaleEventTicks = 25;
   void forget(ProducerId id) { newest_.erase(id); }
 
   std::uint64_t fresh() const { return fresh_; }
@@ -282,7 +303,12 @@ class NewestOutputs {
   std::uint64_t missing() const { return missing_; }
 
  private:
+  struct StaleRun {
+    TickIndex first_k = 0;
+    std::uint64_t ticks = 0;
+  };
   std::map<ProducerId, std::pair<TickIndex, AgentOutputFrame>> newest_;
+  std::map<ProducerId, StaleRun> stale_;
   std::uint64_t fresh_ = 0;
   std::uint64_t reused_ = 0;
   std::uint64_t missing_ = 0;
@@ -365,7 +391,7 @@ class RealtimePort final : public PhysicsPort {
       waitset_.wait(std::chrono::nanoseconds(integrate_by_ns - now_ns));
     }
     inputs.channel_faults = take_channel_faults(links_);
-    inputs.outputs = outputs_.for_tick(k, live_);
+    inputs.outputs = outputs_.for_tick(k, live_, tick_s_, k + 1 == last_step_, inputs.events);
     step_started_ns_ = lockstep::wall_now_ns();
   }
 

@@ -50,7 +50,7 @@ TEST_F(ExperimentTest, RefusesWhatIsNotACampaign) {
   EXPECT_NE(error("scenario: s.yaml\ncases: []\n").find("cases: a list of at least one case"), std::string::npos);
   EXPECT_NE(error("scenario: s.yaml\ncases: [{name: a}, {name: a}]\n").find("given twice"), std::string::npos);
   EXPECT_NE(error("scenario: s.yaml\ncases: [{name: 'a b'}]\n").find("letters, digits"), std::string::npos);
-  EXPECT_NE(error("scenario: s.yaml\nmode: realtime\ncases: [{name: a}]\n").find("inprocess or lockstep"),
+  EXPECT_NE(error("scenario: s.yaml\nmode: fast\ncases: [{name: a}]\n").find("inprocess, lockstep or realtime"),
             std::string::npos);
   EXPECT_NE(error("scenario: s.yaml\nseed: 3\ncases: [{name: a}]\n").find("key 'seed' is not known"), std::string::npos);
   EXPECT_NE(error("scenario: s.yaml\ncases: [{name: a, fault: []}]\n").find("cases.0: key 'fault' is not known"),

@@ -510,6 +510,24 @@ TEST_F(ScenarioTest, FailsafeThresholdsAreOrdered) {
   EXPECT_EQ(error_of("failsafe: {hold_after_missed_cycles: 0.5}\n").key(), "failsafe.hold_after_missed_cycles");
 }
 
+TEST_F(ScenarioTest, ProcessFaultsNeedTheirModes) {
+  const Scenario s = load_scenario_from_string(
+      "run: {mode: realtime}\nfaults: [{kind: kill, node: v1, at_s: 5}, {kind: stop, node: rosv, at_s: 6, duration_s: 2}]\n",
+      "inline");
+  EXPECT_TRUE(is_process_fault(s.faults[0].kind) && is_process_fault(s.faults[1].kind));
+  EXPECT_FALSE(is_channel_fault(s.faults[0].kind));
+  EXPECT_EQ(error_of("run: {mode: inprocess}\nfaults: [{kind: kill, node: v1, at_s: 5}]\n").key(), "run.mode");
+  EXPECT_EQ(error_of("faults: [{kind: kill, node: v1, at_s: 5}]\n", {"run.mode=inprocess"}).set_origin(), "run.mode=inprocess");
+  EXPECT_NE(error_of("run: {mode: lockstep}\nfaults: [{kind: stop, node: v1, at_s: 5, duration_s: 1}]\n")
+                .problem()
+                .find("in lockstep a stopped agent pauses the whole swarm"),
+            std::string::npos);
+  EXPECT_EQ(error_of("run: {mode: realtime}\nfaults: [{kind: stop, node: v1, at_s: 5}]\n").key(), "faults.0.kind");
+  EXPECT_EQ(error_of("run: {mode: realtime}\nfaults: [{kind: kill, node: v1, at_s: 5, duration_s: 1}]\n").key(),
+            "faults.0.duration_s");
+  EXPECT_EQ(error_of("run: {mode: realtime}\nfaults: [{kind: kill, node: v9, at_s: 5}]\n").key(), "faults.0.node");
+}
+
 // ---- files, dump and round trip -----------------------------------------------------------
 
 TEST_F(ScenarioTest, LoadsFilesAndNamesThemInErrors) {

@@ -7,7 +7,7 @@
 // CAMPAIGN.yaml (docs/experiments.md, "Fault campaigns"):
 //   name: downlink                  # optional; names the campaign folder (default: the file's stem)
 //   scenario: ../scenarios/paper.yaml   # relative to the campaign file
-//   mode: inprocess                 # inprocess | lockstep
+//   mode: inprocess                 # inprocess | lockstep | realtime (process faults need processes)
 //   seeds: 3                        # per case; first_seed: 1
 //   set: [run.duration_s=200, failsafe.enabled=true]   # for every run
 //   cases:                          # >= 1; names unique, letters, digits, '_', '-', '.'
@@ -16,9 +16,9 @@
 //       faults: [{kind: cut_downlink, at_s: 60, duration_s: 60}]   # the scenario's fault syntax
 //       set: [failsafe.hold_after_missed_cycles=4]                  # more sets for this case
 // A case's faults replace the scenario's. Every case is loaded and validated as its runs will
-// load it before the first run starts. Fault kinds and modes: every kind there is (the channel's
-// and the sensors') runs in every mode; process faults (SIGKILL or SIGSTOP of an agent) are not
-// a scenario fault kind yet, so the loader refuses them with the kinds it knows.
+// load it before the first run starts. Fault kinds and modes: the channel's and the sensors' run
+// in every mode; kill needs processes (lockstep, realtime), stop realtime (the scenario loader
+// refuses the rest, naming the fault).
 //
 // Results, in experiments/<id>/: results.csv (run, case, seed, status, reason, every metric
 // flattened, as a sweep's; `fault_checks.*` say per fault whether it took effect and why),

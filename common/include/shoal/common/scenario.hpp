@@ -571,7 +571,7 @@ struct RosvConfig {
   bool operator==(const RosvConfig&) const = default;
 };
 
-enum class FaultKind { kCutLink, kSilenceNode, kSetLoss, kSetLatency, kPartition, kCutDownlink, kSensor };
+enum class FaultKind { kCutLink, kSilenceNode, kSetLoss, kSetLatency, kPartition, kCutDownlink, kSensor, kKill, kStop };
 
 // The sensors a sensor fault can hit: imu, dvl, depth, joints, obstacle on a vehicle; gps,
 // heading, usbl on the ROSV.
@@ -590,6 +590,10 @@ enum class SensorFaultMode { kOff, kStuck, kGarbage };
 //     and the ROSV still hears them)
 //   sensors (physics applies them, in every mode): sensor: node, sensor, mode (a USBL dropout
 //     is {kind: sensor, node: rosv, sensor: usbl, mode: off})
+//   processes (the launcher of `shoal run` applies them, so they need processes):
+//     kill: node — SIGKILL to its agent (lockstep and realtime)
+//     stop: node, duration_s (required) — SIGSTOP, then SIGCONT once duration_s has passed
+//     (realtime only: in lockstep a stopped agent pauses the whole swarm, by design)
 struct Fault {
   // required in YAML
   FaultKind kind = FaultKind::kCutLink;
@@ -692,8 +696,9 @@ std::string_view to_string(LossModel model);
 std::string_view to_string(FaultKind kind);
 std::string_view to_string(SensorName sensor);
 std::string_view to_string(SensorFaultMode mode);
-// Whether the comms emulator applies faults of this kind (else physics does).
+// Who applies faults of this kind: the comms emulator, the launcher (process faults), else physics.
 bool is_channel_fault(FaultKind kind);
+bool is_process_fault(FaultKind kind);
 std::string_view to_string(ArmTask task);
 std::string_view to_string(ControlMode mode);
 

@@ -81,6 +81,9 @@ class PhysicsCore {
   void record_pending();
 
   // A channel fault took effect (active) or ended: one faults.csv row, flushed at once.
+  // One faults.csv row of source physics (the shell's observations, PhysicsEvent).
+  void record_event(lockstep::TickIndex k, double t_s, const std::string& kind, const std::string& subject,
+                    const std::string& description);
   void record_channel_fault(lockstep::TickIndex k, double t_s, const std::string& kind, std::uint32_t fault_id,
                             bool active, const std::string& description);
   // The reason an agent left the live set, for faults.csv (e.g. "v2 killed by signal 9"); call

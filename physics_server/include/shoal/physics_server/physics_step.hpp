@@ -29,6 +29,16 @@ struct ChannelFault {
   std::string description;
 };
 
+// Something the physics shell saw that belongs in faults.csv (source physics): in realtime, an
+// agent whose outputs were reused for a while ("stale_outputs").
+struct PhysicsEvent {
+  lockstep::TickIndex k = 0;
+  double t_s = 0.0;
+  std::string kind;
+  std::string subject;
+  std::string description;
+};
+
 // An agent that left the live set during tick k − 1, and why ("v2 (producer 3) exited at tick 41").
 struct AgentExit {
   lockstep::ProducerId id = 0;
@@ -42,6 +52,7 @@ struct PhysicsInputs {
   std::vector<AgentOutputFrame> outputs;
   std::vector<AgentExit> exits;
   std::vector<ChannelFault> channel_faults;
+  std::vector<PhysicsEvent> events;
 };
 
 // The state at t_k, or nullptr after the last tick. Points into the core: valid until the next step.

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Process faults (issue 14): `shoal run` sends them to its own children. A 20 s realtime run of
+# paper.yaml with SIGKILL to v2 at 5 s, SIGSTOP to the ROSV at 3 s for 4 s and to v1 at 8 s for
+# 5 s: every signal is a launcher_faults.csv row, v2 leaves the live set (agent_exit), the
+# stopped agents' last outputs are applied again for about their stop (stale_outputs rows,
+# within the simulated second progress.json gives), and every fault check of metrics.json
+# passes. A kill in lockstep takes effect too; a stop in lockstep and a kill in inprocess are
+# refused (exit 2) before any process starts.
+# Usage: mission_process_faults.sh BUILD/bin SOURCE_DIR
+set -euo pipefail
+bin=$1
+src=$(cd "$2" && pwd)
+# shellcheck source=mission_lib.sh
+. "$src/tests/integration/mission_lib.sh"
+
+faults='faults=[{kind: kill, node: v2, at_s: 5}, {kind: stop, node: rosv, at_s: 3, duration_s: 4}, {kind: stop, node: v1, at_s: 8, duration_s: 5}]'
+run_mission realtime 90 "$src/deploy/scenarios/paper.yaml" --mode realtime --no-plots --set run.duration_s=20 --set "$faults"
+[ "$run_rc" -eq 0 ] || { show_log "$work/realtime.log"; fail "the realtime run exited $run_rc"; }
+/usr/bin/python3 - "$run_dir" <<'PY'
+import csv, json, re, sys
+run = sys.argv[1]
+launcher = list(csv.DictReader(open(f"{run}/launcher_faults.csv")))
+faults = list(csv.DictReader(open(f"{run}/faults.csv")))
+for r in launcher + [f for f in faults if f["kind"] in ("agent_exit", "stale_outputs")]:
+    print(f"  t {float(r['t']):6.2f} s  {r['source']:>8} {r['kind']:>13} {r['subject']:>4}: {r['description']}")
+failures = []
+want = {("kill", "1", "started: SIGKILL to v2"), ("stop", "2", "started: SIGSTOP to rosv"),
+        ("stop", "2", "ended: SIGCONT to rosv"), ("stop", "3", "started: SIGSTOP to v1"), ("stop", "3", "ended: SIGCONT to v1")}
+got = {(r["kind"], r["subject"], re.sub(r" \(pid.*", "", r["description"])) for r in launcher}
+if want - got:
+    failures.append(f"launcher rows missing: {sorted(want - got)}")
+if not any(f["kind"] == "agent_exit" and f["subject"] == "v2" for f in faults):
+    failures.append("v2 never left the live set")
+for node, stop_s in (("rosv", 4.0), ("v1", 5.0)):
+    ticks = [int(m.group(1)) for f in faults if f["kind"] == "stale_outputs" and f["subject"] == node
+             for m in [re.search(r"for (\d+) ticks", f["description"])] if m]
+    stale_s = sum(ticks) * 0.02
+    print(f"{node}: stopped {stop_s:g} s, its last output applied again for {stale_s:.2f} s")
+    if not (stop_s - 1.1 <= stale_s <= stop_s + 1.1):
+        failures.append(f"{node}: stale for {stale_s:.2f} s, stopped for {stop_s:g} s")
+checks = json.load(open(f"{run}/metrics.json"))["fault_checks"]
+for c in checks["faults"]:
+    print(f"  fault {c['id']} {c['kind']}: took effect {c['took_effect']} ({c['evidence']})")
+if not checks["all_took_effect"]:
+    failures.append("a fault check failed")
+if failures:
+    sys.exit("FAIL: " + "; ".join(failures))
+print("ok: kill and stop in realtime took effect, each in the records")
+PY
+
+run_mission lockstep 90 "$src/deploy/scenarios/paper.yaml" --mode lockstep --no-plots --set run.duration_s=20 \
+  --set 'faults=[{kind: kill, node: v0, at_s: 5}]'
+[ "$run_rc" -eq 0 ] || { show_log "$work/lockstep.log"; fail "the lockstep run exited $run_rc"; }
+grep -q "agent_exit,v0" "$run_dir/faults.csv" || fail "lockstep: v0 never left the live set"
+grep -q "started: SIGKILL to v0" "$run_dir/launcher_faults.csv" || fail "lockstep: no launcher row"
+echo "ok: kill in lockstep: $(grep agent_exit "$run_dir/faults.csv" | cut -d, -f2) s ($(grep SIGKILL "$run_dir/launcher_faults.csv" | cut -d, -f2) s by progress.json)"
+
+for args in "--mode lockstep --set faults=[{kind: stop, node: v1, at_s: 5, duration_s: 1}]" \
+            "--mode inprocess --set faults=[{kind: kill, node: v1, at_s: 5}]"; do
+  rc=0
+  # shellcheck disable=SC2086
+  "$bin/shoal" run "$src/deploy/scenarios/paper.yaml" --runs-dir "$work/refused" ${args%%--set*} --set "${args#*--set }" \
+    >"$work/refused.log" 2>&1 || rc=$?
+  [ "$rc" -eq 2 ] && grep -q "run.mode" "$work/refused.log" && [ ! -e "$work/refused" ] || {
+    show_log "$work/refused.log"; fail "'$args': exit $rc, not 2 before any run"; }
+done
+echo "ok: stop in lockstep and kill in inprocess are refused with exit 2"
