@@ -44,6 +44,9 @@ constexpr Table<FaultKind, 9> kFaultKinds{{{"cut_link", FaultKind::kCutLink},
                                            {"kill", FaultKind::kKill},
                                            {"stop", FaultKind::kStop}}};
 
+constexpr Table<DeathPolicy, 2> kDeathPolicies{{{"continue", DeathPolicy::kContinue},
+                                                {"end_run", DeathPolicy::kEndRun}}};
+
 constexpr Table<SensorName, 8> kSensorNames{{{"imu", SensorName::kImu},
                                             {"dvl", SensorName::kDvl},
                                             {"depth", SensorName::kDepth},
@@ -222,6 +225,8 @@ void fields(V& v, RunConfig& c) {
   v.field("duration_s", c.duration_s, Range::positive());
   v.choice("mode", c.mode, kRunModes);
   v.field("watchdog_s", c.watchdog_s, Range::positive());
+  v.choice("on_vehicle_death", c.on_vehicle_death, kDeathPolicies);
+  v.choice("on_rosv_death", c.on_rosv_death, kDeathPolicies);
 }
 
 template <class V>
@@ -727,6 +732,9 @@ std::string_view to_string(FaultKind kind) {
 }
 std::string_view to_string(SensorName sensor) {
   return choice_name(sensor, Choices<SensorName>(kSensorNames));
+}
+std::string_view to_string(DeathPolicy policy) {
+  return choice_name(policy, Choices<DeathPolicy>(kDeathPolicies));
 }
 std::string_view to_string(SensorFaultMode mode) {
   return choice_name(mode, Choices<SensorFaultMode>(kSensorFaultModes));

@@ -815,6 +815,9 @@ class MetricsBuilder:
             reasons.append(
                 f"the object left the swarm sphere after passing: |lateral error| reached "
                 f"{tracking['max_lateral_after_pass_m']:.2f} m > R = {self.swarm_radius_m:g} m")
+        ended_by = (self.run.manifest or {}).get("ended_by")
+        if ended_by:
+            reasons.append(f"the launcher ended the run: {ended_by}")
         if self.bodies and not records["complete"]:
             reasons.append(f"the records end at tick {records['last_k']} (t = "
                            f"{records['last_t_s']:g} s), before the run's last tick "

@@ -7,12 +7,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -86,6 +88,31 @@ class ProgressPrinter {
   bool printed_ = false;
   std::atomic<bool> stop_{false};
   std::thread thread_;
+};
+
+// The scenario's death policies (run.on_vehicle_death, run.on_rosv_death): an agent that dies
+// before the run's end under end_run ends the run. The observer runs on the supervisor's
+// thread, so it only notes why and asks for the teardown with SIGTERM to this process, which
+// the supervisor handles like a user's Ctrl-C (request_stop is not reachable from here).
+class DeathPolicyObserver final : public ExitObserver {
+ public:
+  DeathPolicyObserver(const Scenario& scenario, std::shared_ptr<std::string> ended_by)
+      : vehicle_(scenario.run.on_vehicle_death), rosv_(scenario.run.on_rosv_death), ended_by_(std::move(ended_by)) {}
+  void on_exit(const InstanceExit& exit) override {
+    if (exit.during_teardown || (exit.exit_code && *exit.exit_code == 0) || !ended_by_->empty()) return;
+    const bool rosv = exit.instance == "rosv";
+    const bool vehicle = exit.instance.size() > 1 && exit.instance[0] == 'v' &&
+                         std::all_of(exit.instance.begin() + 1, exit.instance.end(), ::isdigit);
+    if (!(rosv && rosv_ == DeathPolicy::kEndRun) && !(vehicle && vehicle_ == DeathPolicy::kEndRun)) return;
+    *ended_by_ = exit.instance + " " + exit.describe() + " (run." + (rosv ? "on_rosv_death" : "on_vehicle_death") +
+                 ": end_run)";
+    std::cerr << "shoal: " << *ended_by_ << ": ending the run" << std::endl;
+    ::kill(::getpid(), SIGTERM);
+  }
+
+ private:
+  DeathPolicy vehicle_, rosv_;
+  std::shared_ptr<std::string> ended_by_;
 };
 
 std::filesystem::path report_script(const std::filesystem::path& source_dir) {
@@ -211,7 +238,12 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     up.manifest.seed = scenario.seed;
     ProgressPrinter printer(run_dir, scenario.run.duration_s);
     ProcessFaultInjector process_faults(scenario, run_dir);
-    const int up_code = run_up(up, observers);
+    auto ended_by = std::make_shared<std::string>();
+    std::vector<ExitObserverFactory> with_policy = observers;
+    with_policy.push_back([&scenario, ended_by](const UpSession&) -> std::unique_ptr<ExitObserver> {
+      return std::make_unique<DeathPolicyObserver>(scenario, ended_by);
+    });
+    const int up_code = run_up(up, with_policy);
     process_faults.stop();
     printer.stop();
     const LauncherState state = read_launcher_state(launcher_state_path(run_dir));
@@ -226,6 +258,10 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     }
     folder.manifest()["processes"] = processes;
     folder.manifest()["launcher_exit_code"] = up_code;
+    if (!ended_by->empty()) {
+      folder.manifest()["ended_by"] = *ended_by;
+      completed = false;
+    }
     if (!completed) std::cerr << "shoal: physics did not reach the last tick; see " << (run_dir / "logs").string() << std::endl;
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

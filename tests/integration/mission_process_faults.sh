@@ -5,7 +5,8 @@
 # stopped agents' last outputs are applied again for about their stop (stale_outputs rows,
 # within the simulated second progress.json gives), and every fault check of metrics.json
 # passes. A kill in lockstep takes effect too; a stop in lockstep and a kill in inprocess are
-# refused (exit 2) before any process starts.
+# refused (exit 2) before any process starts. With run.on_rosv_death=end_run, killing the ROSV
+# ends the run at once (exit 1, manifest ended_by, a failure reason in the report).
 # Usage: mission_process_faults.sh BUILD/bin SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -54,6 +55,23 @@ run_mission lockstep 90 "$src/deploy/scenarios/paper.yaml" --mode lockstep --no-
 grep -q "agent_exit,v0" "$run_dir/faults.csv" || fail "lockstep: v0 never left the live set"
 grep -q "started: SIGKILL to v0" "$run_dir/launcher_faults.csv" || fail "lockstep: no launcher row"
 echo "ok: kill in lockstep: $(grep agent_exit "$run_dir/faults.csv" | cut -d, -f2) s ($(grep SIGKILL "$run_dir/launcher_faults.csv" | cut -d, -f2) s by progress.json)"
+
+# The death policy: the ROSV killed under run.on_rosv_death=end_run ends the run at once.
+run_mission end_run 90 "$src/deploy/scenarios/paper.yaml" --mode lockstep --no-plots --set run.duration_s=20 \
+  --set run.on_rosv_death=end_run --set 'faults=[{kind: kill, node: rosv, at_s: 5}]'
+[ "$run_rc" -eq 1 ] || { show_log "$work/end_run.log"; fail "end_run: exit $run_rc, not 1"; }
+/usr/bin/python3 - "$run_dir" <<'PY'
+import json, sys
+run = sys.argv[1]
+manifest = json.load(open(f"{run}/manifest.json"))
+metrics = json.load(open(f"{run}/metrics.json"))
+ended_by, t = manifest.get("ended_by", ""), manifest.get("simulated_s", 99)
+print(f"ended_by: {ended_by}; simulated {t:.2f} s of 20")
+assert ended_by.startswith("rosv killed by signal 9") and "on_rosv_death: end_run" in ended_by, ended_by
+assert t < 15, f"the run went on to t = {t}"
+assert any("the launcher ended the run" in r for r in metrics["failure_reasons"]), metrics["failure_reasons"]
+print("ok: the ROSV's death ended the run under end_run, and the report says why")
+PY
 
 for args in "--mode lockstep --set faults=[{kind: stop, node: v1, at_s: 5, duration_s: 1}]" \
             "--mode inprocess --set faults=[{kind: kill, node: v1, at_s: 5}]"; do

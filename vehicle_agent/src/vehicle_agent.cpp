@@ -63,12 +63,15 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
   own.obstacle_t_s = obstacle_t_s_;
   const LocalisationEstimate estimate = estimator_.update(own);
   out.diag.failsafe = failsafe_.update(t_s, estimate);
-  // In a failsafe stage the field and the controllers steer by the failsafe's swarm centre.
-  LocalisationEstimate steer = estimate;
+  // In a failsafe stage the field and the controllers steer by the failsafe's swarm centre
+  // (a copy of the estimate only then: the records keep the estimate).
+  std::optional<LocalisationEstimate> held_centre;
   if (out.diag.failsafe.stage != FailsafeStage::kNone) {
-    steer.p_W_Gd.value = out.diag.failsafe.p_W_Gd;
-    steer.v_W_Gd = out.diag.failsafe.v_W_Gd;
+    held_centre = estimate;
+    held_centre->p_W_Gd.value = out.diag.failsafe.p_W_Gd;
+    held_centre->v_W_Gd = out.diag.failsafe.v_W_Gd;
   }
+  const LocalisationEstimate& steer = held_centre ? *held_centre : estimate;
 
   // 3. The potential field from the estimates (eqs. 1–9), all in W.
   std::vector<Eigen::Vector3d> p_W_peers;

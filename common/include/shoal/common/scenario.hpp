@@ -36,6 +36,12 @@ using Vector7d = Eigen::Matrix<double, 7, 1>;
 
 enum class RunMode { kLockstep, kRealtime, kInprocess };
 
+// What `shoal run` does when an agent's process dies before the run's end (issue 14):
+//   continue: the run goes on without it (a vehicle is held: zero thrust, joints at their last
+//     reference; without the ROSV G_d is no longer broadcast), as DESIGN.md says;
+//   end_run: the launcher tears the swarm down at once and the run ends as failed, saying why.
+enum class DeathPolicy { kContinue, kEndRun };
+
 struct RunConfig {
   // [s] control period Δ, t_k = k·tick_s; > 0
   double tick_s = 0.02;
@@ -48,6 +54,9 @@ struct RunConfig {
   RunMode mode = RunMode::kLockstep;
   // [s] wall time without progress before the run aborts as failed; > 0
   double watchdog_s = 60.0;
+  // continue | end_run (DeathPolicy), for the vehicle agents and for the ROSV
+  DeathPolicy on_vehicle_death = DeathPolicy::kContinue;
+  DeathPolicy on_rosv_death = DeathPolicy::kContinue;
   bool operator==(const RunConfig&) const = default;
 };
 
@@ -695,6 +704,7 @@ std::string_view to_string(ModemProfile profile);
 std::string_view to_string(LossModel model);
 std::string_view to_string(FaultKind kind);
 std::string_view to_string(SensorName sensor);
+std::string_view to_string(DeathPolicy policy);
 std::string_view to_string(SensorFaultMode mode);
 // Who applies faults of this kind: the comms emulator, the launcher (process faults), else physics.
 bool is_channel_fault(FaultKind kind);
