@@ -739,6 +739,18 @@ std::string_view to_string(DeathPolicy policy) {
 std::string_view to_string(SensorFaultMode mode) {
   return choice_name(mode, Choices<SensorFaultMode>(kSensorFaultModes));
 }
+std::optional<SensorName> sensor_name(std::string_view name) {
+  for (const auto& [word, value] : kSensorNames) {
+    if (word == name) return value;
+  }
+  return std::nullopt;
+}
+std::optional<SensorFaultMode> sensor_fault_mode(std::string_view name) {
+  for (const auto& [word, value] : kSensorFaultModes) {
+    if (word == name) return value;
+  }
+  return std::nullopt;
+}
 bool is_process_fault(FaultKind kind) { return kind == FaultKind::kKill || kind == FaultKind::kStop; }
 bool is_channel_fault(FaultKind kind) { return kind != FaultKind::kSensor && !is_process_fault(kind); }
 

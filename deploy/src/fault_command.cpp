@@ -187,6 +187,23 @@ shoal_msg_FaultCommand command_of(const FaultOptions& options, const Swarm& swar
   } else if (options.kind == "partition") {
     command.kind = shoal_msg_FAULT_PARTITION;
     set_partition(options, n, command, group_of);
+  } else if (options.kind == "sensor") {
+    command.kind = shoal_msg_FAULT_SENSOR;
+    command.src = node_of("--node", options.node, n);
+    command.dst = shoal_msg_BROADCAST;
+    const std::optional<SensorName> sensor = sensor_name(options.sensor);
+    if (!sensor) {
+      throw UsageError("--sensor " + options.sensor + ": one of imu, dvl, depth, joints, obstacle (a vehicle's), "
+                       "gps, heading, usbl (the ROSV's)");
+    }
+    if (!sensor_fault_mode(options.mode)) throw UsageError("--mode " + options.mode + ": one of off, stuck, garbage");
+    const bool rosv_sensor = *sensor == SensorName::kGps || *sensor == SensorName::kHeading || *sensor == SensorName::kUsbl;
+    if (rosv_sensor != (options.node == kRosvNode)) {
+      throw UsageError("--sensor " + options.sensor + ": not a sensor of " + options.node + " (" +
+                       (options.node == kRosvNode ? "gps, heading, usbl" : "imu, dvl, depth, joints, obstacle") + ")");
+    }
+    dds::set_string(command.sensor, options.sensor);
+    dds::set_string(command.mode, options.mode);
   } else if (options.kind == "clear") {
     command.kind = shoal_msg_FAULT_CLEAR;
     if (!options.clear_id || *options.clear_id < 1 || *options.clear_id > UINT32_MAX) {
@@ -290,9 +307,11 @@ int run_fault(const FaultOptions& options, std::ostream& out) {
   dds::Writer<shoal_msg_FaultCommand> writer(participant, command_topic, qos);
 
   // The channel's command reader and event writer, both, before anything is sent: the topics
-  // are volatile, so a sample written before the match is lost.
+  // are volatile, so a sample written before the match is lost. A sensor fault is physics':
+  // then physics' reader and writer too (two of each).
+  const std::uint32_t peers = command.kind == shoal_msg_FAULT_SENSOR ? 2 : 1;
   const auto match_deadline = Clock::now() + seconds(options.timeout_s);
-  while (writer.matched() == 0 || events.matched() == 0) {
+  while (writer.matched() < peers || events.matched() < peers) {
     if (Clock::now() >= match_deadline) {
       std::cerr << "shoal: error: no running swarm on domain " << domain_id << " (no channel matched within "
                 << options.timeout_s << " s)" << std::endl;
@@ -380,6 +399,13 @@ Subcommand add_fault_command(CLI::App& app) {
   CLI::App* partition = kind("partition", "partition the nodes into groups (unnamed nodes: one more group)");
   partition->add_option("--group", options->groups, "comma-separated node names (repeat, >= 2)")->required();
   add_duration(partition);
+
+  CLI::App* sensor = kind("sensor", "a sensor of --node off, stuck or garbage (physics applies it)");
+  sensor->add_option("--node", options->node, "the node (rosv, v0, v1, ...)")->required();
+  sensor->add_option("--sensor", options->sensor, "imu, dvl, depth, joints, obstacle; gps, heading, usbl on the ROSV")
+      ->required();
+  sensor->add_option("--mode", options->mode, "off, stuck, garbage")->required();
+  add_duration(sensor);
 
   CLI::App* clear = kind("clear", "end a fault by its id");
   clear->add_option("--id", options->clear_id, "the fault id (as `shoal fault` printed it)")->required();

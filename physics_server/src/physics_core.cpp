@@ -188,7 +188,13 @@ const TickSnapshot& PhysicsCore::begin_tick(TickIndex k, const lockstep::LiveSet
     snapshot_.vehicles[static_cast<std::size_t>(i)] =
         vehicle_sensors_[static_cast<std::size_t>(i)].sample(k, truth, scenario_.obstacles);
   }
-  record_sensor_faults(k, t_s, sensor_faults_.advance(k));
+  snapshot_.sensor_events = std::move(sensor_refusals_);
+  sensor_refusals_.clear();
+  for (SensorFaultEvent& event : snapshot_.sensor_events) event.k = k;
+  record_sensor_faults(k, t_s, snapshot_.sensor_events);
+  const std::vector<SensorFaultEvent> changes = sensor_faults_.advance(k);
+  record_sensor_faults(k, t_s, changes);
+  snapshot_.sensor_events.insert(snapshot_.sensor_events.end(), changes.begin(), changes.end());
   for (int i = 0; i < world_->vehicle_count(); ++i) sensor_faults_.apply(i, snapshot_.vehicles[static_cast<std::size_t>(i)]);
   if (world_->has_object()) {
     const Eigen::Isometry3d X_W_obj = world_->X_W_obj();
@@ -200,7 +206,11 @@ const TickSnapshot& PhysicsCore::begin_tick(TickIndex k, const lockstep::LiveSet
   rosv.p_W_ref = world_->X_W_V(scenario_.vehicles.reference).translation();
   snapshot_.rosv = rosv_sensors_.sample(k, rosv);
   sensor_faults_.apply_rosv(snapshot_.rosv);
-  if (snapshot_.last) record_sensor_faults(k, t_s, sensor_faults_.finish(k));
+  if (snapshot_.last) {
+    const std::vector<SensorFaultEvent> ended = sensor_faults_.finish(k);
+    record_sensor_faults(k, t_s, ended);
+    snapshot_.sensor_events.insert(snapshot_.sensor_events.end(), ended.begin(), ended.end());
+  }
 
   min_object_clearance_m_ = std::min(min_object_clearance_m_, object_clearance_m());
   truth_pending_ = true;
@@ -275,6 +285,15 @@ void PhysicsCore::hold(ProducerId id) {
   } else {
     world_->set_rosv_velocity(Eigen::Vector3d::Zero(), 0.0);
   }
+}
+
+void PhysicsCore::command_sensor_fault(const SensorFaultCommand& command) {
+  const TickIndex next = current_k_ ? *current_k_ + 1 : 0;
+  const std::string why = sensor_faults_.add(command.fault_id, command.fault, command.origin, next);
+  if (why.empty()) return;
+  spdlog::warn("fault {} refused ({}): {}", command.fault_id, command.origin, why);
+  sensor_refusals_.push_back({.fault_id = command.fault_id, .k = next, .active = false, .refused = true,
+                              .description = "refused (" + command.origin + "): " + why});
 }
 
 void PhysicsCore::record_event(TickIndex k, double t_s, const std::string& kind, const std::string& subject,

@@ -38,6 +38,7 @@ PhysicsOutputs PhysicsStep::step(lockstep::TickIndex k, const PhysicsInputs& inp
     for (const PhysicsEvent& event : inputs.events) {
       core_.record_event(event.k, event.t_s, event.kind, event.subject, event.description);
     }
+    for (const SensorFaultCommand& command : inputs.sensor_commands) core_.command_sensor_fault(command);
     progress_.on_tick(core_, done, previous_t_s_, done == core_.last_tick());
     core_.finish_tick(done, inputs.outputs);
   }

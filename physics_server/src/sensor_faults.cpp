@@ -43,31 +43,70 @@ void fill(RandomStream& stream, Vector& v, double lo, double hi) {
 }  // namespace
 
 SensorFaultSchedule::SensorFaultSchedule(const Scenario& scenario)
-    : tick_s_(scenario.run.tick_s), obstacle_range_m_(scenario.sensors.obstacle.range_m) {
+    : seed_(scenario.seed),
+      vehicle_count_(scenario.vehicles.count),
+      tick_s_(scenario.run.tick_s),
+      obstacle_range_m_(scenario.sensors.obstacle.range_m) {
   for (std::size_t i = 0; i < scenario.faults.size(); ++i) {
     const Fault& fault = scenario.faults[i];
     if (fault.kind != FaultKind::kSensor) continue;
-    if (!fault.node) throw std::invalid_argument("faults." + std::to_string(i) + ": a sensor fault needs node");
-    Entry entry;
-    entry.garbage = RandomStream(scenario.seed, "physics", "fault/" + std::to_string(i + 1));
-    entry.id = i + 1;
-    entry.fault = fault;
-    if (*fault.node != kRosvNode) {
-      const std::optional<int> index = vehicle_index(*fault.node);
-      if (!index || *index >= scenario.vehicles.count) {
-        throw std::invalid_argument("faults." + std::to_string(i) + ": node " + *fault.node + " is not a vehicle");
-      }
-      entry.vehicle = *index;
-    }
-    entry.start_k = tick_at_or_after(fault.at_s, tick_s_);
+    std::string why;
+    std::optional<Entry> entry = entry_of(i + 1, fault, "scenario", why);
+    if (!entry) throw std::invalid_argument("faults." + std::to_string(i) + ": " + why);
+    entry->start_k = tick_at_or_after(fault.at_s, tick_s_);
     if (fault.duration_s) {
       const double ticks = std::max(1.0, std::ceil(*fault.duration_s / tick_s_ - kTickTolerance));
-      entry.end_k = entry.start_k + static_cast<lockstep::TickIndex>(ticks);
+      entry->end_k = entry->start_k + static_cast<lockstep::TickIndex>(ticks);
     }
-    entry.description = "sensor " + std::string(to_string(fault.sensor)) + " of " + *fault.node + " " +
-                        std::string(to_string(fault.mode)) + " (scenario)";
-    faults_.push_back(std::move(entry));
+    faults_.push_back(std::move(*entry));
   }
+}
+
+std::optional<SensorFaultSchedule::Entry> SensorFaultSchedule::entry_of(std::uint64_t id, const Fault& fault,
+                                                                        const std::string& origin,
+                                                                        std::string& why) const {
+  if (!fault.node) {
+    why = "a sensor fault needs node";
+    return std::nullopt;
+  }
+  const bool rosv_sensor =
+      fault.sensor == SensorName::kGps || fault.sensor == SensorName::kHeading || fault.sensor == SensorName::kUsbl;
+  Entry entry;
+  if (*fault.node != kRosvNode) {
+    const std::optional<int> index = vehicle_index(*fault.node);
+    if (!index || *index >= vehicle_count_) {
+      why = "node " + *fault.node + " is not a node of this swarm";
+      return std::nullopt;
+    }
+    entry.vehicle = *index;
+  }
+  if (rosv_sensor != !entry.vehicle.has_value()) {
+    why = std::string(to_string(fault.sensor)) + " is not a sensor of " + *fault.node;
+    return std::nullopt;
+  }
+  entry.garbage = RandomStream(seed_, "physics", "fault/" + std::to_string(id));
+  entry.id = id;
+  entry.fault = fault;
+  entry.description = "sensor " + std::string(to_string(fault.sensor)) + " of " + *fault.node + " " +
+                      std::string(to_string(fault.mode)) + " (" + origin + ")";
+  return entry;
+}
+
+std::string SensorFaultSchedule::add(std::uint64_t fault_id, const Fault& fault, const std::string& origin,
+                                     lockstep::TickIndex k) {
+  for (const Entry& entry : faults_) {
+    if (entry.id == fault_id) return "fault id " + std::to_string(fault_id) + " is taken";
+  }
+  std::string why;
+  std::optional<Entry> entry = entry_of(fault_id, fault, origin, why);
+  if (!entry) return why;
+  entry->start_k = k;
+  if (fault.duration_s) {
+    const double ticks = std::max(1.0, std::ceil(*fault.duration_s / tick_s_ - kTickTolerance));
+    entry->end_k = k + static_cast<lockstep::TickIndex>(ticks);
+  }
+  faults_.push_back(std::move(*entry));
+  return {};
 }
 
 std::vector<SensorFaultEvent> SensorFaultSchedule::advance(lockstep::TickIndex k) {
@@ -75,8 +114,11 @@ std::vector<SensorFaultEvent> SensorFaultSchedule::advance(lockstep::TickIndex k
   const auto end = [&](Entry& entry, const char* how) {
     entry.active = false;
     entry.done = true;
-    events.push_back({entry.id, k, false,
-                      std::string(how) + entry.description + "; " + std::to_string(entry.altered) + " samples altered"});
+    events.push_back({.fault_id = entry.id,
+                      .k = k,
+                      .active = false,
+                      .description = std::string(how) + entry.description + "; " + std::to_string(entry.altered) +
+                                     " samples altered"});
   };
   for (Entry& entry : faults_) {
     if (entry.active && entry.end_k && *entry.end_k <= k) end(entry, "ended: ");
@@ -85,7 +127,7 @@ std::vector<SensorFaultEvent> SensorFaultSchedule::advance(lockstep::TickIndex k
     if (!entry.active && !entry.done && entry.start_k <= k) {
       entry.active = true;
       entry.captured = false;
-      events.push_back({entry.id, k, true, "started: " + entry.description});
+      events.push_back({.fault_id = entry.id, .k = k, .active = true, .description = "started: " + entry.description});
     }
   }
   return events;
@@ -97,8 +139,11 @@ std::vector<SensorFaultEvent> SensorFaultSchedule::finish(lockstep::TickIndex k)
     if (!entry.active) continue;
     entry.active = false;
     entry.done = true;
-    events.push_back({entry.id, k, false,
-                      "run ended: " + entry.description + "; " + std::to_string(entry.altered) + " samples altered"});
+    events.push_back({.fault_id = entry.id,
+                      .k = k,
+                      .active = false,
+                      .description = "run ended: " + entry.description + "; " + std::to_string(entry.altered) +
+                                     " samples altered"});
   }
   return events;
 }

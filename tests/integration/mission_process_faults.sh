@@ -6,7 +6,8 @@
 # within the simulated second progress.json gives), and every fault check of metrics.json
 # passes. A kill in lockstep takes effect too; a stop in lockstep and a kill in inprocess are
 # refused (exit 2) before any process starts. With run.on_rosv_death=end_run, killing the ROSV
-# ends the run at once (exit 1, manifest ended_by, a failure reason in the report).
+# ends the run at once (exit 1, manifest ended_by, a failure reason in the report). And a sensor
+# fault sent to a running realtime swarm with `shoal fault … sensor` is answered by physics.
 # Usage: mission_process_faults.sh BUILD/bin SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -83,3 +84,33 @@ for args in "--mode lockstep --set faults=[{kind: stop, node: v1, at_s: 5, durat
     show_log "$work/refused.log"; fail "'$args': exit $rc, not 2 before any run"; }
 done
 echo "ok: stop in lockstep and kill in inprocess are refused with exit 2"
+
+# A sensor fault injected into a running swarm: `shoal fault RUN_DIR sensor` is answered by
+# physics (the channel ignores it), and the samples it altered are in faults.csv.
+mkdir -p "$work/live"
+timeout -k 10 90 "$bin/shoal" run "$src/deploy/scenarios/paper.yaml" --mode realtime --no-plots \
+  --set run.duration_s=20 --runs-dir "$work/live" >"$work/live.log" 2>&1 &
+live_pid=$!
+live_dir=
+for _ in $(seq 300); do
+  live_dir=$(find_run_dir "$work/live" 2>/dev/null) && [ -s "$live_dir/progress.json" ] && break
+  live_dir=
+  sleep 0.1
+done
+[ -n "$live_dir" ] || { show_log "$work/live.log"; fail "live: no progress.json after 30 s"; }
+rc=0
+"$bin/shoal" fault "$live_dir" sensor --node v1 --sensor dvl --mode off --for 5 >"$work/sensor.out" 2>&1 || rc=$?
+[ "$rc" -eq 0 ] && grep -q "started: sensor dvl of v1 off (shoal fault)" "$work/sensor.out" || {
+  cat "$work/sensor.out" >&2; fail "shoal fault sensor: exit $rc"; }
+cat "$work/sensor.out"
+rc=0
+"$bin/shoal" fault "$live_dir" sensor --node rosv --sensor dvl --mode off >"$work/bad_sensor.out" 2>&1 || rc=$?
+[ "$rc" -eq 2 ] && grep -q "not a sensor of rosv" "$work/bad_sensor.out" || { cat "$work/bad_sensor.out" >&2; fail "bad sensor: exit $rc"; }
+rc=0
+wait "$live_pid" || rc=$?
+[ "$rc" -eq 0 ] || { show_log "$work/live.log"; fail "live: shoal run exited $rc"; }
+id=$(sed -n 's/^shoal: fault \([0-9]*\) .*/\1/p' "$work/sensor.out")
+grep "physics,sensor,$id," "$live_dir/faults.csv"
+altered=$(sed -n "s/.*physics,sensor,$id,ended: .*; \([0-9]*\) samples altered/\1/p" "$live_dir/faults.csv")
+[ -n "$altered" ] && [ "$altered" -gt 20 ] || fail "the commanded DVL fault altered '${altered}' samples (5 s at 5 Hz: 25)"
+echo "ok: a sensor fault commanded at run time: physics answered, $altered DVL samples dropped"

@@ -154,6 +154,7 @@ void write_fault_event(const dds::Writer<shoal_msg_FaultEvent>& writer, const Fa
 std::vector<FaultCommand> take_fault_commands(const dds::Reader<shoal_msg_FaultCommand>& commands, TickIndex k) {
   std::vector<FaultCommand> out;
   for (const auto& sample : commands.take()) {
+    if (sample->kind == shoal_msg_FAULT_SENSOR) continue;  // physics applies and answers it
     if (auto command = to_core(*sample)) {
       out.push_back(std::move(*command));
     } else {

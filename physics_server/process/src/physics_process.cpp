@@ -52,6 +52,7 @@ struct PhysicsLinks {
         truth_topic(participant),
         output_topic(participant),
         event_topic(participant),
+        command_topic(participant),
         qos(dds::Qos::lockstep()),
         tick_writer(participant, tick_topic, qos),
         sensor_writers(participant, sensor_topic, qos, lockstep::producer_ids(1, static_cast<ProducerId>(vehicles))),
@@ -59,6 +60,8 @@ struct PhysicsLinks {
         truth_writer(participant, truth_topic, qos),
         outputs(participant, output_topic, qos),
         events(participant, event_topic, qos),
+        commands(participant, command_topic, qos),
+        event_writer(participant, event_topic, qos),
         exits(participant),
         monitor_topic(participant, dds::kMonitorTopic),
         monitor_writer(participant, monitor_topic, dds::Qos::monitor(), dds::kMonitorPartition) {}
@@ -70,6 +73,7 @@ struct PhysicsLinks {
   dds::Topic<shoal_msg_GroundTruth> truth_topic;
   dds::Topic<shoal_msg_AgentOutput> output_topic;
   dds::Topic<shoal_msg_FaultEvent> event_topic;
+  dds::Topic<shoal_msg_FaultCommand> command_topic;
   dds::Qos qos;
   dds::Writer<shoal_msg_Tick> tick_writer;
   lockstep::ReceiverWriters<shoal_msg_SensorFrame> sensor_writers;  // vehicle i's in its partition
@@ -77,6 +81,8 @@ struct PhysicsLinks {
   dds::Writer<shoal_msg_GroundTruth> truth_writer;
   dds::Reader<shoal_msg_AgentOutput> outputs;
   dds::Reader<shoal_msg_FaultEvent> events;
+  dds::Reader<shoal_msg_FaultCommand> commands;    // sensor faults (`shoal fault … sensor`)
+  dds::Writer<shoal_msg_FaultEvent> event_writer;  // their answers
   lockstep::ExitMonitor exits;
   dds::Topic<shoal_msg_GroundTruth> monitor_topic;  // GroundTruth again, for outside readers
   dds::Writer<shoal_msg_GroundTruth> monitor_writer;
@@ -153,10 +159,11 @@ class TickPublisher {
   std::vector<double> obstacle_storage_;
 };
 
-// The channel's FaultEvents that have arrived, for faults.csv.
+// The channel's FaultEvents that have arrived, for faults.csv (not physics' own sensor ones).
 std::vector<ChannelFault> take_channel_faults(const PhysicsLinks& links) {
   std::vector<ChannelFault> faults;
   for (const auto& event : links.events.take()) {
+    if (event->kind == shoal_msg_FAULT_SENSOR) continue;
     faults.push_back({.k = event->k,
                       .t_s = event->t,
                       .kind = fault_kind_name(event->kind),
@@ -165,6 +172,47 @@ std::vector<ChannelFault> take_channel_faults(const PhysicsLinks& links) {
                       .description = event->description});
   }
   return faults;
+}
+
+// The sensor faults commanded since the last tick (the channel ignores these commands); a node
+// id or name that is not the swarm's is refused by the core, with an event that says so.
+std::vector<SensorFaultCommand> take_sensor_commands(const PhysicsLinks& links) {
+  std::vector<SensorFaultCommand> out;
+  for (const auto& sample : links.commands.take()) {
+    if (sample->kind != shoal_msg_FAULT_SENSOR) continue;
+    SensorFaultCommand command;
+    command.fault_id = sample->fault_id;
+    command.origin = sample->origin;
+    Fault& fault = command.fault;
+    fault.kind = FaultKind::kSensor;
+    fault.node = comms::node_name(static_cast<comms::NodeId>(sample->src));
+    if (sample->duration_s >= 0.0) fault.duration_s = sample->duration_s;
+    const std::optional<SensorName> sensor = sensor_name(sample->sensor);
+    const std::optional<SensorFaultMode> mode = sensor_fault_mode(sample->mode);
+    if (!sensor || !mode) {
+      spdlog::warn("FaultCommand {}: sensor '{}' or mode '{}' unknown; ignored", sample->fault_id,
+                   std::string(sample->sensor), std::string(sample->mode));
+      continue;
+    }
+    fault.sensor = *sensor;
+    fault.mode = *mode;
+    out.push_back(std::move(command));
+  }
+  return out;
+}
+
+// Physics' answers to sensor fault commands (and its scenario sensor faults), as FaultEvent.
+void publish_sensor_events(PhysicsLinks& links, const TickSnapshot& snapshot) {
+  for (const SensorFaultEvent& event : snapshot.sensor_events) {
+    shoal_msg_FaultEvent sample{};
+    sample.fault_id = static_cast<std::uint32_t>(event.fault_id);
+    sample.k = static_cast<std::uint32_t>(event.k);
+    sample.t = snapshot.t_s;  // every event of a snapshot is of its tick
+    sample.kind = shoal_msg_FAULT_SENSOR;
+    sample.active = event.active;
+    dds::set_string(sample.description, event.description);
+    links.event_writer.write(sample);
+  }
 }
 
 // An agent found dead while tick k's outputs were awaited: out of the live set from tick k + 1.
@@ -184,6 +232,7 @@ class PhysicsPort : public lockstep::Port<PhysicsInputs, PhysicsOutputs> {
   std::optional<lockstep::Received<PhysicsInputs>> receive(TickIndex next) final {
     lockstep::Received<PhysicsInputs> received{.k = next, .last = next == last_step_, .inputs = {}};
     if (next > 0) collect(next - 1, received.inputs);
+    received.inputs.sensor_commands = take_sensor_commands(links_);
     received.inputs.live = live_;
     return received;
   }
@@ -215,6 +264,7 @@ class LockstepPort final : public PhysicsPort {
 
   void send(TickIndex, PhysicsOutputs snapshot) override {
     if (snapshot == nullptr) return;
+    publish_sensor_events(links_, *snapshot);
     publisher_.write_state(*snapshot, transmitted_);
     publisher_.write_tick(*snapshot, live_, 0);
   }
@@ -352,6 +402,7 @@ class RealtimePort final : public PhysicsPort {
       cost_.add(lockstep::wall_now_ns() - step_started_ns_);
     }
     if (snapshot == nullptr) return;
+    publish_sensor_events(links_, *snapshot);
     lockstep::sleep_until_wall_ns(due_ns(k));
     publisher_.write_tick(*snapshot, live_, epoch_ns_);
     lateness_.add(lockstep::wall_now_ns() - due_ns(k));

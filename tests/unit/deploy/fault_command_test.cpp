@@ -101,6 +101,11 @@ TEST_F(FaultCommandLineTest, EachBadInputExitsTwoNamingTheOption) {
       {{"partition", "--group", "rosv,v0", "--group", "v0,v1", "--vehicles", "4"}, "--group v0"},
       {{"partition", "--group", "rosv,v9", "--group", "v1", "--vehicles", "4"}, "--group v9"},
       {{"clear", "--id", "0", "--vehicles", "4"}, "--id"},
+      {{"sensor", "--node", "v0", "--sensor", "usbl", "--mode", "off", "--vehicles", "4"}, "--sensor usbl: not a sensor of v0"},
+      {{"sensor", "--node", "rosv", "--sensor", "dvl", "--mode", "off", "--vehicles", "4"}, "--sensor dvl: not a sensor of rosv"},
+      {{"sensor", "--node", "v0", "--sensor", "sonar", "--mode", "off", "--vehicles", "4"}, "--sensor sonar"},
+      {{"sensor", "--node", "v0", "--sensor", "dvl", "--mode", "broken", "--vehicles", "4"}, "--mode broken"},
+      {{"sensor", "--node", "v5", "--sensor", "dvl", "--mode", "off", "--vehicles", "4"}, "--node v5: not a node"},
       {{"silence", "--node", "v0"}, "--vehicles"},  // no scenario in the run dir
       {{"silence", "--node", "v0", "--vehicles", "0"}, "--vehicles 0"},
       {{"silence", "--node", "v0", "--vehicles", "4", "--timeout", "0"}, "--timeout"},

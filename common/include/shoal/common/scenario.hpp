@@ -706,6 +706,9 @@ std::string_view to_string(FaultKind kind);
 std::string_view to_string(SensorName sensor);
 std::string_view to_string(DeathPolicy policy);
 std::string_view to_string(SensorFaultMode mode);
+// The choice of that name (imu, dvl, …; off, stuck, garbage), nullopt for another word.
+std::optional<SensorName> sensor_name(std::string_view name);
+std::optional<SensorFaultMode> sensor_fault_mode(std::string_view name);
 // Who applies faults of this kind: the comms emulator, the launcher (process faults), else physics.
 bool is_channel_fault(FaultKind kind);
 bool is_process_fault(FaultKind kind);

@@ -176,7 +176,10 @@ Subcommand add_validate_command(CLI::App& app);
 //             (loss and latency without --from/--to act on every link)
 //   partition --group A,B --group C,D [...]    >= 2 disjoint groups; nodes named in no group
 //                                              form one more group together
-//   clear     --id N                           ends fault N (a scenario's or a command's)
+//   clear     --id N                           ends fault N (a scenario's or a command's channel fault)
+//   sensor    --node A --sensor S --mode M     a sensor of A off, stuck or garbage (physics applies
+//             it, and answers; issue 14): S imu, dvl, depth, joints, obstacle on a vehicle, gps,
+//             heading, usbl on the ROSV; M off, stuck, garbage. Give --for: clear does not reach it.
 //   --for S   [s] > 0: the fault ends S simulated seconds after it takes effect; without it
 //             the fault lasts until cleared. Every fault starts at the channel's next tick.
 //
@@ -197,6 +200,7 @@ struct FaultOptions {
   std::string from, to;                      // --from, --to: node names
   bool both_ways = false;                    // --both
   std::string node;                          // --node
+  std::string sensor, mode;                  // sensor --sensor, --mode
   std::optional<double> value;               // --value: loss [1] or latency [s]
   std::vector<std::string> groups;           // --group A,B,...
   std::optional<double> duration_s;          // --for [s]; unset = until cleared

@@ -55,6 +55,9 @@ struct TickSnapshot {
   RosvSensorFrame rosv;
   lockstep::ProducerId usbl_target = 1;       // producer id of the reference vehicle
   std::vector<BodyTruth> bodies;              // rosv, vehicles by index, object
+  // sensor faults that started, ended or were refused at this tick (the shell publishes them
+  // as FaultEvent, which answers `shoal fault`)
+  std::vector<SensorFaultEvent> sensor_events;
 };
 
 class PhysicsCore {
@@ -81,6 +84,9 @@ class PhysicsCore {
   void record_pending();
 
   // A channel fault took effect (active) or ended: one faults.csv row, flushed at once.
+  // A sensor fault commanded at run time, from the next begin_tick on; a command that cannot be
+  // applied is a refused event of that tick (faults.csv and TickSnapshot::sensor_events).
+  void command_sensor_fault(const SensorFaultCommand& command);
   // One faults.csv row of source physics (the shell's observations, PhysicsEvent).
   void record_event(lockstep::TickIndex k, double t_s, const std::string& kind, const std::string& subject,
                     const std::string& description);
@@ -131,6 +137,7 @@ class PhysicsCore {
   std::vector<std::array<bool, 7>> at_joint_limit_;  // by vehicle index
   std::vector<std::uint8_t> failsafe_stage_;          // by producer id: the last recorded stage
   SensorFaultSchedule sensor_faults_;
+  std::vector<SensorFaultEvent> sensor_refusals_;  // of commands, until the next begin_tick
   bool truth_pending_ = false;  // truth and contacts of snapshot_
   std::optional<std::pair<lockstep::TickIndex, std::vector<AgentOutputFrame>>> outputs_pending_;
 

@@ -53,6 +53,8 @@ struct PhysicsInputs {
   std::vector<AgentExit> exits;
   std::vector<ChannelFault> channel_faults;
   std::vector<PhysicsEvent> events;
+  // sensor faults commanded since the last step (`shoal fault … sensor`)
+  std::vector<SensorFaultCommand> sensor_commands;
 };
 
 // The state at t_k, or nullptr after the last tick. Points into the core: valid until the next step.

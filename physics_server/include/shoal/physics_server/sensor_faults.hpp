@@ -40,8 +40,17 @@ struct SensorFaultEvent {
   std::uint64_t fault_id = 0;
   lockstep::TickIndex k = 0;
   bool active = false;
+  // a command that was not applied; description says why
+  bool refused = false;
   // "started: sensor dvl of v1 off (scenario)" / "ended: …; 150 samples altered"
   std::string description;
+};
+
+// A sensor fault commanded at run time (FaultCommand kind FAULT_SENSOR), for the next tick.
+struct SensorFaultCommand {
+  std::uint64_t fault_id = 0;
+  Fault fault;  // kind sensor; node, sensor, mode, duration_s
+  std::string origin = "command";
 };
 
 class SensorFaultSchedule {
@@ -50,6 +59,12 @@ class SensorFaultSchedule {
   explicit SensorFaultSchedule(const Scenario& scenario);
 
   bool empty() const { return faults_.empty(); }
+
+  // A fault commanded while the run goes on (`shoal fault … sensor`), from tick k on for
+  // duration_s (unset: to the end). Returns why it cannot be applied (an id already used, a
+  // node or sensor the swarm does not have), or an empty string when it was added; it starts at
+  // the next advance().
+  std::string add(std::uint64_t fault_id, const Fault& fault, const std::string& origin, lockstep::TickIndex k);
 
   // Moves to tick k (strictly increasing): ends and starts faults, one event per change.
   std::vector<SensorFaultEvent> advance(lockstep::TickIndex k);
@@ -83,6 +98,10 @@ class SensorFaultSchedule {
   void apply(Entry& entry, VehicleSensorFrame& frame);
   void apply(Entry& entry, RosvSensorFrame& frame);
 
+  std::optional<Entry> entry_of(std::uint64_t id, const Fault& fault, const std::string& origin, std::string& why) const;
+
+  std::uint64_t seed_;
+  int vehicle_count_;
   double tick_s_;
   double obstacle_range_m_;
   std::vector<Entry> faults_;

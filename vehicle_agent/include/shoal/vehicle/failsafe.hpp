@@ -15,9 +15,9 @@
 //     in formation and still keeps off obstacles. It ends when the information is fresh again.
 //   abort (stage 2): from there, a joint ascent at ascent_speed_mps to abort_depth_m, the
 //     swarm centre moving straight up; latched, since an aborted mission is not resumed.
-// Who triggers: a vehicle enters a stage on its own when the oldest of its G_d estimate, its
-// world fix and its peers' positions is older than the stage's threshold ((N + 1) TDMA cycles
-// for N missed cycles: FailsafeConfig) (its own stage), or
+// Who triggers: a vehicle enters a stage on its own (its own stage) when the oldest of its G_d
+// estimate, its world fix and its peers' positions is older than the stage's threshold, N + 1
+// TDMA cycles for N missed cycles (FailsafeConfig says why), or
 // when a peer's VehicleState announces that peer's own stage (a stage heard). A vehicle
 // announces only its own stage: a stage heard is not passed on, so when the vehicle that
 // triggered recovers, the swarm recovers with it one TDMA cycle later instead of holding each
