@@ -55,14 +55,7 @@ std::string flow(const YAML::Node& node) {
 
 std::optional<double> number(const std::map<std::string, std::string>& row, const std::string& key) {
   const auto it = row.find(key);
-  if (it == row.end() || it->second.empty()) return std::nullopt;
-  try {
-    std::size_t used = 0;
-    const double x = std::stod(it->second, &used);
-    if (used == it->second.size() && std::isfinite(x)) return x;
-  } catch (const std::exception&) {
-  }
-  return std::nullopt;
+  return it == row.end() ? std::nullopt : number_of(it->second);
 }
 
 bool is_true(const std::map<std::string, std::string>& row, const std::string& key) {

@@ -57,20 +57,6 @@ void flatten(const nlohmann::json& value, const std::string& name, std::map<std:
   }
 }
 
-// The number in a cell: a decimal, or true/false as 1/0; nothing for text or an empty cell.
-std::optional<double> number_of(const std::string& text) {
-  if (text == "true") return 1.0;
-  if (text == "false") return 0.0;
-  if (text.empty()) return std::nullopt;
-  std::size_t used = 0;
-  try {
-    const double v = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(v)) return v;
-  } catch (const std::exception&) {
-  }
-  return std::nullopt;
-}
-
 // Student's t at 0.975 for df = 1 … 30; 1.96 beyond.
 double t_975(std::size_t df) {
   static const double table[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
@@ -125,6 +111,19 @@ nlohmann::json plan_json(const SweepOptions& o) {
 }
 
 }  // namespace
+
+std::optional<double> number_of(const std::string& text) {
+  if (text == "true") return 1.0;
+  if (text == "false") return 0.0;
+  if (text.empty()) return std::nullopt;
+  std::size_t used = 0;
+  try {
+    const double v = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(v)) return v;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
 
 SweepGrid parse_grid(const std::string& text) {
   const auto eq = text.find('=');

@@ -751,6 +751,20 @@ std::optional<SensorFaultMode> sensor_fault_mode(std::string_view name) {
   }
   return std::nullopt;
 }
+std::uint64_t fault_start_tick(double at_s, double tick_s) {
+  constexpr double kTickTolerance = 1e-9;
+  if (!(at_s > 0.0)) return 0;
+  return static_cast<std::uint64_t>(std::ceil(at_s / tick_s - kTickTolerance));
+}
+std::optional<std::uint64_t> fault_end_tick(std::uint64_t start_k, const std::optional<double>& duration_s,
+                                            double tick_s) {
+  constexpr double kTickTolerance = 1e-9;
+  if (!duration_s) return std::nullopt;
+  return start_k + static_cast<std::uint64_t>(std::max(1.0, std::ceil(*duration_s / tick_s - kTickTolerance)));
+}
+bool is_rosv_sensor(SensorName sensor) {
+  return sensor == SensorName::kGps || sensor == SensorName::kHeading || sensor == SensorName::kUsbl;
+}
 bool is_process_fault(FaultKind kind) { return kind == FaultKind::kKill || kind == FaultKind::kStop; }
 bool is_channel_fault(FaultKind kind) { return kind != FaultKind::kSensor && !is_process_fault(kind); }
 

@@ -324,9 +324,7 @@ class Checks {
         at(key + ".duration_s").fail("is given for kill", "no duration_s: a killed agent stays dead");
       }
       if (f.kind == FaultKind::kSensor && f.node) {
-        const bool rosv_sensor = f.sensor == SensorName::kGps || f.sensor == SensorName::kHeading ||
-                                 f.sensor == SensorName::kUsbl;
-        if (rosv_sensor != (*f.node == kRosvNode)) {
+        if (is_rosv_sensor(f.sensor) != (*f.node == kRosvNode)) {
           at(key + ".sensor")
               .fail(std::string("is not a sensor of ") + (*f.node == kRosvNode ? "the ROSV" : "a vehicle"),
                     *f.node == kRosvNode ? "gps, heading, usbl" : "imu, dvl, depth, joints, obstacle",

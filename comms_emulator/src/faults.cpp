@@ -8,9 +8,6 @@
 namespace shoal::comms {
 namespace {
 
-// Ticks are compared with a tolerance so that at_s = 1.0 at Δ = 0.02 s is tick 50, not 51.
-constexpr double kTickTolerance = 1e-9;
-
 std::string link_text(NodeId src, NodeId dst, bool both_ways) {
   std::string text = node_name(src);
   text += both_ways ? "<->" : "->";
@@ -37,8 +34,8 @@ FaultSchedule::FaultSchedule(const Scenario& scenario)
       throw std::invalid_argument("faults." + std::to_string(i) + ": " + why);
     }
     Entry entry{.fault = *resolved, .description = describe(*resolved, "scenario")};
-    entry.start_k = tick_at_or_after(fault.at_s);
-    entry.end_k = end_tick(entry.start_k, fault.duration_s);
+    entry.start_k = fault_start_tick(fault.at_s, tick_s_);
+    entry.end_k = fault_end_tick(entry.start_k, fault.duration_s, tick_s_);
     entries_.emplace(i + 1, std::move(entry));
   }
   recompute_links();
@@ -107,8 +104,8 @@ void FaultSchedule::apply_command(lockstep::TickIndex k, const FaultCommand& com
     return;
   }
   Entry entry{.fault = *resolved, .description = describe(*resolved, command.origin)};
-  entry.start_k = std::max(k, tick_at_or_after(command.fault.at_s));
-  entry.end_k = end_tick(entry.start_k, command.fault.duration_s);
+  entry.start_k = std::max<lockstep::TickIndex>(k, fault_start_tick(command.fault.at_s, tick_s_));
+  entry.end_k = fault_end_tick(entry.start_k, command.fault.duration_s, tick_s_);
   if (entry.start_k == k) {
     entry.active = true;
     events.push_back(event(command.fault_id, k, entry.fault.kind, true, entry.description));
@@ -250,18 +247,6 @@ std::string FaultSchedule::describe(const Resolved& fault, const std::string& or
   text += origin;
   text += ')';
   return text;
-}
-
-lockstep::TickIndex FaultSchedule::tick_at_or_after(double t_s) const {
-  if (!(t_s > 0.0)) return 0;
-  return static_cast<lockstep::TickIndex>(std::ceil(t_s / tick_s_ - kTickTolerance));
-}
-
-std::optional<lockstep::TickIndex> FaultSchedule::end_tick(
-    lockstep::TickIndex start_k, const std::optional<double>& duration_s) const {
-  if (!duration_s) return std::nullopt;
-  const double ticks = std::max(1.0, std::ceil(*duration_s / tick_s_ - kTickTolerance));
-  return start_k + static_cast<lockstep::TickIndex>(ticks);
 }
 
 FaultEventRecord FaultSchedule::event(std::uint64_t id, lockstep::TickIndex k, FaultKind kind,

@@ -197,8 +197,7 @@ shoal_msg_FaultCommand command_of(const FaultOptions& options, const Swarm& swar
                        "gps, heading, usbl (the ROSV's)");
     }
     if (!sensor_fault_mode(options.mode)) throw UsageError("--mode " + options.mode + ": one of off, stuck, garbage");
-    const bool rosv_sensor = *sensor == SensorName::kGps || *sensor == SensorName::kHeading || *sensor == SensorName::kUsbl;
-    if (rosv_sensor != (options.node == kRosvNode)) {
+    if (is_rosv_sensor(*sensor) != (options.node == kRosvNode)) {
       throw UsageError("--sensor " + options.sensor + ": not a sensor of " + options.node + " (" +
                        (options.node == kRosvNode ? "gps, heading, usbl" : "imu, dvl, depth, joints, obstacle") + ")");
     }

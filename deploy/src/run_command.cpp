@@ -7,7 +7,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <chrono>
@@ -20,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "shoal/common/acoustic/nodes.hpp"
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/run_folder.hpp"
 #include "shoal/common/scenario.hpp"
@@ -101,8 +101,7 @@ class DeathPolicyObserver final : public ExitObserver {
   void on_exit(const InstanceExit& exit) override {
     if (exit.during_teardown || (exit.exit_code && *exit.exit_code == 0) || !ended_by_->empty()) return;
     const bool rosv = exit.instance == "rosv";
-    const bool vehicle = exit.instance.size() > 1 && exit.instance[0] == 'v' &&
-                         std::all_of(exit.instance.begin() + 1, exit.instance.end(), ::isdigit);
+    const bool vehicle = vehicle_index(exit.instance).has_value();
     if (!(rosv && rosv_ == DeathPolicy::kEndRun) && !(vehicle && vehicle_ == DeathPolicy::kEndRun)) return;
     *ended_by_ = exit.instance + " " + exit.describe() + " (run." + (rosv ? "on_rosv_death" : "on_vehicle_death") +
                  ": end_run)";

@@ -9,16 +9,8 @@
 namespace shoal::physics {
 namespace {
 
-// Ticks are compared with a tolerance so that at_s = 1.0 at Δ = 0.02 s is tick 50, not 51
-// (the channel's rule, comms faults.hpp).
-constexpr double kTickTolerance = 1e-9;
 constexpr double kPi = std::numbers::pi;
 constexpr std::size_t kMaxGarbagePoints = 8;
-
-lockstep::TickIndex tick_at_or_after(double t_s, double tick_s) {
-  if (!(t_s > 0.0)) return 0;
-  return static_cast<lockstep::TickIndex>(std::ceil(t_s / tick_s - kTickTolerance));
-}
 
 double uniform(RandomStream& stream, double lo, double hi) { return lo + (hi - lo) * stream.uniform(); }
 
@@ -53,11 +45,8 @@ SensorFaultSchedule::SensorFaultSchedule(const Scenario& scenario)
     std::string why;
     std::optional<Entry> entry = entry_of(i + 1, fault, "scenario", why);
     if (!entry) throw std::invalid_argument("faults." + std::to_string(i) + ": " + why);
-    entry->start_k = tick_at_or_after(fault.at_s, tick_s_);
-    if (fault.duration_s) {
-      const double ticks = std::max(1.0, std::ceil(*fault.duration_s / tick_s_ - kTickTolerance));
-      entry->end_k = entry->start_k + static_cast<lockstep::TickIndex>(ticks);
-    }
+    entry->start_k = fault_start_tick(fault.at_s, tick_s_);
+    entry->end_k = fault_end_tick(entry->start_k, fault.duration_s, tick_s_);
     faults_.push_back(std::move(*entry));
   }
 }
@@ -69,8 +58,6 @@ std::optional<SensorFaultSchedule::Entry> SensorFaultSchedule::entry_of(std::uin
     why = "a sensor fault needs node";
     return std::nullopt;
   }
-  const bool rosv_sensor =
-      fault.sensor == SensorName::kGps || fault.sensor == SensorName::kHeading || fault.sensor == SensorName::kUsbl;
   Entry entry;
   if (*fault.node != kRosvNode) {
     const std::optional<int> index = vehicle_index(*fault.node);
@@ -80,7 +67,7 @@ std::optional<SensorFaultSchedule::Entry> SensorFaultSchedule::entry_of(std::uin
     }
     entry.vehicle = *index;
   }
-  if (rosv_sensor != !entry.vehicle.has_value()) {
+  if (is_rosv_sensor(fault.sensor) != !entry.vehicle.has_value()) {
     why = std::string(to_string(fault.sensor)) + " is not a sensor of " + *fault.node;
     return std::nullopt;
   }
@@ -101,10 +88,7 @@ std::string SensorFaultSchedule::add(std::uint64_t fault_id, const Fault& fault,
   std::optional<Entry> entry = entry_of(fault_id, fault, origin, why);
   if (!entry) return why;
   entry->start_k = k;
-  if (fault.duration_s) {
-    const double ticks = std::max(1.0, std::ceil(*fault.duration_s / tick_s_ - kTickTolerance));
-    entry->end_k = k + static_cast<lockstep::TickIndex>(ticks);
-  }
+  entry->end_k = fault_end_tick(k, fault.duration_s, tick_s_);
   faults_.push_back(std::move(*entry));
   return {};
 }

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,9 @@ std::vector<SweepRun> sweep_runs(const std::vector<SweepGrid>& grids, int seeds,
 
 // The run's `--set KEY=VALUE` strings.
 std::vector<std::string> grid_sets(const std::vector<SweepGrid>& grids, const SweepRun& run);
+
+// The number in a results cell: a decimal, or true/false as 1/0; nullopt for text or an empty cell.
+std::optional<double> number_of(const std::string& text);
 
 // metrics.json as dotted columns (see above).
 std::map<std::string, std::string> flatten_metrics(const nlohmann::json& metrics);

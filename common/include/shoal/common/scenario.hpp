@@ -709,6 +709,14 @@ std::string_view to_string(SensorFaultMode mode);
 // The choice of that name (imu, dvl, …; off, stuck, garbage), nullopt for another word.
 std::optional<SensorName> sensor_name(std::string_view name);
 std::optional<SensorFaultMode> sensor_fault_mode(std::string_view name);
+// The time rule of every scheduled fault, whoever applies it: it takes effect at the first tick
+// at or after at_s (a tolerance of 1e-9 ticks, so at_s = 1.0 at 0.02 s is tick 50) and ends
+// duration_s later rounded up to whole ticks, at least one (unset: never).
+std::uint64_t fault_start_tick(double at_s, double tick_s);
+std::optional<std::uint64_t> fault_end_tick(std::uint64_t start_k, const std::optional<double>& duration_s,
+                                            double tick_s);
+// gps, heading and usbl are the ROSV's sensors; the others a vehicle's.
+bool is_rosv_sensor(SensorName sensor);
 // Who applies faults of this kind: the comms emulator, the launcher (process faults), else physics.
 bool is_channel_fault(FaultKind kind);
 bool is_process_fault(FaultKind kind);

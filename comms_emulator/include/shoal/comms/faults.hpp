@@ -111,9 +111,6 @@ class FaultSchedule {
   // The resolved fault, or why it is refused.
   std::optional<Resolved> resolve(const Fault& fault, std::string& why) const;
   std::string describe(const Resolved& fault, const std::string& origin) const;
-  lockstep::TickIndex tick_at_or_after(double t_s) const;
-  std::optional<lockstep::TickIndex> end_tick(lockstep::TickIndex start_k,
-                                              const std::optional<double>& duration_s) const;
   FaultEventRecord event(std::uint64_t id, lockstep::TickIndex k, FaultKind kind, bool active,
                          std::string description) const;
   void apply_command(lockstep::TickIndex k, const FaultCommand& command,
