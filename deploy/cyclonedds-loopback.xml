@@ -18,6 +18,13 @@
         <Peer address="127.0.0.1"/>
       </Peers>
     </Discovery>
+    <Internal>
+      <!-- How long a deleted writer waits for readers to acknowledge what it sent (Cyclone's
+           default is 1 s). Every reader of the swarm acknowledges within milliseconds; a frozen
+           outside reader never does, and would hold each writer of an exiting process for the
+           whole period (docs/reliability.md, "Observers"). -->
+      <WriterLingerDuration>250ms</WriterLingerDuration>
+    </Internal>
     <Tracing>
       <Verbosity>warning</Verbosity>
       <OutputFile>stderr</OutputFile>

@@ -2,14 +2,23 @@
 
 #include <chrono>
 
+#include "shoal/common/lockstep_dds/admission.hpp"
 #include "shoal/common/process_exit_messages.hpp"
 
 namespace shoal::deploy {
 
 ProcessExitPublisher::ProcessExitPublisher(int domain_id)
     : participant_(static_cast<dds_domainid_t>(domain_id), "shoal"),
+      ready_topic_(participant_),
+      ready_writer_(participant_, ready_topic_, dds::Qos::ready()),
       topic_(participant_),
-      writer_(participant_, topic_, dds::Qos::exits()) {}
+      writer_(participant_, topic_, dds::Qos::exits()) {
+  shoal_msg_Ready ready{};
+  dds::set_string(ready.process, "launcher");
+  dds::set_string(ready.role, lockstep::kLauncherRole);
+  ready.producer = shoal_msg_NO_PRODUCER;
+  ready_writer_.write(ready);
+}
 
 void ProcessExitPublisher::on_exit(const InstanceExit& exit) {
   // A restarting instance is not gone: only a final end leaves the live set.

@@ -29,6 +29,7 @@
 #include "shoal/common/acoustic_codec.hpp"
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/lockstep_dds.hpp"
+#include "stand_in_roster.hpp"
 #include "test_support.hpp"
 
 namespace shoal {
@@ -106,7 +107,8 @@ class SwarmStandIn {
 
   // Starts shoal-comms and waits for its Ready and for our writers to see its readers.
   void start() {
-    lockstep::StartGate gate(participant_, "bench-physics", 0, "physics");
+    gates_ = test::stand_in_roster(participant_, "bench-physics", kNodes);
+    lockstep::StartGate& gate = *gates_.front();
     fs::create_directories(run_dir_);
     const fs::path comms = test::binary_dir() / "bin" / "shoal-comms";
     child_ = std::make_unique<test::Child>(
@@ -219,6 +221,7 @@ class SwarmStandIn {
   std::vector<std::unique_ptr<Agent>> agents_;  // by producer id; Barrier holds its reader by reference
   std::array<shoal_msg_BodyState, kNodes> bodies_{};
   std::unique_ptr<test::Child> child_;
+  std::vector<std::unique_ptr<lockstep::StartGate>> gates_;
 };
 
 // One run of `ticks` ticks on `profile`; the first `warmup` ticks are not measured. Tick k's

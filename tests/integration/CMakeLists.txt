@@ -1,7 +1,8 @@
 # Integration tests: whole processes over DDS on loopback, each with a ctest label and timeout.
 
 # The lockstep probe (leader + followers) used by the foundation's tests and benchmark.
-foreach(role leader follower)
+# The rogue (lockstep/rogue.cpp) forges samples on a running swarm's domain.
+foreach(role leader follower rogue)
   add_executable(shoal-test-${role} lockstep/${role}.cpp)
   target_link_libraries(shoal-test-${role} PRIVATE shoal_common_dds)
   target_include_directories(shoal-test-${role} PRIVATE lockstep)
@@ -85,6 +86,8 @@ shoal_integration_test(experiment 600 bash ${CMAKE_CURRENT_SOURCE_DIR}/experimen
 # lockstep, each in the records; refused in the modes that cannot have them.
 shoal_integration_test(mission_process_faults 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_process_faults.sh ${mission_args})
 # paper.yaml whole: success with |l - l_opt| <= 0.5 m; no_avoidance.yaml (k_O = 0) collides.
+shoal_integration_test(mission_forgery 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_forgery.sh ${mission_args})
+
 shoal_integration_test(mission_paper 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_paper.sh ${mission_args})
 # 20 s of paper.yaml in realtime at 1x: last tick reached, jitter and delivery error reported.
 shoal_integration_test(realtime_mission 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/realtime_mission.sh ${mission_args})

@@ -18,6 +18,7 @@
 
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/lockstep_dds.hpp"
+#include "stand_in_roster.hpp"
 #include "test_support.hpp"
 
 namespace shoal {
@@ -102,7 +103,8 @@ class CommsProcessTest : public test::ShoalTest {
 
   // Starts shoal-comms and waits for its Ready and for our writers to see its readers.
   void start() {
-    lockstep::StartGate gate(*participant_, "test-physics", 0, "physics");
+    gates_ = test::stand_in_roster(*participant_, "test-physics", kNodes);
+    lockstep::StartGate& gate = *gates_.front();
     const fs::path comms = test::binary_dir() / "bin" / "shoal-comms";
     child_ = std::make_unique<test::Child>(
         std::vector<std::string>{comms.string(), "--scenario", scenario_.string(), "--domain",
@@ -290,6 +292,7 @@ class CommsProcessTest : public test::ShoalTest {
   std::optional<dds::Writer<shoal_msg_FaultCommand>> command_writer_;
   std::optional<dds::Reader<shoal_msg_FaultEvent>> event_reader_;
   std::vector<dds::Writer<shoal_msg_ModemTransmission>> transmission_writers_;
+  std::vector<std::unique_ptr<lockstep::StartGate>> gates_;
   std::vector<dds::Reader<shoal_msg_ModemDeliveries>> delivery_readers_;
   std::array<shoal_msg_BodyState, kNodes> bodies_{};
   std::array<uint8_t, 6> payload_{1, 2, 3, 4, 5, 6};

@@ -81,7 +81,7 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   channel_gate.expect(delivery_writer, 1);
   channel_gate.expect(transmissions, 1);
   channel_gate.announce_ready(30s);
-  lockstep::StartGate gate(physics, "physics", 0, "physics");
+  lockstep::StartGate gate(physics, "physics", shoal_msg_NO_PRODUCER, "physics");
   gate.expect(sensor_writer, 1);
   gate.expect(outputs, 1);
   gate.announce_ready(30s);

@@ -48,7 +48,9 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
                        scenario_file.string(), "--domain", std::to_string(domain.id()), "--run-dir", dir.path().string(),
                        "--watchdog-s", "30"},
                       dir.path() / "vehicle.out");
-  lockstep::StartGate gate(physics, "physics", 0, "physics");
+  lockstep::StartGate channel_gate(channel, "comms", shoal_msg_NO_PRODUCER, "comms");
+  channel_gate.announce_ready(30s);
+  lockstep::StartGate gate(physics, "physics", shoal_msg_NO_PRODUCER, "physics");
   gate.expect(sensor_writer, 1);
   gate.expect(outputs, 1);
   gate.announce_ready(30s);

@@ -2,7 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <set>
 
@@ -51,6 +53,12 @@ Qos Qos::lockstep() {
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
   dds_qset_durability(qos.get(), DDS_DURABILITY_VOLATILE);
   dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, to_dds(liveliness_lease));
+  return qos;
+}
+
+Qos Qos::lockstep_writer() {
+  Qos qos = lockstep();
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kWriterDepth);
   return qos;
 }
 
@@ -147,6 +155,35 @@ uint32_t subscription_matched(dds_entity_t reader) {
   dds_subscription_matched_status_t status;
   check(dds_get_subscription_matched_status(reader, &status), "dds_get_subscription_matched_status");
   return status.current_count;
+}
+
+std::optional<Guid> writer_participant(dds_entity_t reader, dds_instance_handle_t writer) {
+  dds_builtintopic_endpoint_t* endpoint = dds_get_matched_publication_data(reader, writer);
+  if (endpoint == nullptr) return std::nullopt;
+  Guid guid;
+  std::memcpy(guid.data(), endpoint->participant_key.v, guid.size());
+  dds_builtintopic_free_endpoint(endpoint);
+  return guid;
+}
+
+std::vector<dds_instance_handle_t> matched_writers(dds_entity_t reader) {
+  // Ask for the count first, then for the handles; a writer that matched in between is found
+  // by writer_participant() when its first sample comes.
+  const auto count = static_cast<size_t>(check(dds_get_matched_publications(reader, nullptr, 0), "dds_get_matched_publications"));
+  std::vector<dds_instance_handle_t> handles(count);
+  if (count == 0) return handles;
+  const auto n = static_cast<size_t>(
+      check(dds_get_matched_publications(reader, handles.data(), handles.size()), "dds_get_matched_publications"));
+  handles.resize(std::min(n, count));
+  return handles;
+}
+
+Guid participant_guid(dds_entity_t participant) {
+  dds_guid_t guid;
+  check(dds_get_guid(participant, &guid), "dds_get_guid");
+  Guid out;
+  std::memcpy(out.data(), guid.v, out.size());
+  return out;
 }
 
 WaitSet::WaitSet(dds_entity_t participant)

@@ -8,43 +8,47 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <ctime>
 #include <numeric>
 #include <thread>
 
+#include "shoal/common/lockstep_dds/admission.hpp"
 #include "shoal/common/process_exit_messages.hpp"
 #include "shoal/common/run_folder.hpp"
 
 namespace shoal::lockstep {
 
-ExitMonitor::ExitMonitor(const dds::Participant& participant)
-    : exit_topic_(participant),
-      ready_topic_(participant),
-      exits_(participant, exit_topic_, dds::Qos::exits()),
-      ready_(participant, ready_topic_, dds::Qos::ready()) {}
+ExitMonitor::ExitMonitor(const dds::Participant& participant, Roster& roster, DropLedger& ledger)
+    : roster_(roster), exit_topic_(participant), exits_(participant, exit_topic_, dds::Qos::exits()) {
+  guard(exits_, roster_, ledger);
+}
+
+std::vector<dds_entity_t> ExitMonitor::conditions() const { return {exits_.condition(), roster_.condition()}; }
 
 std::vector<ProducerId> ExitMonitor::poll() {
   // Called on every barrier wake-up: look before taking, most wake-ups bring neither.
-  if (!ready_.has_samples() && !exits_.has_samples()) return {};
-  for (auto& ready : ready_.take()) {
-    if (ready->producer != shoal_msg_NO_PRODUCER) producers_[ready->process] = ready->producer;
+  roster_.poll();
+  // Until the launcher's Ready is in, nobody's ProcessExit can be told from a forgery: leave
+  // them in the reader (keep-all) for a later poll.
+  if (exits_.has_samples() && roster_.by_role(kLauncherRole) != nullptr) {
+    for (auto& exit : exits_.take()) exited_processes_.insert(to_frame(*exit).process);
   }
-  for (auto& exit : exits_.take()) exited_processes_.insert(to_frame(*exit).process);
   // A ProcessExit may arrive before the Ready of that process: map names on every poll.
   std::vector<ProducerId> fresh;
   for (const auto& name : exited_processes_) {
-    const auto it = producers_.find(name);
-    if (it != producers_.end() && exited_.insert(it->second).second) {
-      spdlog::warn("{} has exited: it leaves the live set", describe(it->second));
-      fresh.push_back(it->second);
+    const Roster::Entry* entry = roster_.by_process(name);
+    if (entry != nullptr && entry->producer != shoal_msg_NO_PRODUCER && exited_.insert(entry->producer).second) {
+      spdlog::warn("{} has exited: it leaves the live set", describe(entry->producer));
+      fresh.push_back(entry->producer);
     }
   }
   return fresh;
 }
 
 std::string ExitMonitor::describe(ProducerId producer) const {
-  for (const auto& [name, id] : producers_) {
-    if (id == producer) return name + " (producer " + std::to_string(id) + ")";
+  if (const Roster::Entry* entry = roster_.by_producer(producer)) {
+    return entry->process + " (producer " + std::to_string(producer) + ")";
   }
   return "producer " + std::to_string(producer);
 }
@@ -99,6 +103,126 @@ std::map<std::string, ProducerId> StartGate::wait_for(const std::vector<std::str
     const auto now = std::chrono::steady_clock::now();
     if (now >= deadline) throw WatchdogExpired("start gate timed out; not ready:" + missing);
     waitset.wait(std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(500)));
+  }
+}
+
+// ---- admission (issue 15) -----------------------------------------------------------------
+
+Roster::Roster(const dds::Participant& participant)
+    : participant_(participant.get()), topic_(participant), reader_(participant, topic_, dds::Qos::ready()) {}
+
+std::vector<Roster::Entry> Roster::poll() {
+  std::vector<Entry> bound;
+  if (!reader_.has_samples()) return bound;
+  std::vector<dds_instance_handle_t> writers;
+  auto samples = reader_.take(&writers);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const shoal_msg_Ready& ready = *samples[i];
+    const std::optional<dds::Guid> participant = dds::writer_participant(reader_.get(), writers[i]);
+    if (!participant || std::memchr(ready.process, '\0', sizeof ready.process) == nullptr) continue;
+    Entry entry{.process = ready.process, .producer = ready.producer, .role = ready.role, .participant = *participant};
+    if (const Entry* known = by_process(entry.process)) {
+      if (known->participant != entry.participant) {
+        ++refused_claims_;
+        spdlog::error("a second participant says Ready as {}: ignored, {} stays bound to its first", entry.process,
+                      entry.process);
+      }
+      continue;
+    }
+    if (entry.producer != shoal_msg_NO_PRODUCER && by_producer(entry.producer) != nullptr) {
+      ++refused_claims_;
+      spdlog::error("{} says Ready as producer {}, which {} holds: ignored", entry.process, entry.producer,
+                    by_producer(entry.producer)->process);
+      continue;
+    }
+    entries_.push_back(entry);
+    bound.push_back(entry);
+  }
+  return bound;
+}
+
+namespace {
+
+// " v2 producer 3": the keys `bound` finds nothing for, each after `prefix`.
+template <class Key, class Bound>
+std::string unbound(const std::vector<Key>& keys, const std::string& prefix, Bound bound) {
+  std::string missing;
+  for (const Key& key : keys) {
+    if (bound(key) == nullptr) missing += " " + prefix + fmt::format("{}", key);
+  }
+  return missing;
+}
+
+}  // namespace
+
+void Roster::wait_for_roles(const std::vector<std::string>& roles, std::chrono::nanoseconds timeout) {
+  wait_until([&] { return unbound(roles, "", [&](const std::string& r) { return by_role(r); }); }, timeout);
+}
+
+void Roster::wait_for_processes(const std::vector<std::string>& processes, std::chrono::nanoseconds timeout) {
+  wait_until([&] { return unbound(processes, "", [&](const std::string& p) { return by_process(p); }); }, timeout);
+}
+
+void Roster::wait_for_producers(const std::vector<ProducerId>& producers, std::chrono::nanoseconds timeout) {
+  wait_until([&] { return unbound(producers, "producer ", [&](ProducerId id) { return by_producer(id); }); }, timeout);
+}
+
+void Roster::wait_until(const std::function<std::string()>& missing, std::chrono::nanoseconds timeout) {
+  dds::WaitSet waitset(participant_);
+  waitset.attach(reader_.condition(), 1);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    poll();
+    const std::string still_missing = missing();
+    if (still_missing.empty()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) throw WatchdogExpired("start gate timed out; no Ready from:" + still_missing);
+    waitset.wait(std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(500)));
+  }
+}
+
+const Roster::Entry* Roster::by_process(const std::string& process) const {
+  for (const auto& e : entries_) {
+    if (e.process == process) return &e;
+  }
+  return nullptr;
+}
+
+const Roster::Entry* Roster::by_producer(ProducerId producer) const {
+  if (producer == shoal_msg_NO_PRODUCER) return nullptr;
+  for (const auto& e : entries_) {
+    if (e.producer == producer) return &e;
+  }
+  return nullptr;
+}
+
+const Roster::Entry* Roster::by_role(const std::string& role) const {
+  for (const auto& e : entries_) {
+    if (e.role == role) return &e;
+  }
+  return nullptr;
+}
+
+const Roster::Entry* Roster::by_participant(const dds::Guid& participant) const {
+  for (const auto& e : entries_) {
+    if (e.participant == participant) return &e;
+  }
+  return nullptr;
+}
+
+std::string describe_participant(const Roster& roster, const std::optional<dds::Guid>& participant) {
+  if (!participant) return "a writer no longer matched";
+  if (const Roster::Entry* e = roster.by_participant(*participant)) return e->process;
+  std::string hex = "participant ";
+  for (std::uint8_t byte : *participant) hex += fmt::format("{:02x}", byte);
+  return hex;
+}
+
+void file_drop(DropLedger& ledger, const Drop& drop) {
+  const DropLedger::Firsts firsts = ledger.add(drop);
+  if (firsts.of_topic_producer_reason) {
+    spdlog::error("{} for producer {} at tick {} dropped ({}): {}; further ones of this kind are counted",
+                  drop.topic, drop.producer, drop.k, to_string(drop.reason), drop.detail);
   }
 }
 

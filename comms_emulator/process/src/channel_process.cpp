@@ -189,9 +189,10 @@ struct ChannelLinks {
                                : std::optional<dds::Reader<shoal_msg_ModemTransmission>>(
                                      std::in_place, participant, transmission_topic, qos)),
         commands(participant, command_topic, qos),
-        deliveries_writers(participant, deliveries_topic, qos,
+        deliveries_writers(participant, deliveries_topic, dds::Qos::lockstep_writer(),
                            lockstep::producer_ids(0, static_cast<lockstep::ProducerId>(node_count - 1))),
-        event_writer(participant, event_topic, qos) {}
+        event_writer(participant, event_topic, dds::Qos::lockstep_writer()),
+        roster(participant) {}
 
   dds::Participant participant;
   dds::Topic<shoal_msg_Tick> tick_topic;
@@ -209,7 +210,37 @@ struct ChannelLinks {
   dds::Reader<shoal_msg_FaultCommand> commands;
   lockstep::ReceiverWriters<shoal_msg_ModemDeliveries> deliveries_writers;  // node i's in its partition
   dds::Writer<shoal_msg_FaultEvent> event_writer;
+  lockstep::Roster roster;      // who is who, from the Ready samples
+  lockstep::DropLedger ledger;  // the samples nobody may act on
 };
+
+// Step 0's end: every process the channel hears bound to its participant, and only the bound
+// one heard for each sample (lockstep_dds/admission.hpp).
+void guard_readers(ChannelLinks& links, std::uint32_t node_count, std::chrono::nanoseconds watchdog) {
+  links.roster.wait_for_roles({"physics"}, watchdog);
+  links.roster.wait_for_producers(lockstep::producer_ids(0, static_cast<lockstep::ProducerId>(node_count - 1)),
+                                  watchdog);
+  if (links.ticks) lockstep::guard(*links.ticks, links.roster, links.ledger);
+  lockstep::guard(links.truths, links.roster, links.ledger);
+  if (links.outputs) lockstep::guard(*links.outputs, links.roster, links.ledger);
+  if (links.transmissions) lockstep::guard(*links.transmissions, links.roster, links.ledger);
+}
+
+// The first dropped sample of each reason since the last call, as a FaultEvent for faults.csv.
+void publish_drops(ChannelLinks& links, TickIndex k, double t_s) {
+  for (const lockstep::Drop& drop : links.ledger.take_firsts_of_reason()) {
+    shoal_msg_FaultEvent sample{};
+    sample.fault_id = 0;
+    sample.k = k;
+    sample.t = t_s;
+    sample.kind = shoal_msg_FAULT_SAMPLE_DROPPED;
+    sample.active = true;
+    dds::set_string(sample.description, std::string(lockstep::to_string(drop.reason)) + ": " + drop.topic +
+                                            " for producer " + std::to_string(drop.producer) + " at tick " +
+                                            std::to_string(drop.k) + ": " + drop.detail);
+    links.event_writer.write(sample);
+  }
+}
 
 void log_counters(const ChannelCounters& counters, const char* what, std::uint64_t duplicates, std::uint64_t stale) {
   spdlog::info("channel done: {} frames submitted, {} sent, {} delivered of {} decisions; {} duplicate and {} "
@@ -225,13 +256,15 @@ void log_counters(const ChannelCounters& counters, const char* what, std::uint64
 // agent and the step's FaultEvents.
 class LockstepPort final : public lockstep::Port<ChannelInputs, ChannelOutputs> {
  public:
-  LockstepPort(const ChannelLinks& links, int node_count, std::chrono::nanoseconds watchdog)
+  LockstepPort(ChannelLinks& links, int node_count, std::chrono::nanoseconds watchdog)
       : links_(links),
         node_count_(node_count),
-        truths_(links.participant, links.truths, nullptr, {"GroundTruth", watchdog}),
+        truths_(links.participant, links.truths, nullptr,
+                {.what = "GroundTruth", .watchdog = watchdog, .ledger = &links.ledger}),
         // No exit monitor: GroundTruth{k} names only agents whose AgentOutput{k−1} physics has,
         // and each wrote its ModemTransmission{k−1} before that.
-        transmissions_(links.participant, *links.transmissions, nullptr, {"ModemTransmission", watchdog}) {}
+        transmissions_(links.participant, *links.transmissions, nullptr,
+                       {.what = "ModemTransmission", .watchdog = watchdog, .ledger = &links.ledger}) {}
 
   bool ready(TickIndex) const override { return true; }
 
@@ -239,6 +272,7 @@ class LockstepPort final : public lockstep::Port<ChannelInputs, ChannelOutputs> 
     const GroundTruthFrame truth = shoal::to_frame(*truths_.wait(k, lockstep::LiveSet{0}).samples.front());
     const lockstep::LiveSet senders{std::span<const lockstep::ProducerId>(truth.transmitted)};
     live_ = lockstep::LiveSet{std::span<const lockstep::ProducerId>(truth.live)};
+    t_s_ = truth.t_s;
     lockstep::Received<ChannelInputs> received{.k = k, .last = truth.last, .inputs = {}};
     ChannelInputs& inputs = received.inputs;
     inputs.positions = node_positions(truth.bodies, node_count_);
@@ -260,14 +294,16 @@ class LockstepPort final : public lockstep::Port<ChannelInputs, ChannelOutputs> 
       if (live_.contains(deliveries.dst)) write_deliveries(links_.deliveries_writers, k, deliveries);
     }
     for (const FaultEventRecord& event : out.fault_events) write_fault_event(links_.event_writer, event);
+    publish_drops(links_, k, t_s_);
   }
 
   std::uint64_t duplicates() const { return transmissions_.duplicates(); }
   std::uint64_t stale() const { return transmissions_.stale(); }
 
  private:
-  const ChannelLinks& links_;
+  ChannelLinks& links_;
   int node_count_;
+  double t_s_ = 0.0;  // tick k's
   lockstep::Barrier<shoal_msg_GroundTruth> truths_;
   lockstep::Barrier<shoal_msg_ModemTransmission> transmissions_;
   lockstep::LiveSet live_;  // tick k's
@@ -544,6 +580,7 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
   if (links.transmissions) gate.expect(*links.transmissions, node_count);
   for (const auto& [node, writer] : links.deliveries_writers.writers()) gate.expect(writer, 1);
   gate.announce_ready(watchdog);
+  guard_readers(links, node_count, watchdog);
   spdlog::info("start gate passed: {} nodes on the {} channel; {}", node_count, to_string(scenario.comms.profile),
                to_string(scenario.run.mode));
 
@@ -559,6 +596,7 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
     core.flush();
     log_counters(core.channel().counters(), "ModemTransmission", port.duplicates(), port.stale());
   }
+  spdlog::info("channel: samples dropped: {}", links.ledger.summary());
   return 0;
 }
 

@@ -37,6 +37,7 @@ const char* fault_kind_name(shoal_msg_FaultKind kind) {
     case shoal_msg_FAULT_CLEAR: return "clear";
     case shoal_msg_FAULT_CUT_DOWNLINK: return "cut_downlink";
     case shoal_msg_FAULT_SENSOR: return "sensor";
+    case shoal_msg_FAULT_SAMPLE_DROPPED: return "sample_dropped";
   }
   return "unknown";
 }
@@ -54,15 +55,18 @@ struct PhysicsLinks {
         event_topic(participant),
         command_topic(participant),
         qos(dds::Qos::lockstep()),
-        tick_writer(participant, tick_topic, qos),
-        sensor_writers(participant, sensor_topic, qos, lockstep::producer_ids(1, static_cast<ProducerId>(vehicles))),
-        rosv_writer(participant, rosv_topic, qos, lockstep::receiver_partition(0)),
-        truth_writer(participant, truth_topic, qos),
+        writer_qos(dds::Qos::lockstep_writer()),
+        tick_writer(participant, tick_topic, writer_qos),
+        sensor_writers(participant, sensor_topic, writer_qos,
+                       lockstep::producer_ids(1, static_cast<ProducerId>(vehicles))),
+        rosv_writer(participant, rosv_topic, writer_qos, lockstep::receiver_partition(0)),
+        truth_writer(participant, truth_topic, writer_qos),
         outputs(participant, output_topic, qos),
         events(participant, event_topic, qos),
         commands(participant, command_topic, qos),
-        event_writer(participant, event_topic, qos),
-        exits(participant),
+        event_writer(participant, event_topic, writer_qos),
+        roster(participant),
+        exits(participant, roster, ledger),
         monitor_topic(participant, dds::kMonitorTopic),
         monitor_writer(participant, monitor_topic, dds::Qos::monitor(), dds::kMonitorPartition) {}
 
@@ -74,7 +78,8 @@ struct PhysicsLinks {
   dds::Topic<shoal_msg_AgentOutput> output_topic;
   dds::Topic<shoal_msg_FaultEvent> event_topic;
   dds::Topic<shoal_msg_FaultCommand> command_topic;
-  dds::Qos qos;
+  dds::Qos qos;         // the readers'
+  dds::Qos writer_qos;  // the writers': no reader can make them wait
   dds::Writer<shoal_msg_Tick> tick_writer;
   lockstep::ReceiverWriters<shoal_msg_SensorFrame> sensor_writers;  // vehicle i's in its partition
   dds::Writer<shoal_msg_RosvSensors> rosv_writer;                   // in the ROSV's partition
@@ -83,6 +88,8 @@ struct PhysicsLinks {
   dds::Reader<shoal_msg_FaultEvent> events;
   dds::Reader<shoal_msg_FaultCommand> commands;    // sensor faults (`shoal fault … sensor`)
   dds::Writer<shoal_msg_FaultEvent> event_writer;  // their answers
+  lockstep::Roster roster;                         // who is who, from the Ready samples
+  lockstep::DropLedger ledger;                     // the samples nobody may act on
   lockstep::ExitMonitor exits;
   dds::Topic<shoal_msg_GroundTruth> monitor_topic;  // GroundTruth again, for outside readers
   dds::Writer<shoal_msg_GroundTruth> monitor_writer;
@@ -90,10 +97,11 @@ struct PhysicsLinks {
 
 // Step 0: Tick goes (in realtime only) to every agent and the channel; SensorFrame to the
 // vehicles; RosvSensors to the ROSV; GroundTruth to the channel; AgentOutput comes from every
-// agent; FaultEvent from the channel. Returns once every peer's Ready is in.
-void pass_start_gate(const PhysicsLinks& links, const Scenario& scenario, const PhysicsProcessOptions& options) {
+// agent; FaultEvent from the channel. Returns once every peer's Ready is in, with the readers
+// guarded: only the process bound to a producer is heard for it (lockstep_dds/admission.hpp).
+void pass_start_gate(PhysicsLinks& links, const Scenario& scenario, const PhysicsProcessOptions& options) {
   const auto vehicles = static_cast<std::uint32_t>(scenario.vehicles.count);
-  lockstep::StartGate gate(links.participant, options.name, ProducerId{0}, "physics");
+  lockstep::StartGate gate(links.participant, options.name, shoal_msg_NO_PRODUCER, "physics");
   // Tick: read in realtime only, by the channel and every agent (AgentLinks).
   if (scenario.run.mode == RunMode::kRealtime) gate.expect(links.tick_writer, vehicles + 2);
   for (const auto& [vehicle, writer] : links.sensor_writers.writers()) gate.expect(writer, 1);
@@ -106,6 +114,26 @@ void pass_start_gate(const PhysicsLinks& links, const Scenario& scenario, const 
   const std::vector<std::string> peers = options.peers.empty() ? default_peer_names(scenario) : options.peers;
   names.insert(names.end(), peers.begin(), peers.end());
   gate.wait_for(names, options.watchdog);
+  links.roster.wait_for_processes(names, options.watchdog);
+  lockstep::guard(links.outputs, links.roster, links.ledger);
+  lockstep::guard(links.events, links.roster, links.ledger);
+}
+
+// The first dropped sample of each reason since the last call, as faults.csv rows.
+void note_drops(PhysicsLinks& links, TickIndex k, double tick_s, std::vector<PhysicsEvent>& events) {
+  for (const lockstep::Drop& drop : links.ledger.take_firsts_of_reason()) {
+    // A producer id no process holds has no node name either.
+    const std::string subject = drop.producer == shoal_msg_NO_PRODUCER ? std::string("-")
+                                : drop.reason == lockstep::DropReason::kUnknownProducer
+                                    ? "producer " + std::to_string(drop.producer)
+                                    : comms::node_name(static_cast<comms::NodeId>(drop.producer));
+    events.push_back({.k = k,
+                      .t_s = static_cast<double>(k) * tick_s,
+                      .kind = std::string("sample_dropped_") + lockstep::to_string(drop.reason),
+                      .subject = subject,
+                      .description = drop.topic + " for tick " + std::to_string(drop.k) + ": " + drop.detail +
+                                     " (the first of its kind; physics' log counts the rest)"});
+  }
 }
 
 // Step 1 of tick k: Tick{k, live, last}, then one SensorFrame per vehicle, RosvSensors and
@@ -257,10 +285,13 @@ class PhysicsPort : public lockstep::Port<PhysicsInputs, PhysicsOutputs> {
 // AgentOutput{k}, waited for at the barrier (an agent found dead meanwhile leaves the live set).
 class LockstepPort final : public PhysicsPort {
  public:
-  LockstepPort(PhysicsLinks& links, LiveSet live, TickIndex last_step, const PhysicsProcessOptions& options)
+  LockstepPort(PhysicsLinks& links, LiveSet live, TickIndex last_step, double tick_s,
+               const PhysicsProcessOptions& options)
       : PhysicsPort(links, std::move(live), last_step),
         options_(options),
-        barrier_(links.participant, links.outputs, &links.exits, {"AgentOutput", options.watchdog}) {}
+        tick_s_(tick_s),
+        barrier_(links.participant, links.outputs, &links.exits,
+                 {.what = "AgentOutput", .watchdog = options.watchdog, .ledger = &links.ledger}) {}
 
   void send(TickIndex, PhysicsOutputs snapshot) override {
     if (snapshot == nullptr) return;
@@ -270,8 +301,8 @@ class LockstepPort final : public PhysicsPort {
   }
 
   void finish() override {
-    spdlog::info("{}: last tick {} done; {} duplicate and {} stale AgentOutput samples refused", options_.name,
-                 last_step_ - 1, barrier_.duplicates(), barrier_.stale());
+    spdlog::info("{}: last tick {} done; {} duplicate and {} stale AgentOutput samples refused; dropped: {}",
+                 options_.name, last_step_ - 1, barrier_.duplicates(), barrier_.stale(), links_.ledger.summary());
   }
 
  private:
@@ -286,9 +317,11 @@ class LockstepPort final : public PhysicsPort {
     }
     for (ProducerId dead : result.exited) inputs.exits.push_back(leave(live_, links_, dead, k));
     inputs.channel_faults = take_channel_faults(links_);
+    note_drops(links_, k, tick_s_, inputs.events);
   }
 
   const PhysicsProcessOptions& options_;
+  const double tick_s_;
   lockstep::Barrier<shoal_msg_AgentOutput> barrier_;
   std::vector<ProducerId> transmitted_;
 };
@@ -412,9 +445,9 @@ class RealtimePort final : public PhysicsPort {
   void finish() override {
     const lockstep::LatenessSummary jitter = lateness_.summary();
     spdlog::info("{}: last tick {} done; control-period jitter (Tick lateness): {}; agent outputs fresh {}, "
-                 "reused {}, missing {}",
+                 "reused {}, missing {}; dropped: {}",
                  options_.name, last_step_ - 1, lockstep::to_string(jitter), outputs_.fresh(), outputs_.reused(),
-                 outputs_.missing());
+                 outputs_.missing(), links_.ledger.summary());
     if (options_.run_dir.empty()) return;
     lockstep::write_lateness_json(options_.run_dir / "realtime_jitter.json",
                                   "control-period jitter: wall time at which Tick{k} went out minus epoch + t_k",
@@ -443,6 +476,7 @@ class RealtimePort final : public PhysicsPort {
     }
     inputs.channel_faults = take_channel_faults(links_);
     inputs.outputs = outputs_.for_tick(k, live_, tick_s_, k + 1 == last_step_, inputs.events);
+    note_drops(links_, k, tick_s_, inputs.events);
     step_started_ns_ = lockstep::wall_now_ns();
   }
 
@@ -482,7 +516,7 @@ std::uint32_t run_physics_process(const Scenario& scenario, const PhysicsProcess
     RealtimePort port(links, core.all_producers(), step.last_step(), scenario, options);
     lockstep::Runner<PhysicsStep>(options.name, step, port).run();
   } else {
-    LockstepPort port(links, core.all_producers(), step.last_step(), options);
+    LockstepPort port(links, core.all_producers(), step.last_step(), scenario.run.tick_s, options);
     lockstep::Runner<PhysicsStep>(options.name, step, port).run();
   }
   return static_cast<std::uint32_t>(core.last_tick() + 1);

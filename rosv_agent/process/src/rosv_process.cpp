@@ -20,12 +20,13 @@ uint32_t run_rosv_process(const Scenario& scenario, const RosvProcessOptions& op
   RosvAgent agent(scenario, options.codec);
   RosvStep core(agent, scenario.run.tick_s);
   const bool realtime = scenario.run.mode == RunMode::kRealtime;
-  const RosvLinks links(options.domain_id, options.name, lockstep::ProducerId{0}, realtime);
+  RosvLinks links(options.domain_id, options.name, lockstep::ProducerId{0}, realtime);
 
   // Step 0 (AgentLinks::expect).
   lockstep::StartGate gate(links.participant, options.name, kRosvNodeId, "rosv");
   links.expect(gate);
   gate.announce_ready(options.watchdog);
+  links.guard_readers(options.watchdog);
 
   // RosvSensors has one producer (physics, 0), and ModemDeliveries{dst 0} is the ROSV's.
   const lockstep::AgentIdentity who{.name = options.name, .self = kRosvNodeId, .sensor_from = 0};

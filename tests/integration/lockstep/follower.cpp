@@ -43,7 +43,9 @@ int main(int argc, char** argv) {
     std::optional<dds::Reader<shoal_msg_AgentOutput>> outputs;
     if (!independent) outputs.emplace(participant, output_topic, dds::Qos::lockstep());
     dds::Writer<shoal_msg_AgentOutput> output_writer(participant, output_topic, dds::Qos::lockstep());
-    lockstep::ExitMonitor exits(participant);
+    lockstep::Roster roster(participant);
+    lockstep::DropLedger ledger;
+    lockstep::ExitMonitor exits(participant, roster, ledger);
     const auto watchdog = options.watchdog();
     lockstep::Barrier<shoal_msg_Tick> tick_barrier(participant, ticks, nullptr, {"Tick", watchdog});
     std::optional<lockstep::Barrier<shoal_msg_AgentOutput>> output_barrier;

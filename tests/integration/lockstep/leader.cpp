@@ -36,7 +36,9 @@ int main(int argc, char** argv) {
     dds::Topic<shoal_msg_AgentOutput> output_topic(participant);
     dds::Writer<shoal_msg_Tick> tick_writer(participant, tick_topic, dds::Qos::lockstep());
     dds::Reader<shoal_msg_AgentOutput> outputs(participant, output_topic, dds::Qos::lockstep());
-    lockstep::ExitMonitor exits(participant);
+    lockstep::Roster roster(participant);
+    lockstep::DropLedger ledger;
+    lockstep::ExitMonitor exits(participant, roster, ledger);
     const auto watchdog = options.watchdog();
     lockstep::Barrier<shoal_msg_AgentOutput> barrier(participant, outputs, &exits, {"AgentOutput", watchdog});
 

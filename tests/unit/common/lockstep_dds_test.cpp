@@ -93,9 +93,13 @@ TEST_F(LockstepDdsTest, AnExitedProducerLeavesTheBarrier) {
   dds::Topic<shoal_msg_AgentOutput> ta(a_), tb(b_);
   dds::Writer<shoal_msg_AgentOutput> writer(a_, ta, dds::Qos::lockstep());
   dds::Reader<shoal_msg_AgentOutput> reader(b_, tb, dds::Qos::lockstep());
-  ExitMonitor exits(b_);
+  Roster roster(b_);
+  DropLedger ledger;
+  ExitMonitor exits(b_, roster, ledger);
   wait_matched(writer, reader);
-  // vehicle-2 says Ready, answers nothing, and its process exits.
+  // vehicle-2 says Ready, answers nothing, and its process exits; a_ is the launcher too.
+  StartGate launcher(a_, "launcher", shoal_msg_NO_PRODUCER, kLauncherRole);
+  launcher.announce_ready(1s);
   StartGate gate(a_, "vehicle-2", 2, "vehicle");
   gate.announce_ready(1s);
   dds::Topic<shoal_msg_ProcessExit> exit_topic(a_);
@@ -116,7 +120,9 @@ TEST_F(LockstepDdsTest, AnExitedProducerLeavesTheBarrier) {
 TEST_F(LockstepDdsTest, WatchdogNamesWhoIsMissingAndNeverSubstitutes) {
   dds::Topic<shoal_msg_AgentOutput> tb(b_);
   dds::Reader<shoal_msg_AgentOutput> reader(b_, tb, dds::Qos::lockstep());
-  ExitMonitor exits(b_);
+  Roster roster(b_);
+  DropLedger ledger;
+  ExitMonitor exits(b_, roster, ledger);
   StartGate gate(a_, "vehicle-3", 3, "vehicle");
   gate.announce_ready(1s);
   for (int i = 0; i < 200 && exits.describe(3) == "producer 3"; ++i) {

@@ -18,12 +18,13 @@ uint32_t run_agent_process(const Scenario& scenario, const AgentProcessOptions& 
   VehicleAgent agent(scenario, options.id - 1, options.agent);
   VehicleStep core(agent);
   const bool realtime = scenario.run.mode == RunMode::kRealtime;
-  const AgentLinks links(options.domain_id, options.name, id, realtime);
+  AgentLinks links(options.domain_id, options.name, id, realtime);
 
   // Step 0 (AgentLinks::expect).
   lockstep::StartGate gate(links.participant, options.name, id, "vehicle");
   links.expect(gate);
   gate.announce_ready(options.watchdog);
+  links.guard_readers(options.watchdog);
 
   const lockstep::AgentIdentity who{.name = options.name, .self = id, .sensor_from = id};
   return lockstep::run_agent(core, links, who, read_sensors, realtime, options.watchdog);

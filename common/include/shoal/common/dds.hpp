@@ -11,8 +11,11 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <chrono>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <cstring>
 #include <span>
 #include <stdexcept>
@@ -68,8 +71,16 @@ class Qos {
   const dds_qos_t* get() const { return qos_; }
   dds_qos_t* get() { return qos_; }
 
-  // Lockstep traffic: reliable, keep-all, volatile, with a liveliness lease.
+  // Lockstep traffic as a reader takes it: reliable, keep-all, volatile, with a liveliness lease.
   static Qos lockstep();
+  // Lockstep traffic as a writer sends it: the same, but keep-last kWriterDepth, so a reader that
+  // stops acknowledging (a frozen observer) cannot fill the writer's history and make a write
+  // wait (docs/reliability.md). In lockstep no reader of the swarm is ever more than one sample
+  // behind a writer (the writer's next sample waits for that reader's answer), so the depth is
+  // never reached by the swarm itself; in realtime a reader that falls further behind gets the
+  // newest samples, which is what realtime acts on anyway.
+  static Qos lockstep_writer();
+  static constexpr int32_t kWriterDepth = 16;
   // The start gate: reliable, transient-local, keep-last 1 per process (Ready is keyed).
   static Qos ready();
   // ProcessExit: reliable, transient-local, keep-all, so an exit is never lost to a late match.
@@ -179,6 +190,26 @@ class Writer {
   Entity entity_;
 };
 
+// A participant's GUID, as discovery carries it (dds_guid_t).
+using Guid = std::array<std::uint8_t, 16>;
+
+// The participant of a writer matched with `reader`, by the writer's instance handle (a sample's
+// publication_handle); none once that writer is no longer matched.
+std::optional<Guid> writer_participant(dds_entity_t reader, dds_instance_handle_t writer);
+// The instance handles of every writer matched with `reader` now.
+std::vector<dds_instance_handle_t> matched_writers(dds_entity_t reader);
+// The GUID of a local participant.
+Guid participant_guid(dds_entity_t participant);
+
+// Decides which of a reader's valid samples its owner may act on (lockstep_dds/admission.hpp):
+// told the writer of each, it returns false for one to drop (and accounts for it).
+template <class T>
+class SampleFilter {
+ public:
+  virtual ~SampleFilter() = default;
+  virtual bool admit(const T& sample, dds_instance_handle_t writer) = 0;
+};
+
 template <class T>
 class Reader {
  public:
@@ -190,8 +221,12 @@ class Reader {
         condition_(check(dds_create_readcondition(entity_.get(), DDS_ANY_STATE),
                          "dds_create_readcondition")) {}
 
-  // Takes every valid sample now in the reader, in reception order.
-  std::vector<Owned<T>> take() const {
+  // From now on take() hands out only the samples `filter` admits; the rest are released.
+  void filter_with(std::shared_ptr<SampleFilter<T>> filter) { filter_ = std::move(filter); }
+
+  // Takes every valid (and admitted) sample now in the reader, in reception order; `writers`,
+  // when given, gets each one's writer (its publication handle) in the same order.
+  std::vector<Owned<T>> take(std::vector<dds_instance_handle_t>* writers = nullptr) const {
     std::vector<Owned<T>> out;
     constexpr size_t batch = 16;
     for (;;) {
@@ -205,8 +240,9 @@ class Reader {
       // Keep the valid samples in order; the rest (unfilled, or invalid-data) are released.
       size_t kept = first;
       for (size_t i = 0; i < n; ++i) {
-        if (infos[i].valid_data) {
+        if (infos[i].valid_data && (!filter_ || filter_->admit(*out[first + i], infos[i].publication_handle))) {
           if (kept != first + i) out[kept] = std::move(out[first + i]);
+          if (writers != nullptr) writers->push_back(infos[i].publication_handle);
           ++kept;
         }
       }
@@ -226,6 +262,7 @@ class Reader {
   Entity subscriber_;  // before entity_: the reader goes first
   Entity entity_;
   Entity condition_;
+  std::shared_ptr<SampleFilter<T>> filter_;
 };
 
 // Waits on the conditions attached to it; the attach value says which one fired.

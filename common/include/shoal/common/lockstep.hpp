@@ -9,6 +9,7 @@
 #include <map>
 #include <span>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -110,6 +111,50 @@ class SampleCollector {
   bool handed_over_any_ = false;
   uint64_t duplicates_ = 0;
   uint64_t stale_ = 0;
+};
+
+// ---- samples nobody may act on (issue 15, docs/reliability.md) ---------------------------
+
+// Why a lockstep sample was dropped before any core saw it.
+enum class DropReason {
+  kForeignWriter,    // not written by the process the start gate bound to its producer
+  kUnknownProducer,  // a producer id (or role) no process in the run has
+  kMalformed,        // a non-finite value, or a sequence beyond its bound
+  kOutsideWindow,    // a tick beyond the one the barrier can next hand over
+};
+const char* to_string(DropReason reason);
+
+// One dropped sample: of which topic, claiming which producer and tick, and why.
+struct Drop {
+  std::string topic;
+  ProducerId producer = 0;
+  TickIndex k = 0;
+  DropReason reason = DropReason::kForeignWriter;
+  std::string detail;  // "written by participant 0110…", "thrust[2] is nan"
+};
+
+// Every drop of a process, counted per (topic, producer, reason). The first drop of a (topic,
+// producer, reason) is the one worth a log line; the first of each reason the one worth a
+// FaultEvent.
+class DropLedger {
+ public:
+  struct Firsts {
+    bool of_reason = false;                // no drop of this reason before
+    bool of_topic_producer_reason = false;  // no drop of this (topic, producer, reason) before
+  };
+  Firsts add(const Drop& drop);
+  uint64_t count(const std::string& topic, ProducerId producer, DropReason reason) const;
+  uint64_t total() const { return total_; }
+  // "AgentOutput producer 1 foreign_writer: 500; …", for a process's last log line.
+  std::string summary() const;
+  // The drops that were the first of their reason, not yet taken (for FaultEvents).
+  std::vector<Drop> take_firsts_of_reason();
+
+ private:
+  std::map<std::tuple<std::string, ProducerId, DropReason>, uint64_t> counts_;
+  std::vector<DropReason> reasons_seen_;
+  std::vector<Drop> untaken_firsts_;
+  uint64_t total_ = 0;
 };
 
 }  // namespace shoal::lockstep

@@ -1,6 +1,8 @@
 #pragma once
 // Publishes every instance's end as ProcessExit on the run's DDS domain (DESIGN.md, "Time and
-// the lockstep protocol"): physics turns it into a smaller live set, announced in Tick.
+// the lockstep protocol"): physics turns it into a smaller live set, announced in Tick. It says
+// Ready as the launcher (role "launcher") before any child starts: the swarm's processes hear a
+// ProcessExit only from the participant that said so (lockstep_dds/admission.hpp).
 #include <memory>
 
 #include "shoal/common/dds.hpp"
@@ -16,6 +18,8 @@ class ProcessExitPublisher : public ExitObserver {
 
  private:
   dds::Participant participant_;
+  dds::Topic<shoal_msg_Ready> ready_topic_;
+  dds::Writer<shoal_msg_Ready> ready_writer_;  // lives as long as the run: Ready is transient-local
   dds::Topic<shoal_msg_ProcessExit> topic_;
   dds::Writer<shoal_msg_ProcessExit> writer_;
 };

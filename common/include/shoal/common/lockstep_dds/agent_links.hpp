@@ -1,10 +1,12 @@
 #pragma once
 // The DDS entities of an agent shell (shoal-vehicle, shoal-rosv), in both modes.
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
 
 #include "shoal/common/dds.hpp"
+#include "shoal/common/lockstep_dds/admission.hpp"
 #include "shoal/common/lockstep_dds/barrier.hpp"
 #include "shoal/common/lockstep_dds/start_gate.hpp"
 
@@ -29,11 +31,12 @@ struct AgentLinks {
                        : std::nullopt),
         sensors(participant, sensor_topic, dds::Qos::lockstep(), receiver_partition(self)),
         deliveries(participant, delivery_topic, dds::Qos::lockstep(), receiver_partition(self)),
-        outputs(participant, output_topic, dds::Qos::lockstep()),
+        outputs(participant, output_topic, dds::Qos::lockstep_writer()),
         transmission_topic(participant),
         transmissions(realtime ? std::nullopt
                                : std::optional<dds::Writer<shoal_msg_ModemTransmission>>(
-                                     std::in_place, participant, transmission_topic, dds::Qos::lockstep())) {}
+                                     std::in_place, participant, transmission_topic, dds::Qos::lockstep_writer())),
+        roster(participant) {}
 
   // Step 0: what the agent's endpoints must match before it says Ready — one writer of Tick
   // (realtime), of its sensors and of its deliveries; AgentOutput read by physics (and in
@@ -44,6 +47,15 @@ struct AgentLinks {
     gate.expect(deliveries, 1);
     gate.expect(outputs, ticks ? 2 : 1);
     if (transmissions) gate.expect(*transmissions, 1);
+  }
+
+  // Step 0's end: physics and the channel bound to their participants, and only they heard for
+  // the sensor samples, Tick and ModemDeliveries (lockstep_dds/admission.hpp).
+  void guard_readers(std::chrono::nanoseconds timeout) {
+    roster.wait_for_roles({"physics", "comms"}, timeout);
+    if (ticks) guard(*ticks, roster, ledger);
+    guard(sensors, roster, ledger);
+    guard(deliveries, roster, ledger);
   }
 
   // Step 3: tick k's AgentOutput, after its frames as a ModemTransmission when there are any
@@ -71,6 +83,8 @@ struct AgentLinks {
   dds::Writer<shoal_msg_AgentOutput> outputs;
   dds::Topic<shoal_msg_ModemTransmission> transmission_topic;
   std::optional<dds::Writer<shoal_msg_ModemTransmission>> transmissions;  // lockstep only
+  Roster roster;      // who is who, from the Ready samples
+  mutable DropLedger ledger;  // the samples nobody may act on (logged and counted)
 };
 
 }  // namespace shoal::lockstep

@@ -59,8 +59,8 @@ class AgentLockstepPort final : public AgentPort<Sensor, Inputs> {
       : AgentPort<Sensor, Inputs>(links, std::move(who), read),
         self_{this->who_.self},
         sensor_from_{this->who_.sensor_from},
-        sensors_(links.participant, links.sensors, nullptr, {dds::TopicTraits<Sensor>::name, watchdog}),
-        deliveries_(links.participant, links.deliveries, nullptr, {"ModemDeliveries", watchdog}) {}
+        sensors_(links.participant, links.sensors, nullptr, {.what = dds::TopicTraits<Sensor>::name, .watchdog = watchdog, .ledger = &links.ledger}),
+        deliveries_(links.participant, links.deliveries, nullptr, {.what = "ModemDeliveries", .watchdog = watchdog, .ledger = &links.ledger}) {}
 
   std::optional<Received<Inputs>> receive(TickIndex k) override {
     Received<Inputs> received;
@@ -126,12 +126,13 @@ TickIndex run_agent(Core& core, const AgentLinks<Sensor>& links, const AgentIden
   if (realtime) {
     AgentRealtimePort<Sensor, Inputs> port(links, who, read, watchdog);
     const TickIndex ticks = Runner<Core>(who.name, core, port).run();
-    spdlog::info("{}: last tick {} done (realtime: {} tick(s) skipped)", who.name, ticks - 1, port.skipped());
+    spdlog::info("{}: last tick {} done (realtime: {} tick(s) skipped); samples dropped: {}", who.name, ticks - 1,
+                 port.skipped(), links.ledger.summary());
     return ticks;
   }
   AgentLockstepPort<Sensor, Inputs> port(links, who, read, watchdog);
   const TickIndex ticks = Runner<Core>(who.name, core, port).run();
-  spdlog::info("{}: last tick {} done", who.name, ticks - 1);
+  spdlog::info("{}: last tick {} done; samples dropped: {}", who.name, ticks - 1, links.ledger.summary());
   return ticks;
 }
 

@@ -26,6 +26,10 @@ class WatchdogExpired : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Files one drop: counted, and logged when it is the first of its (topic, producer, reason)
+// (lockstep_dds/admission.hpp).
+void file_drop(DropLedger& ledger, const Drop& drop);
+
 // (producer, tick) of every lockstep sample type.
 inline ProducerId producer_of(const shoal_msg_AgentOutput& s) { return s.id; }
 inline ProducerId producer_of(const shoal_msg_SensorFrame& s) { return s.vehicle; }
@@ -76,24 +80,25 @@ class ReceiverWriters {
   std::map<ProducerId, dds::Writer<T>> writers_;
 };
 
-// Knows every process by the Ready it published, and which of them have exited.
+class Roster;
+
+// Knows every process by the Ready it published (the Roster), and which of them have exited:
+// a ProcessExit counts only when the launcher's participant wrote it (issue 15).
 class ExitMonitor {
  public:
-  explicit ExitMonitor(const dds::Participant& participant);
+  ExitMonitor(const dds::Participant& participant, Roster& roster, DropLedger& ledger);
   // Reads what has arrived; returns the producer ids that exited since the last call.
   std::vector<ProducerId> poll();
   // Every producer that has exited so far.
   const std::set<ProducerId>& exited() const { return exited_; }
   // "vehicle-2 (producer 2)", or "producer 2" for one that never said Ready.
   std::string describe(ProducerId producer) const;
-  std::vector<dds_entity_t> conditions() const { return {exits_.condition(), ready_.condition()}; }
+  std::vector<dds_entity_t> conditions() const;
 
  private:
+  Roster& roster_;
   dds::Topic<shoal_msg_ProcessExit> exit_topic_;
-  dds::Topic<shoal_msg_Ready> ready_topic_;
   dds::Reader<shoal_msg_ProcessExit> exits_;
-  dds::Reader<shoal_msg_Ready> ready_;
-  std::map<std::string, ProducerId> producers_;
   std::set<std::string> exited_processes_;
   std::set<ProducerId> exited_;
 };
@@ -102,6 +107,12 @@ struct BarrierOptions {
   std::string what;                              // e.g. "AgentOutput", for messages
   std::chrono::nanoseconds watchdog = std::chrono::seconds(60);
   std::chrono::nanoseconds slice = std::chrono::milliseconds(500);  // how often the watchdog looks
+  // Where samples beyond the window are filed (kOutsideWindow); none: they are dropped uncounted.
+  DropLedger* ledger = nullptr;
+  // The furthest tick past the awaited one a sample may be for: in lockstep no producer can be
+  // more than one tick ahead of a barrier that waits for it (it needs that barrier's owner's
+  // next samples first), so anything later is not the producer's and never becomes due.
+  TickIndex max_ticks_ahead = 1;
 };
 
 // Waits for one sample of tick k from every expected producer that is still alive.
@@ -136,6 +147,17 @@ class Barrier {
         // or earlier are none of this barrier's business.
         if (!expected.contains(producer) && tick <= k) {
           ++foreign_;
+          continue;
+        }
+        if (tick > k + options_.max_ticks_ahead) {
+          if (options_.ledger != nullptr) {
+            file_drop(*options_.ledger,
+                      Drop{.topic = dds::TopicTraits<T>::name,
+                           .producer = producer,
+                           .k = tick,
+                           .reason = DropReason::kOutsideWindow,
+                           .detail = "the barrier awaits tick " + std::to_string(k)});
+          }
           continue;
         }
         const auto admission = collector_.add(producer, tick, std::move(sample));
