@@ -12,8 +12,9 @@ from dataclasses import dataclass, field
 
 import yaml
 
-# The defaults of common/include/shoal/common/scenario.hpp that the metrics need, used only when
-# scenario.yaml is missing or unreadable (and then the report says so).
+# The defaults of common/include/shoal/common/scenario.hpp that the metrics need, for keys a
+# scenario.yaml leaves out (`shoal run` writes every key; hand-made folders may not). A run folder
+# without a readable scenario.yaml is refused (load_run).
 DEFAULT_SCENARIO = {
     "name": "scenario",
     "seed": 1,
@@ -186,7 +187,8 @@ def is_run_folder(run_dir):
 
 def load_run(run_dir):
     """Everything the report reads from RUN_DIR. Raises NotARunFolder when RUN_DIR is not a
-    directory holding manifest.json or scenario.yaml."""
+    directory holding manifest.json or scenario.yaml, or when its scenario.yaml is missing or
+    unreadable."""
     if not os.path.isdir(run_dir):
         raise NotARunFolder(f"{run_dir} is not a directory")
     if not is_run_folder(run_dir):
@@ -198,28 +200,20 @@ def load_run(run_dir):
         notes.append("manifest.json is missing")
     progress = read_json(os.path.join(run_dir, "progress.json"), "progress.json", notes)
 
-    scenario, from_file = None, False
+    # The run is judged against its own scenario only: without it, the built-in defaults once
+    # passed a successful run off as "clearance -0.722 m" against an obstacle it never had.
     path = os.path.join(run_dir, "scenario.yaml")
-    if os.path.exists(path):
-        try:
-            with open(path, encoding="utf-8") as f:
-                scenario = yaml.safe_load(f)
-            if not isinstance(scenario, dict):
-                notes.append("scenario.yaml is not a mapping")
-                scenario = None
-            else:
-                from_file = True
-        except (OSError, yaml.YAMLError) as e:
-            notes.append(f"scenario.yaml could not be read: {str(e).splitlines()[0]}")
-    else:
-        notes.append("scenario.yaml is missing")
-    if scenario is None:
-        notes.append("the built-in scenario defaults (scenario.hpp) stand in for scenario.yaml")
-        scenario = {}
-        if manifest:
-            scenario["name"] = manifest.get("scenario", DEFAULT_SCENARIO["name"])
-            scenario["seed"] = manifest.get("seed", DEFAULT_SCENARIO["seed"])
-    elif "metrics" not in scenario or "epsilon_m" not in (scenario.get("metrics") or {}):
+    if not os.path.isfile(path):
+        raise NotARunFolder(f"{path} is missing: a run is reported only against its own scenario.yaml")
+    try:
+        with open(path, encoding="utf-8") as f:
+            scenario = yaml.safe_load(f)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        raise NotARunFolder(f"{path} cannot be read: {str(e).splitlines()[0][:200]}") from None
+    if not isinstance(scenario, dict):
+        raise NotARunFolder(f"{path} is not a YAML mapping of scenario keys")
+    from_file = True
+    if "metrics" not in scenario or "epsilon_m" not in (scenario.get("metrics") or {}):
         notes.append("scenario.yaml gives no metrics.epsilon_m: ε = 0.6 m (the default) is used")
     scenario = _merge_defaults(DEFAULT_SCENARIO, scenario)
 

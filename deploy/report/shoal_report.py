@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """The report of one run: metrics.json, report.md and the plots, rebuilt from the records of a
 run folder (docs/records.md; the metrics are defined in docs/report.md).
 
@@ -24,6 +24,17 @@ from records import NotARunFolder, load_run, new_file_mode  # noqa: E402
 
 # The plots' files (plots.PLOTS, named here so that --no-plots need not import matplotlib).
 PLOT_NAMES = ("trajectories.png", "lateral_error.png", "localisation_error.png", "comms_timeline.png")
+
+
+def say(line, stream):
+    """Writes a line; a closed pipe (`shoal run ... | head -1`) is not the report's failure: the
+    stream is pointed at /dev/null so that no later write or the final flush fails either."""
+    try:
+        print(line, file=stream, flush=True)
+    except BrokenPipeError:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, stream.fileno())
+        os.close(devnull)
 
 
 def write_atomically(path, text):
@@ -258,7 +269,7 @@ def make_report(run_dir, draw_plots=True):
     write_atomically(path, report)
     for name, err in plot_errors.items():
         if err and draw_plots:
-            print(f"shoal_report: {name} not drawn: {err}", file=sys.stderr)
+            say(f"shoal_report: {name} not drawn: {err}", sys.stderr)
     return path, m
 
 
@@ -275,14 +286,14 @@ def main(argv=None):
     try:
         path, m = make_report(args.run_dir, draw_plots=not args.no_plots)
     except NotARunFolder as e:
-        print(f"shoal_report: {e}", file=sys.stderr)
+        say(f"shoal_report: {e}", sys.stderr)
         return 2
     except OSError as e:
-        print(f"shoal_report: cannot write the report into {args.run_dir}: {e}", file=sys.stderr)
+        say(f"shoal_report: cannot write the report into {args.run_dir}: {e}", sys.stderr)
         return 1
     for note in m["notes"]:
-        print(f"shoal_report: {note}", file=sys.stderr)
-    print(path)
+        say(f"shoal_report: {note}", sys.stderr)
+    say(path, sys.stdout)
     return 0
 
 

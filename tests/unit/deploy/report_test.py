@@ -471,6 +471,33 @@ class ReportTest(unittest.TestCase):
         self.assertAlmostEqual(m["l"], L_EXPECTED, delta=1e-5)  # linear between ticks
         self.assertGreater(os.path.getsize(os.path.join(folder, "comms_timeline.png")), 0)
 
+    def test_without_its_scenario_a_run_is_refused(self):
+        # Judged against built-in defaults, a successful run once read "clearance -0.722 m".
+        for name, damage in (("no-scenario", None), ("bad-scenario", "name: [unclosed\n"),
+                             ("list-scenario", "- a\n")):
+            folder = build_run(os.path.join(self.tmp, name))
+            os.remove(os.path.join(folder, "scenario.yaml"))
+            if damage is not None:
+                with open(os.path.join(folder, "scenario.yaml"), "w") as f:
+                    f.write(damage)
+            proc = subprocess.run([sys.executable, ENTRY, folder], capture_output=True, text=True,
+                                  timeout=60)
+            self.assertEqual(proc.returncode, 2, proc.stderr)
+            self.assertIn("scenario.yaml", proc.stderr)
+            self.assertFalse(os.path.exists(os.path.join(folder, "metrics.json")))
+
+    def test_a_closed_output_pipe_is_not_a_failure(self):
+        folder = build_run(os.path.join(self.tmp, "pipe"))
+        read_end, write_end = os.pipe()
+        os.close(read_end)  # `shoal run ... 2>&1 | head -1` after head has gone
+        try:
+            proc = subprocess.run([sys.executable, ENTRY, "--no-plots", folder], stdout=write_end,
+                                  stderr=write_end, timeout=120)
+        finally:
+            os.close(write_end)
+        self.assertEqual(proc.returncode, 0)
+        self.assertTrue(os.path.exists(os.path.join(folder, "metrics.json")))
+
     def test_not_a_run_folder(self):
         empty = os.path.join(self.tmp, "empty")
         os.makedirs(empty)
