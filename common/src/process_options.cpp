@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "shoal/common/domain_allocator.hpp"
+#include "shoal/common/scenario.hpp"
 
 namespace shoal {
 namespace {
@@ -29,7 +30,8 @@ void add_process_options(CLI::App& app, ProcessOptions& options, const std::stri
   app.add_option("--run-dir", options.run_dir, "run folder for records and logs (default: $SHOAL_RUN_DIR)");
   app.add_option("--name", options.name, "instance name (default: $SHOAL_INSTANCE)");
   app.add_option("--watchdog-s", options.watchdog_s, "abort after this long without progress [s]")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber)
+      ->check(CLI::Range(0.0, kMaxWatchdogS));  // its nanoseconds must fit (scenario.hpp)
   // A subcommand (a diagnostic of the same binary) runs without a swarm: no domain needed.
   app.final_callback([&options, &app] {
     if (!app.get_subcommands().empty()) return;

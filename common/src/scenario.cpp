@@ -222,9 +222,11 @@ template <class V>
 void fields(V& v, RunConfig& c) {
   v.field("tick_s", c.tick_s, Range::positive());
   v.field("substep_s", c.substep_s, Range::positive());
-  v.field("duration_s", c.duration_s, Range::positive());
+  // At most 1e9 s (~32 years): the simulated clock in nanoseconds (realtime's wall epochs)
+  // must fit 64 bits; the tick count is checked against kMaxLastTick with the other keys.
+  v.field("duration_s", c.duration_s, Range::left_open(0.0, 1e9));
   v.choice("mode", c.mode, kRunModes);
-  v.field("watchdog_s", c.watchdog_s, Range::positive());
+  v.field("watchdog_s", c.watchdog_s, Range::left_open(0.0, kMaxWatchdogS));
   v.choice("on_vehicle_death", c.on_vehicle_death, kDeathPolicies);
   v.choice("on_rosv_death", c.on_rosv_death, kDeathPolicies);
 }
@@ -435,10 +437,11 @@ template <class V>
 void fields(V& v, ModemConfig& c) {
   v.field("bitrate_bps", c.bitrate_bps, Range::positive());
   v.field("preamble_s", c.preamble_s, Range::non_negative());
-  v.field("frame_bytes", c.frame_bytes, Range::at_least(1));
-  v.field("max_frames", c.max_frames, Range::at_least(1));
+  // Upper bounds so that frame_bytes·max_frames and the air time's bit count fit an int.
+  v.field("frame_bytes", c.frame_bytes, Range::closed(1, 65536));
+  v.field("max_frames", c.max_frames, Range::closed(1, 4096));
   v.field("fixed_frames", c.fixed_frames);
-  v.field("max_message_bytes", c.max_message_bytes, Range::at_least(1));
+  v.field("max_message_bytes", c.max_message_bytes, Range::closed(1, 1 << 24));
 }
 
 template <class V>
@@ -469,7 +472,7 @@ template <class V>
 void fields(V& v, TdmaSchedule& c) {
   v.field("cycle_s", c.cycle_s, Range::non_negative());
   v.field("guard_s", c.guard_s, Range::non_negative());
-  v.field("message_bytes", c.message_bytes, Range::at_least(1));
+  v.field("message_bytes", c.message_bytes, Range::closed(1, 1 << 24));  // see max_message_bytes
   v.field("max_range_m", c.max_range_m, Range::positive());
   v.list("slots", c.slots);
 }
@@ -687,7 +690,15 @@ Scenario load_tree(YAML::Node root, const std::string& file,
 Scenario load_scenario(const std::filesystem::path& path,
                        const std::vector<std::string>& overrides) {
   const std::string file = path.string();
-  return load_tree(parse_yaml_file(file), file, overrides);
+  YAML::Node root = parse_yaml_file(file);
+  // An empty file (or one of comments only) is a mistake, not a request for every default: it
+  // once started a whole 500 s swarm. Inline text may still be empty (load_scenario_from_string).
+  if (root.IsNull() || (root.IsMap() && root.size() == 0)) {
+    throw ConfigError({.file = file,
+                       .problem = "is empty: it sets no scenario key",
+                       .allowed = "a YAML map of scenario keys and sections, e.g. `name: my_run`"});
+  }
+  return load_tree(std::move(root), file, overrides);
 }
 
 Scenario load_scenario_from_string(const std::string& text, const std::string& name,

@@ -63,6 +63,12 @@ class Checks {
           .fail("is longer than run.tick_s", "<= tick_s (" + format_number(r.tick_s) + ")");
     }
     const double substeps = r.tick_s / r.substep_s;
+    if (substeps > kMaxSubstepsPerTick) {
+      at("run.substep_s")
+          .fail("gives " + format_number(std::round(substeps)) + " substeps per tick",
+                ">= tick_s / " + format_number(kMaxSubstepsPerTick) + " (" +
+                    format_number(r.tick_s / kMaxSubstepsPerTick) + ")");
+    }
     if (std::abs(substeps - std::round(substeps)) > 1e-9 * substeps) {
       at("run.substep_s")
           .fail("does not divide run.tick_s into whole substeps",
@@ -71,6 +77,14 @@ class Checks {
     if (r.duration_s < r.tick_s) {
       at("run.duration_s")
           .fail("is shorter than one tick", ">= tick_s (" + format_number(r.tick_s) + ")");
+    }
+    const double last_tick = std::round(r.duration_s / r.tick_s);
+    if (last_tick > static_cast<double>(kMaxLastTick)) {
+      either("run.duration_s", "run.tick_s")
+          .fail("gives " + format_number(last_tick) + " ticks, more than the tick index holds",
+                "round(duration_s / tick_s) <= " + std::to_string(kMaxLastTick) +
+                    " (duration_s <= " + format_number(static_cast<double>(kMaxLastTick) * r.tick_s) +
+                    " at tick_s " + format_number(r.tick_s) + ")");
     }
   }
 
@@ -297,6 +311,13 @@ class Checks {
             .fail("is after the end of the run",
                   "<= run.duration_s (" + format_number(s_.run.duration_s) + ")");
       }
+      // fault_end_tick counts the duration in whole ticks; beyond the tick index it would not
+      // fit (and a fault that long outlasts every run anyway).
+      if (f.duration_s && std::ceil(*f.duration_s / s_.run.tick_s) > static_cast<double>(kMaxLastTick)) {
+        at(key + ".duration_s")
+            .fail("lasts more ticks than a run can have",
+                  "duration_s / run.tick_s <= " + std::to_string(kMaxLastTick) + "; leave it out for the rest of the run");
+      }
       if (f.src) check_node(key + ".src", *f.src);
       if (f.dst) check_node(key + ".dst", *f.dst);
       if (f.node) check_node(key + ".node", *f.node);
@@ -364,11 +385,16 @@ class Checks {
 }  // namespace
 
 void check_name(const Scenario& s, const YamlReader& root) {
+  // The name is part of every run folder's name, which must stay within a file name's 255 bytes.
+  constexpr std::size_t kMaxNameBytes = 100;
   const bool ok = !s.name.empty() && std::all_of(s.name.begin(), s.name.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
   });
   if (!ok) {
     root.at_path("name").fail("is not a usable name", "letters, digits, '_', '-' and '.'", s.name);
+  }
+  if (s.name.size() > kMaxNameBytes) {
+    root.at_path("name").fail("is too long", "at most " + std::to_string(kMaxNameBytes) + " characters", s.name);
   }
 }
 

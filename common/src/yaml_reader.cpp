@@ -5,36 +5,32 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
 
 namespace shoal {
 namespace {
 
-// Values are quoted in messages; a long or multi-line one is cut so the line stays readable.
-std::string shorten(std::string text) {
-  constexpr std::size_t kMax = 60;
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  if (text.size() > kMax) text = text.substr(0, kMax - 3) + "...";
-  return text;
-}
-
+// Every part of the message is bounded, so no input, however large, makes a large message
+// (a 50 MB `name` once gave a 52 MB line). The problem and the allowed values are the
+// program's own words, which may quote a few names; they get a wider bound.
 std::string compose_message(const ConfigError::Details& d) {
-  std::string out = d.file;
+  constexpr std::size_t kWordsMax = 600;
+  std::string out = bounded_text(d.file);
   if (!d.set_origin.empty()) {
-    out += ": --set " + d.set_origin;
+    out += ": --set " + bounded_text(d.set_origin);
   } else if (d.line > 0) {
     out += ":" + std::to_string(d.line);
   }
   out += ":";
   if (!d.key.empty()) {
-    out += " key '" + d.key + "'";
-    if (!d.value.empty()) out += ": value '" + d.value + "'";
+    out += " key '" + bounded_text(d.key) + "'";
+    if (!d.value.empty()) out += ": value '" + bounded_text(d.value) + "'";
   } else if (!d.value.empty()) {
-    out += " value '" + d.value + "'";
+    out += " value '" + bounded_text(d.value) + "'";
   }
-  out += " " + d.problem;
-  if (!d.allowed.empty()) out += "; allowed: " + d.allowed;
+  out += " " + bounded_text(d.problem, kWordsMax);
+  if (!d.allowed.empty()) out += "; allowed: " + bounded_text(d.allowed, kWordsMax);
   return out;
 }
 
@@ -155,6 +151,23 @@ void decode_integer(const YamlReader& at, Int& out, const Range& range, const ch
 
 }  // namespace
 
+// ---- messages ------------------------------------------------------------------------------
+
+std::string bounded_text(std::string_view text, std::size_t max_bytes) {
+  std::string out;
+  if (text.size() <= max_bytes) {
+    out = text;
+  } else {
+    // Cut before a UTF-8 continuation byte (10xxxxxx) never lands inside a character.
+    std::size_t cut = max_bytes;
+    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+    out = std::string(text.substr(0, cut)) + "…(" + std::to_string(text.size()) + " bytes)";
+  }
+  std::replace(out.begin(), out.end(), '\n', ' ');
+  std::replace(out.begin(), out.end(), '\r', ' ');
+  return out;
+}
+
 // ---- ConfigError ---------------------------------------------------------------------------
 
 ConfigError::ConfigError(Details details)
@@ -200,15 +213,25 @@ YAML::Node parse_yaml(const std::string& text, const std::string& file) {
 }
 
 YAML::Node parse_yaml_file(const std::string& path) {
+  const auto refuse = [&path](const std::string& problem) {
+    throw ConfigError({.file = path, .problem = problem});
+  };
+  // A directory opens as a stream that reads nothing, which would pass for an empty file.
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) refuse("is a directory, not a YAML file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw ConfigError(
-        {.file = path,
-         .problem = std::string("the file cannot be read (") + std::strerror(errno) + ")"});
+  if (!in) refuse(std::string("the file cannot be read (") + std::strerror(errno) + ")");
+  // Bounded, so /dev/zero or a stray huge file is refused instead of filling the memory.
+  std::string text;
+  char chunk[1 << 16];
+  while (text.size() <= kMaxYamlFileBytes && in.read(chunk, sizeof chunk).gcount() > 0) {
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_yaml(text.str(), path);
+  if (in.bad()) refuse(std::string("the file cannot be read (") + std::strerror(errno) + ")");
+  if (text.size() > kMaxYamlFileBytes) {
+    refuse("is larger than " + std::to_string(kMaxYamlFileBytes >> 20) + " MiB, too large for a configuration file");
+  }
+  return parse_yaml(text, path);
 }
 
 // ---- overrides ----------------------------------------------------------------------------
@@ -334,12 +357,12 @@ int YamlReader::line() const { return mark_.line >= 0 ? mark_.line + 1 : 0; }
 
 std::string YamlReader::text() const {
   if (!has_value()) return {};
-  if (node_.IsScalar()) return shorten(node_.Scalar());
+  if (node_.IsScalar()) return node_.Scalar();
   YAML::Emitter out;
   out.SetMapFormat(YAML::Flow);
   out.SetSeqFormat(YAML::Flow);
   out << node_;
-  return shorten(out.c_str());
+  return out.c_str();
 }
 
 std::vector<std::string>& YamlReader::known_names() const {

@@ -151,7 +151,7 @@ TEST_F(ScenarioTest, WrongTypeIsRefusedWithItsLine) {
                  "run:\n"
                  "  tick_s: 0.02\n"
                  "  duration_s: long\n"),
-      "scenario.yaml:4: key 'run.duration_s': value 'long' is not a number; allowed: a number > 0");
+      "scenario.yaml:4: key 'run.duration_s': value 'long' is not a number; allowed: a number in (0, 1e+09]");
   EXPECT_EQ(message_of("vehicles:\n"
                        "  count: 4.5\n"),
             "scenario.yaml:2: key 'vehicles.count': value '4.5' is not an integer; allowed: an "
@@ -327,6 +327,38 @@ TEST_F(ScenarioTest, RunTimingMustBeConsistent) {
   EXPECT_NO_THROW(load("run: {tick_s: 0.02, substep_s: 0.005}\n"));
   EXPECT_EQ(error_of("run: {tick_s: 0.02}\nsensors: {imu: {rate_hz: 100}}\n").key(),
             "sensors.imu.rate_hz");
+}
+
+// Conversions of a duration to a count of ticks or substeps must fit what counts them: a
+// duration_s of 85899345.92 s at 0.02 s once wrapped the 32-bit last tick to 0.
+TEST_F(ScenarioTest, TickAndSubstepCountsMustFit) {
+  const ConfigError wraps = error_of("run: {duration_s: 85899345.92}\n");
+  EXPECT_EQ(wraps.key(), "run.duration_s");
+  EXPECT_EQ(wraps.line(), 1);
+  EXPECT_EQ(wraps.problem(), "gives 4294967296 ticks, more than the tick index holds");
+  EXPECT_EQ(error_of("run: {duration_s: 85899345.9}\n").key(), "run.duration_s");  // 2^32 - 1 ticks
+  EXPECT_EQ(load("run: {duration_s: 85899345.88}\n").run.duration_s, 85899345.88);  // kMaxLastTick
+  EXPECT_EQ(error_of("run: {duration_s: 2e9, tick_s: 1000}\n").problem(), "is out of range");
+  EXPECT_EQ(error_of("run: {substep_s: 1e-12}\n").key(), "run.substep_s");
+  EXPECT_EQ(error_of("run: {watchdog_s: 1e300}\n").key(), "run.watchdog_s");
+  const ConfigError endless = error_of("faults: [{kind: cut_downlink, at_s: 1, duration_s: 1e300}]\n");
+  EXPECT_EQ(endless.key(), "faults.0.duration_s");
+  EXPECT_EQ(endless.problem(), "lasts more ticks than a run can have");
+  EXPECT_NO_THROW(load("faults: [{kind: cut_downlink, at_s: 1, duration_s: 1e6}]\n"));
+  EXPECT_EQ(error_of("comms: {modem: {frame_bytes: 100000, max_frames: 100000}}\n").key(),
+            "comms.modem.frame_bytes");
+  EXPECT_EQ(error_of("comms: {schedule: {message_bytes: 2147483647}}\n").key(),
+            "comms.schedule.message_bytes");
+}
+
+TEST_F(ScenarioTest, NamesAreBoundedAndSoAreTheirMessages) {
+  const std::string long_name(1000000, 'a');
+  const ConfigError error = error_of("name: " + long_name + "\n");
+  EXPECT_EQ(error.key(), "name");
+  EXPECT_EQ(error.problem(), "is too long");
+  EXPECT_LT(std::string(error.what()).size(), 300u);
+  EXPECT_NO_THROW(load("name: " + std::string(100, 'a') + "\n"));
+  EXPECT_EQ(error_of("name: " + std::string(101, 'a') + "\n").problem(), "is too long");
 }
 
 TEST_F(ScenarioTest, ObjectAndVehiclesMustFit) {
@@ -547,6 +579,28 @@ TEST_F(ScenarioTest, LoadsFilesAndNamesThemInErrors) {
               bad.string() + ":3: key 'run.tick_s': value '-1' is out of range; allowed: > 0");
   }
   EXPECT_THROW(load_scenario(dir.path() / "missing.yaml"), ConfigError);
+}
+
+// An empty file once started a whole 500 s swarm of defaults, and a directory passed for one.
+TEST_F(ScenarioTest, EmptyFilesAndDirectoriesAreRefused) {
+  const test::TempDir dir;
+  for (const std::string text : {"", "# only a comment\n", "{}\n", "---\n"}) {
+    const auto file = dir.write("empty.yaml", text);
+    try {
+      load_scenario(file, {"seed=3"});
+      ADD_FAILURE() << "loaded " << ::testing::PrintToString(text);
+    } catch (const ConfigError& error) {
+      EXPECT_EQ(error.file(), file.string());
+      EXPECT_EQ(error.problem(), "is empty: it sets no scenario key");
+    }
+  }
+  try {
+    load_scenario(dir.path());
+    ADD_FAILURE() << "loaded a directory";
+  } catch (const ConfigError& error) {
+    EXPECT_EQ(error.problem(), "is a directory, not a YAML file");
+  }
+  EXPECT_EQ(load("").name, "scenario");  // inline text may still be empty: the defaults
 }
 
 TEST_F(ScenarioTest, DumpLoadsBackEqual) {

@@ -243,6 +243,44 @@ TEST_F(YamlReaderTest, SyntaxErrorsAndMissingFilesNameTheFile) {
   EXPECT_NE(std::string(missing.what()).find("cannot be read"), std::string::npos);
 }
 
+TEST_F(YamlReaderTest, DirectoriesAndHugeFilesAreRefusedByName) {
+  const test::TempDir dir;
+  const std::string folder = dir.path().string();
+  const ConfigError directory = error_of([&] { parse_yaml_file(folder); });
+  EXPECT_EQ(directory.file(), folder);
+  EXPECT_EQ(directory.problem(), "is a directory, not a YAML file");
+  const auto huge = dir.write("huge.yaml", "name: " + std::string(kMaxYamlFileBytes, 'a') + "\n");
+  const ConfigError too_large = error_of([&] { parse_yaml_file(huge.string()); });
+  EXPECT_EQ(too_large.file(), huge.string());
+  EXPECT_NE(too_large.problem().find("larger than 8 MiB"), std::string::npos) << too_large.problem();
+  EXPECT_LT(std::string(too_large.what()).size(), 200u);
+  // Just below the bound it is read as any other file.
+  const auto big = dir.write("big.yaml", "name: " + std::string(kMaxYamlFileBytes - 100, 'a') + "\n");
+  EXPECT_EQ(parse_yaml_file(big.string())["name"].Scalar().size(), kMaxYamlFileBytes - 100);
+}
+
+TEST_F(YamlReaderTest, EchoedValuesAreBounded) {
+  EXPECT_EQ(bounded_text("short"), "short");
+  EXPECT_EQ(bounded_text("two\nlines"), "two lines");
+  const std::string long_text(1000000, 'x');
+  EXPECT_EQ(bounded_text(long_text), std::string(80, 'x') + "…(1000000 bytes)");
+  // Never cut inside a UTF-8 character: "é" is two bytes, the 80th and 81st.
+  const std::string accents = std::string(79, 'x') + "é" + std::string(100, 'y');
+  EXPECT_EQ(bounded_text(accents), std::string(79, 'x') + "…(181 bytes)");
+
+  // Every part a ConfigError echoes: the value, the key, the file and the override.
+  const ConfigError value = error_of([&] { reader("n: " + long_text + "\n").read<double>("n", 0.0); });
+  const std::string message = value.what();
+  EXPECT_LT(message.size(), 300u) << message.substr(0, 300);
+  EXPECT_NE(message.find("…(1000000 bytes)"), std::string::npos);
+  const ConfigError key = error_of([&] { reader(long_text + ": 1\n").finish(); });
+  EXPECT_LT(std::string(key.what()).size(), 300u);
+  YAML::Node root;
+  YamlSource source{"s.yaml", {}};
+  const ConfigError set = error_of([&] { apply_overrides(root, {"a.b=" + std::string(100000, '[')}, source); });
+  EXPECT_LT(std::string(set.what()).size(), 1000u);
+}
+
 TEST_F(YamlReaderTest, RangesDescribeThemselves) {
   EXPECT_EQ(Range().describe(), "");
   EXPECT_EQ(Range::positive().describe(), "> 0");

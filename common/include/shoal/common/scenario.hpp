@@ -42,17 +42,28 @@ enum class RunMode { kLockstep, kRealtime, kInprocess };
 //   end_run: the launcher tears the swarm down at once and the run ends as failed, saying why.
 enum class DeathPolicy { kContinue, kEndRun };
 
+// The largest last tick a run may have: the lockstep messages carry k as a 32-bit
+// `unsigned long` (idl/), and k + 1 must fit too. A duration_s of 85899345.92 s at 0.02 s once
+// wrapped the last tick to 0 and reported a completed run.
+inline constexpr std::uint64_t kMaxLastTick = 0xFFFFFFFEu;
+// The most substeps a tick may have (physics counts them in an int).
+inline constexpr double kMaxSubstepsPerTick = 1e6;
+// [s] the longest watchdog period: about 11.6 days, well inside the nanosecond count the
+// processes' waits use.
+inline constexpr double kMaxWatchdogS = 1e6;
+
 struct RunConfig {
   // [s] control period Δ, t_k = k·tick_s; > 0
   double tick_s = 0.02;
   // [s] physics step; > 0, tick_s is a whole number of substeps (chosen by the physics'
   // convergence test: the 300 s carry's object track within 1 cm of the track at a quarter of it)
   double substep_s = 0.005;
-  // [s] simulated time; >= tick_s; the last tick is round(duration_s / tick_s)
+  // [s] simulated time; >= tick_s, <= 1e9; the last tick is round(duration_s / tick_s) <=
+  // kMaxLastTick
   double duration_s = 500.0;
   // lockstep | realtime | inprocess (DESIGN.md, "Modes")
   RunMode mode = RunMode::kLockstep;
-  // [s] wall time without progress before the run aborts as failed; > 0
+  // [s] wall time without progress before the run aborts as failed; in (0, kMaxWatchdogS]
   double watchdog_s = 60.0;
   // continue | end_run (DeathPolicy), for the vehicle agents and for the ROSV
   DeathPolicy on_vehicle_death = DeathPolicy::kContinue;

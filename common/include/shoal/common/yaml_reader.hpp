@@ -99,6 +99,11 @@ std::string_view choice_name(E value, Choices<E> choices);
 // Shortest text that reads back as exactly the same double ("0.1", "1e-05", "150").
 std::string format_number(double value);
 
+// `text` as a message may quote it: line breaks as spaces and, when longer than max_bytes, its
+// first max_bytes (cut at a UTF-8 character boundary) then "…(N bytes)" with N its whole size.
+// Every value, key and file name a ConfigError echoes goes through it.
+std::string bounded_text(std::string_view text, std::size_t max_bytes = 80);
+
 // Where a document came from: its name for messages, and the overrides applied to it.
 struct YamlSource {
   std::string file;
@@ -121,7 +126,9 @@ void apply_overrides(YAML::Node& root, const std::vector<std::string>& overrides
 
 // Parses YAML text; a syntax error becomes a ConfigError naming `file` and the line.
 YAML::Node parse_yaml(const std::string& text, const std::string& file);
-// Reads and parses a file; an unreadable file or bad syntax becomes a ConfigError.
+// Reads and parses a file; a directory, an unreadable file, one above kMaxYamlFileBytes or bad
+// syntax becomes a ConfigError.
+inline constexpr std::size_t kMaxYamlFileBytes = std::size_t{8} << 20;
 YAML::Node parse_yaml_file(const std::string& path);
 
 class YamlReader;
@@ -175,7 +182,7 @@ class YamlReader {
   bool is_sequence() const { return node_.IsSequence(); }
   // 1-based line of this key, or of the nearest enclosing key that exists; 0 if none.
   int line() const;
-  // The value as written, for messages: a scalar verbatim, a collection in short flow form.
+  // The value as written: a scalar verbatim, a collection in flow form (ConfigError bounds it).
   std::string text() const;
 
   // A member of this map (marks `name` as a known key). Refuses a present non-map.
