@@ -1,23 +1,68 @@
 // The command-line plumbing shared by the subcommands: running the parsed one with the
 // launcher's exit codes, and the options of the commands that expand a manifest.
+#include <algorithm>
+#include <charconv>
+#include <csignal>
 #include <iostream>
+#include <limits>
 #include <regex>
 #include <set>
 
 #include "shoal/common/domain_allocator.hpp"
+#include "shoal/common/yaml_reader.hpp"
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/manifest.hpp"
 
 namespace shoal::deploy {
 
+namespace {
+
+// An error line stays short whatever was typed: CLI11 and the UsageErrors quote arguments
+// verbatim, and one argument may be 128 KiB. (ConfigError bounds each of its parts itself.)
+constexpr std::size_t kErrorLineMax = 1000;
+
+void print_error(const std::string& message) {
+  std::cerr << "shoal: error: " << bounded_text(message, kErrorLineMax) << std::endl;
+}
+
+// CLI11 says only "A subcommand is required" for `shoal frobnicate` or `shoal fault RUN explode`;
+// the message names the word that is not a subcommand, and the ones there are.
+std::string parse_error_text(CLI::App& app, const CLI::ParseError& error) {
+  CLI::App* deepest = &app;
+  for (bool descended = true; descended;) {
+    descended = false;
+    for (CLI::App* sub : deepest->get_subcommands()) {
+      deepest = sub;
+      descended = true;
+      break;
+    }
+  }
+  const std::vector<std::string> unplaced = deepest->remaining(true);
+  if (dynamic_cast<const CLI::RequiredError*>(&error) == nullptr || unplaced.empty() ||
+      std::string(error.what()).find("subcommand") == std::string::npos) {
+    return error.what();
+  }
+  std::string names;
+  for (const CLI::App* sub : deepest->get_subcommands({})) names += (names.empty() ? "" : ", ") + sub->get_name();
+  const std::string command = deepest == &app ? std::string("shoal") : "shoal " + deepest->get_name();
+  return "'" + unplaced.front() + "' is not a subcommand of " + command + "; allowed: " + names;
+}
+
+}  // namespace
+
 int run_cli(CLI::App& app, const std::vector<Subcommand>& subcommands, int argc, char** argv) {
+  // A closed stdout or stderr (`shoal run ... 2>&1 | head -1`) must not kill the launcher
+  // mid-run by SIGPIPE: writes to it fail quietly instead (a failed iostream ignores further
+  // output). Children get the default back (posix_spawn's SETSIGDEF; Python ignores it anyway).
+  std::signal(SIGPIPE, SIG_IGN);
   app.require_subcommand(1);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
     return app.exit(e);  // --help
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    std::cerr << bounded_text(parse_error_text(app, e), kErrorLineMax) << "\nRun with --help for more information."
+              << std::endl;
     return 2;
   }
   for (const auto& subcommand : subcommands) {
@@ -25,17 +70,40 @@ int run_cli(CLI::App& app, const std::vector<Subcommand>& subcommands, int argc,
     try {
       return subcommand.run();
     } catch (const ConfigError& e) {
-      std::cerr << "shoal: error: " << e.what() << std::endl;
+      print_error(e.what());
       return 2;
     } catch (const UsageError& e) {
-      std::cerr << "shoal: error: " << e.what() << std::endl;
+      print_error(e.what());
       return 2;
     } catch (const std::exception& e) {
-      std::cerr << "shoal: error: " << e.what() << std::endl;
+      print_error(e.what());
       return 1;
     }
   }
   return 2;  // unreachable with require_subcommand(1)
+}
+
+CLI::Validator seed_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::uint64_t seed = 0;
+        const char* end = text.data() + text.size();
+        const bool digits = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+        const auto [stop, error] = std::from_chars(text.data(), end, seed);
+        if (digits && error == std::errc() && stop == end) return {};  // more than 2^64 - 1: out of range
+        return "value '" + bounded_text(text) + "' is not a seed; allowed: an integer from 0 to " +
+               std::to_string(std::numeric_limits<std::uint64_t>::max());
+      },
+      "SEED", "seed");
+}
+
+void require_folder(const std::string& option, const std::filesystem::path& folder) {
+  std::error_code error;
+  if (std::filesystem::exists(folder, error) && !std::filesystem::is_directory(folder, error)) {
+    throw UsageError(option + " " + folder.string() + ": is a file, not a folder");
+  }
+  std::filesystem::create_directories(folder, error);
+  if (error) throw UsageError(option + " " + folder.string() + ": cannot make the folder (" + error.message() + ")");
 }
 
 void add_manifest_options(CLI::App& command, ManifestOptions& options,
@@ -46,7 +114,7 @@ void add_manifest_options(CLI::App& command, ManifestOptions& options,
   command.add_option("--domain", options.domain_id,
                      "DDS domain id 1..232, ${DOMAIN_ID} (default: " + domain_default + ")")
       ->check(CLI::Range(static_cast<int>(kFirstDomainId), static_cast<int>(kLastDomainId)));
-  command.add_option("--seed", options.seed, "${SEED}")->capture_default_str();
+  command.add_option("--seed", options.seed, "${SEED}")->capture_default_str()->check(seed_check());
   command.add_option("--var", options.vars, "KEY=VALUE for ${KEY} in args and env (repeatable)");
   command.add_option("--bin-dir", options.bin_dir,
                      "where relative binaries are (default: the manifest's bin_dir, else the "

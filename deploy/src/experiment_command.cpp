@@ -46,6 +46,7 @@ int run_experiment(const ExperimentCommandOptions& o) {
     }
   }
   experiment.shoal_binary = default_bin_dir() / "shoal";
+  require_folder("--experiments-dir", o.experiments_dir);
   experiment.dir = o.experiments_dir / (o.id.empty() ? utc_now_stamp() + "-" + plan.name : o.id);
   experiment.keep_records = o.keep_records;
   const std::size_t runs = plan.cases.size() * static_cast<std::size_t>(plan.seeds);

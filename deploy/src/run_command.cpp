@@ -193,6 +193,7 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
   if (!options.mode.empty()) overrides.push_back("run.mode=" + options.mode);
   if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));
   const Scenario scenario = load_scenario(options.scenario, overrides);  // ConfigError → exit 2
+  require_folder("--runs-dir", options.runs_dir);
 
   RunFolder folder = RunFolder::create(options.runs_dir, scenario.name, scenario.seed, options.argv);
   const std::filesystem::path run_dir = std::filesystem::absolute(folder.path());
@@ -313,7 +314,8 @@ Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> obser
   command->add_option("scenario", options->scenario, "scenario YAML file")->required()->check(CLI::ExistingFile);
   command->add_option("--mode", options->mode, "lockstep | realtime | inprocess (default: the scenario's run.mode)")
       ->check(CLI::IsMember({"lockstep", "realtime", "inprocess"}));
-  command->add_option("--seed", options->seed, "the scenario seed (every random stream derives from it)");
+  command->add_option("--seed", options->seed, "the scenario seed (every random stream derives from it)")
+      ->check(seed_check());
   command->add_option("--set", options->sets, "override a scenario value by its dotted key (repeat)");
   command->add_option("--runs-dir", options->runs_dir, "where run folders are created")->capture_default_str();
   command->add_flag("!--no-report", options->report, "skip metrics and report");

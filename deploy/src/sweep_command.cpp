@@ -5,6 +5,7 @@
 // killed sweep without running anything twice. Every grid point is loaded and validated before
 // the first run starts, so a key that does not exist or a value out of range is exit 2.
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <thread>
 
@@ -13,6 +14,7 @@
 #include "shoal/ann_tuner/sweep.hpp"
 #include "shoal/common/run_folder.hpp"
 #include "shoal/common/scenario.hpp"
+#include "shoal/common/yaml_reader.hpp"
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/instances.hpp"
 
@@ -42,7 +44,7 @@ std::string default_id(const std::string& name) {
 
 int run_sweep(SweepCommandOptions& o) {
   std::vector<std::string> sets = o.sets;
-  if (o.duration_s) sets.push_back("run.duration_s=" + std::to_string(*o.duration_s));
+  if (o.duration_s) sets.push_back("run.duration_s=" + format_number(*o.duration_s));
   ann_tuner::SweepOptions sweep;
   try {
     for (const std::string& g : o.grids) sweep.grids.push_back(ann_tuner::parse_grid(g));
@@ -53,6 +55,12 @@ int run_sweep(SweepCommandOptions& o) {
     for (std::size_t j = 0; j < i; ++j) {
       if (sweep.grids[i].key == sweep.grids[j].key) throw UsageError("--grid " + sweep.grids[i].key + " given twice");
     }
+  }
+  // The seeds are first, first + 1, ...: the last must not wrap past 2^64 - 1.
+  const auto more_seeds = static_cast<std::uint64_t>(o.seeds - 1);
+  if (o.first_seed > std::numeric_limits<std::uint64_t>::max() - more_seeds) {
+    throw UsageError("--seed " + std::to_string(o.first_seed) + " with --seeds " + std::to_string(o.seeds) +
+                     ": the last seed would pass " + std::to_string(std::numeric_limits<std::uint64_t>::max()));
   }
   sweep.seeds = o.seeds;
   sweep.first_seed = o.first_seed;
@@ -68,6 +76,7 @@ int run_sweep(SweepCommandOptions& o) {
     name = load_scenario(o.scenario, overrides).name;
   }
 
+  require_folder("--sweeps-dir", o.sweeps_dir);
   sweep.dir = o.sweeps_dir / (o.id.empty() ? default_id(name) : o.id);
   sweep.simulation.shoal_binary = default_bin_dir() / "shoal";
   sweep.simulation.scenario = std::filesystem::absolute(o.scenario);
@@ -103,7 +112,7 @@ Subcommand add_sweep_command(CLI::App& app) {
                 "KEY=V1,V2,... one grid (repeat for a cross product; none: the seeds alone); list values: "
                 "'KEY=[a,b];[c,d]'");
   c->add_option("--seeds", o->seeds, "seeds per grid point")->capture_default_str()->check(CLI::Range(1, 100000));
-  c->add_option("--seed", o->first_seed, "the first seed (then +1, +2, ...)")->capture_default_str();
+  c->add_option("--seed", o->first_seed, "the first seed (then +1, +2, ...)")->capture_default_str()->check(seed_check());
   c->add_option("--id", o->id, "the sweep's folder name under --sweeps-dir (an existing one is resumed)");
   c->add_option("--sweeps-dir", o->sweeps_dir, "where sweep folders are created")->capture_default_str();
   c->add_option("--mode", o->mode, "inprocess | lockstep (each lockstep run in its own DDS domain)")

@@ -105,7 +105,7 @@ Subcommand add_tune_command(CLI::App& app) {
   c->add_option("--engine", o->engine, "local (child processes here) | slurm (sbatch job arrays; --jobs is their limit)")
       ->capture_default_str()
       ->check(CLI::IsMember({"local", "slurm"}));
-  c->add_option("--seed", o->seed, "the runs' scenario seed; also seeds the design and the training")->capture_default_str();
+  c->add_option("--seed", o->seed, "the runs' scenario seed; also seeds the design and the training")->capture_default_str()->check(seed_check());
   c->add_option("--set", o->sets, "override a scenario value for every run (repeat)");
   c->add_option("--duration", o->duration_s, "[s] simulated time of every run (run.duration_s)")->check(CLI::PositiveNumber);
   c->add_option("--design-size", t.design_size, "training vectors (maximin Latin hypercube)")->capture_default_str()->check(CLI::Range(4, 100000));

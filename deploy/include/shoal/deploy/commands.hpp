@@ -61,6 +61,15 @@ struct Subcommand {
 // option, a bad value, a bad manifest or a UsageError; 1 for any other error.
 int run_cli(CLI::App& app, const std::vector<Subcommand>& subcommands, int argc, char** argv);
 
+// The check of every --seed option: a decimal integer from 0 to 2^64 - 1, else a CLI11
+// ValidationError naming the value (CLI11's own conversion wraps -1 to 2^64 - 1 and saturates
+// a 23-digit number).
+CLI::Validator seed_check();
+
+// Makes the folder an option names (--runs-dir, --sweeps-dir, ...) when it is missing; a file
+// there, or a folder that cannot be made, is a UsageError naming the option and the path.
+void require_folder(const std::string& option, const std::filesystem::path& folder);
+
 // --- options shared by the commands that expand a manifest (up, compose) ----------------------
 
 struct ManifestOptions {
