@@ -18,7 +18,7 @@ target_include_directories(shoal_ann_tuner_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_include_directories(shoal_ann_tuner_lib SYSTEM PRIVATE ${SHOAL_DOUBLEFANN_INCLUDE_DIR})
 target_link_libraries(shoal_ann_tuner_lib
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE ${SHOAL_DOUBLEFANN_LIBRARY} NLopt::nlopt_cxx)
+  PRIVATE ${SHOAL_DOUBLEFANN_LIBRARY} NLopt::nlopt_cxx shoal_common)  # common: run_python_script
 # Where the plot script lives, for the pipeline's report (overridable by $SHOAL_SOURCE_DIR).
 target_compile_definitions(shoal_ann_tuner_lib PRIVATE SHOAL_ANN_TUNER_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

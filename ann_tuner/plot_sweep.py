@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """Plots of a sweep (`shoal sweep`, issue 14): each chosen metric's mean against the first grid
 key, one line per value of the second (the other keys, if any, joined into the label), with the
 95 % interval of the mean as a band. Reads SWEEP_DIR/sweep.json and summary.csv, writes

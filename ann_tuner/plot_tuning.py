@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """The plots of a tuning folder (`shoal tune`, issue 12), from its summary.json, model.json and
 predictions.csv; matplotlib (Debian python3-matplotlib), Agg, PNG at 150 dpi.
 

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """Plot what a scenario's potential field does to one vehicle: the force of the swarm and
 obstacle terms (eqs. 3 and 9) on a horizontal plane at the object's depth, computed point by
 point by `shoal-vehicle eval-potentials`, so the picture is the agent's own arithmetic.

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "shoal/ann_tuner/input_error.hpp"
+#include "shoal/common/python_script.hpp"
 
 namespace shoal::ann_tuner {
 namespace {
@@ -103,24 +104,7 @@ bool run_plot_script(const std::string& script, const std::vector<std::string>& 
   const char* source = std::getenv("SHOAL_SOURCE_DIR");
   const std::filesystem::path path = source && *source ? std::filesystem::path(source) / "ann_tuner" / script
                                                        : std::filesystem::path(SHOAL_ANN_TUNER_SOURCE_DIR) / script;
-  std::vector<std::string> all{"python3", path.string()};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::cout.flush();
-  std::cerr.flush();
-  const pid_t child = ::fork();
-  if (child == 0) {
-    ::execv("/usr/bin/python3", argv.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  if (child > 0) {
-    while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
-    }
-  }
-  return child > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  return run_python_script(path, args) == 0;
 }
 
 std::vector<std::string> SimulationCommand::argv(const RunRequest& request,

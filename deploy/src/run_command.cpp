@@ -3,7 +3,6 @@
 // teardown, the manifest completed, metrics and the report. `shoal report RUN_DIR` rebuilds
 // metrics, report and plots from the records; `shoal demo` is `shoal run` of the paper
 // scenario.
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +20,7 @@
 
 #include "shoal/common/acoustic/nodes.hpp"
 #include "shoal/common/domain_allocator.hpp"
+#include "shoal/common/python_script.hpp"
 #include "shoal/common/run_folder.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/deploy/commands.hpp"
@@ -126,29 +126,12 @@ int run_report_tool(const std::filesystem::path& source_dir, const std::filesyst
     std::cerr << "shoal: no report tool at " << script.string() << std::endl;
     return 1;
   }
-  std::cout.flush();
-  std::cerr.flush();
-  const pid_t parent = ::getpid();
-  const pid_t child = ::fork();
-  if (child < 0) throw std::runtime_error("fork failed");
-  if (child == 0) {
-    // The report dies with its `shoal run`: a campaign that kills its runs leaves no report
-    // behind (integration.tune_campaign saw one outlive a SIGKILLed tuning).
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(127);  // the parent died before prctl
-    if (plots) {
-      ::execl("/usr/bin/python3", "python3", script.c_str(), run_dir.c_str(), static_cast<char*>(nullptr));
-    } else {
-      ::execl("/usr/bin/python3", "python3", script.c_str(), "--no-plots", run_dir.c_str(), static_cast<char*>(nullptr));
-    }
-    std::perror("shoal: exec /usr/bin/python3");
-    ::_exit(127);
-  }
-  int status = 0;
-  while (::waitpid(child, &status, 0) < 0) {
-    if (errno != EINTR) return 1;
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  // It dies with its `shoal run`: a campaign that kills its runs leaves no report behind
+  // (integration.tune_campaign saw one outlive a SIGKILLed tuning).
+  std::vector<std::string> args;
+  if (!plots) args.emplace_back("--no-plots");
+  args.push_back(run_dir.string());
+  return run_python_script(script, args);
 }
 
 // The deployment manifest of one mission: the channel, the ROSV, one agent per vehicle, and

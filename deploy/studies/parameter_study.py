@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """One parameter at a time over Table 3 (issue 11, "What it must show").
 
 For each control mode: eq. 24 (the scenario's potentials) over the baseline seeds, then each of

@@ -47,8 +47,8 @@ RunResult collect_run(const RunRequest& request, const std::filesystem::path& ru
 // The run folder `shoal run` created under run_parent (the one with a manifest.json).
 std::optional<std::filesystem::path> find_run_folder(const std::filesystem::path& run_parent);
 
-// Runs one of the tuner's plot scripts (ann_tuner/<script>, python3 with Debian's matplotlib;
-// under $SHOAL_SOURCE_DIR when set) on args; returns whether it exited 0.
+// Runs one of the tuner's plot scripts (ann_tuner/<script>, under $SHOAL_SOURCE_DIR when set)
+// on args through run_python_script (Debian's python3, isolated); returns whether it exited 0.
 bool run_plot_script(const std::string& script, const std::vector<std::string>& args);
 
 // Deletes a run folder's CSV records, keeping scenario, manifest, metrics, report and logs.
