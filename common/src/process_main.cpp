@@ -4,12 +4,29 @@
 
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <iostream>
 
 #include "shoal/common/logging.hpp"
 #include "shoal/common/yaml_reader.hpp"
 
 namespace shoal {
+namespace {
+
+// The process's own peak RSS, VmHWM of /proc/self/status: the figure the launcher cannot have,
+// since wait4's ru_maxrss of a child is floored at the launcher's own peak (launcher_state.hpp).
+void log_own_peak_rss() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) {
+      spdlog::info("peak RSS (VmHWM, this process's own): {}", line.substr(line.find_first_not_of(" \t", 6)));
+      return;
+    }
+  }
+}
+
+}  // namespace
 
 int process_main(int argc, const char* const* argv, const ProcessMainSpec& spec,
                  const std::function<int(const ProcessContext&)>& run) {
@@ -52,12 +69,14 @@ int process_main(int argc, const char* const* argv, const ProcessMainSpec& spec,
   }
 
   init_logging(context.process.name, context.process.run_dir);
+  int code = kExitRuntimeFailure;
   try {
-    return run(context);
+    code = run(context);
   } catch (const std::exception& error) {
     spdlog::error("{}", error.what());
-    return kExitRuntimeFailure;
   }
+  log_own_peak_rss();
+  return code;
 }
 
 }  // namespace shoal

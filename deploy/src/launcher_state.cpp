@@ -47,6 +47,7 @@ json to_json(const InstanceRecord& record) {
           {"started_at", optional_json(record.started_at)},
           {"ended_at", optional_json(record.ended_at)},
           {"max_rss_kb", optional_json(record.max_rss_kb)},
+          {"max_rss_exact", record.max_rss_exact},
           {"log", record.log.string()},
           {"command", record.command}};
 }
@@ -74,6 +75,7 @@ InstanceRecord record_from(const json& object) {
   record.started_at = optional_from<double>(object, "started_at");
   record.ended_at = optional_from<double>(object, "ended_at");
   record.max_rss_kb = optional_from<long>(object, "max_rss_kb");
+  record.max_rss_exact = object.value("max_rss_exact", false);
   record.log = object.value("log", std::string());
   record.command = object.value("command", std::vector<std::string>{});
   return record;

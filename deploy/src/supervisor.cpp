@@ -391,7 +391,13 @@ struct Supervisor::Impl {
       record.exit_code = exit.exit_code;
     }
     record.ended_at = unix_time_now();
-    if (usage) record.max_rss_kb = std::max(record.max_rss_kb.value_or(0L), usage->ru_maxrss);  // Linux: kB
+    if (usage) {
+      record.max_rss_kb = std::max(record.max_rss_kb.value_or(0L), usage->ru_maxrss);  // Linux: kB
+      // exec keeps the spawning process's high-water mark in the child's ru_maxrss: only a figure
+      // above our own peak is surely the child's own (launcher_state.hpp).
+      rusage self{};
+      record.max_rss_exact = ::getrusage(RUSAGE_SELF, &self) == 0 && *record.max_rss_kb > self.ru_maxrss;
+    }
     runtime.last_end = record.status;
     runtime.last_end_text = failed_to_start ? "could not be started" : exit.describe();
 

@@ -3,7 +3,10 @@
 // is the scenario's unless --watchdog-s; a failing run gives exit 1.
 #include "shoal/common/process_main.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <stdexcept>
 #include <string>
@@ -58,6 +61,42 @@ TEST_F(ProcessMainTest, RunsWithTheScenarioItsOverridesAndItsWatchdog) {
   EXPECT_EQ(out.context.process.watchdog_s, 12.0);  // the scenario's
   EXPECT_EQ(main_of(good({"--watchdog-s", "5"})).context.process.watchdog_s, 5.0);
   EXPECT_TRUE(std::filesystem::exists(dir_.path() / "logs" / "test.log"));
+}
+
+// Under the launcher a process's stderr is its log file (supervisor.cpp, spawn); each line must
+// be there once, not once from stderr and once more from a file sink.
+TEST_F(ProcessMainTest, EachLogLineIsInTheLogOnce) {
+  const std::filesystem::path log = dir_.path() / "logs" / "test.log";
+  const auto count_in_log = [&log](const std::string& needle) {
+    const std::string text = test::read_file(log);
+    std::size_t count = 0;
+    for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++count;
+    return count;
+  };
+  const auto log_a_line = [](const ProcessContext&) {
+    spdlog::info("a line of the log");
+    return 0;
+  };
+
+  // Alone (stderr elsewhere): the file sink writes the log.
+  EXPECT_EQ(main_of(good(), {}, log_a_line).code, 0);
+  spdlog::default_logger()->flush();
+  EXPECT_EQ(count_in_log("a line of the log"), 1u);
+  EXPECT_EQ(count_in_log("peak RSS (VmHWM, this process's own)"), 1u);
+
+  // As the launcher starts it: stderr appended to the same file.
+  std::filesystem::remove(log);
+  const int saved = ::dup(STDERR_FILENO);
+  const int file = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  ASSERT_GE(file, 0);
+  ::dup2(file, STDERR_FILENO);
+  ::close(file);
+  const int code = main_of(good(), {}, log_a_line).code;
+  spdlog::default_logger()->flush();
+  ::dup2(saved, STDERR_FILENO);
+  ::close(saved);
+  EXPECT_EQ(code, 0);
+  EXPECT_EQ(count_in_log("a line of the log"), 1u);
 }
 
 TEST_F(ProcessMainTest, BadOptionsOrScenarioExitTwoBeforeAnythingRuns) {

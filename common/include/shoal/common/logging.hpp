@@ -1,6 +1,7 @@
 #pragma once
 // Logging (spdlog): the console (stderr) plus, when a run folder is given, one file per
-// process in it: <run_dir>/logs/<process>.log. Levels: SHOAL_LOG_LEVEL (trace, debug, info,
+// process in it: <run_dir>/logs/<process>.log, unless stderr already is that file (the launcher
+// sends a child's stderr there), so that each line is in the log once. Levels: SHOAL_LOG_LEVEL (trace, debug, info,
 // warn, error) overrides the default of info.
 #include <filesystem>
 #include <optional>

@@ -19,6 +19,7 @@
 //         "exit_code": null, "signal": null, "restarts": 0,
 //         "started_at": 1718000000.5, "ended_at": null,
 //         "max_rss_kb": null,         // peak RSS [kB] (wait4's ru_maxrss), see below
+//         "max_rss_exact": false,     // max_rss_kb is the instance's own peak, not a bound
 //         "log": "/abs/.shoal/logs/follower-3.log",
 //         "command": ["/abs/bin/shoal-vehicle", "--id", "3"] } ] }
 //
@@ -26,8 +27,11 @@
 // ru_maxrss over its starts. Linux carries the spawning process's high-water mark across
 // posix_spawn's exec into the child's ru_maxrss, so the figure is max(the instance's own peak,
 // the supervisor's peak when it started it): a value at or below supervisor.max_rss_kb is only
-// an upper bound of the instance's own peak. Both fields were added within version 1; a file
-// without them reads as null (instances) and 0 (supervisor).
+// an upper bound of the instance's own peak, and max_rss_exact says which it is (true when the
+// figure was above the supervisor's own peak as it reaped the start: then the floor cannot be
+// what it shows). An instance's own peak when it is smaller than the launcher's is in its log,
+// the line "peak RSS" it writes as it ends (process_main, VmHWM). The fields were added within
+// version 1; a file without them reads as null and false (instances) and 0 (supervisor).
 #include <sys/types.h>
 
 #include <cstdint>
@@ -58,6 +62,9 @@ struct InstanceRecord {
   std::optional<double> ended_at;    // Unix time [s] of the latest end
   // [kB] the largest ru_maxrss (wait4) of its reaped starts; unset until one was reaped
   std::optional<long> max_rss_kb;
+  // max_rss_kb is above the supervisor's own peak when it was reaped, so it is the instance's
+  // own peak; false: only an upper bound of it (see above)
+  bool max_rss_exact = false;
   std::filesystem::path log;
   std::vector<std::string> command;
 };
