@@ -102,6 +102,14 @@ if(TARGET shoal)
   # The same sweep through a single-node Slurm started by the test (munged, slurmctld, slurmd).
   shoal_integration_test(slurm_sweep 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep.sh ${mission_args})
 endif()
+# Bad input (issue 15): every kind in docs/reliability.md ("Bad input") refused with exit 2, the
+# file or option and key named, the message bounded; nothing starts (validate, or a run refused
+# before its folder exists).
+shoal_integration_test(bad_input 120 bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh ${mission_args})
+# The report under a hostile Python environment (a fake python3 first in PATH, PYTHONHOME and
+# PYTHONPATH elsewhere) and a closed stderr pipe: it still succeeds, the launcher survives; without
+# the run's scenario.yaml `shoal report` refuses with exit 2.
+shoal_integration_test(report_isolation 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/report_isolation.sh ${mission_args})
 # docs/topics.md against `shoal topics` on a lockstep and a realtime mission; the C example
 # subscriber reads the monitoring publication, and a stopped one does not hold lockstep back.
 shoal_integration_test(topics_doc 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/topics_doc.sh ${mission_args})
