@@ -3,7 +3,6 @@
 // teardown, the manifest completed, metrics and the report. `shoal report RUN_DIR` rebuilds
 // metrics, report and plots from the records; `shoal demo` is `shoal run` of the paper
 // scenario.
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +20,7 @@
 
 #include "shoal/common/acoustic/nodes.hpp"
 #include "shoal/common/domain_allocator.hpp"
+#include "shoal/common/python_script.hpp"
 #include "shoal/common/run_folder.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/deploy/commands.hpp"
@@ -126,29 +126,12 @@ int run_report_tool(const std::filesystem::path& source_dir, const std::filesyst
     std::cerr << "shoal: no report tool at " << script.string() << std::endl;
     return 1;
   }
-  std::cout.flush();
-  std::cerr.flush();
-  const pid_t parent = ::getpid();
-  const pid_t child = ::fork();
-  if (child < 0) throw std::runtime_error("fork failed");
-  if (child == 0) {
-    // The report dies with its `shoal run`: a campaign that kills its runs leaves no report
-    // behind (integration.tune_campaign saw one outlive a SIGKILLed tuning).
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(127);  // the parent died before prctl
-    if (plots) {
-      ::execl("/usr/bin/python3", "python3", script.c_str(), run_dir.c_str(), static_cast<char*>(nullptr));
-    } else {
-      ::execl("/usr/bin/python3", "python3", script.c_str(), "--no-plots", run_dir.c_str(), static_cast<char*>(nullptr));
-    }
-    std::perror("shoal: exec /usr/bin/python3");
-    ::_exit(127);
-  }
-  int status = 0;
-  while (::waitpid(child, &status, 0) < 0) {
-    if (errno != EINTR) return 1;
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  // It dies with its `shoal run`: a campaign that kills its runs leaves no report behind
+  // (integration.tune_campaign saw one outlive a SIGKILLed tuning).
+  std::vector<std::string> args;
+  if (!plots) args.emplace_back("--no-plots");
+  args.push_back(run_dir.string());
+  return run_python_script(script, args);
 }
 
 // The deployment manifest of one mission: the channel, the ROSV, one agent per vehicle, and
@@ -193,6 +176,7 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
   if (!options.mode.empty()) overrides.push_back("run.mode=" + options.mode);
   if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));
   const Scenario scenario = load_scenario(options.scenario, overrides);  // ConfigError → exit 2
+  require_folder("--runs-dir", options.runs_dir);
 
   RunFolder folder = RunFolder::create(options.runs_dir, scenario.name, scenario.seed, options.argv);
   const std::filesystem::path run_dir = std::filesystem::absolute(folder.path());
@@ -313,7 +297,8 @@ Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> obser
   command->add_option("scenario", options->scenario, "scenario YAML file")->required()->check(CLI::ExistingFile);
   command->add_option("--mode", options->mode, "lockstep | realtime | inprocess (default: the scenario's run.mode)")
       ->check(CLI::IsMember({"lockstep", "realtime", "inprocess"}));
-  command->add_option("--seed", options->seed, "the scenario seed (every random stream derives from it)");
+  command->add_option("--seed", options->seed, "the scenario seed (every random stream derives from it)")
+      ->check(seed_check());
   command->add_option("--set", options->sets, "override a scenario value by its dotted key (repeat)");
   command->add_option("--runs-dir", options->runs_dir, "where run folders are created")->capture_default_str();
   command->add_flag("!--no-report", options->report, "skip metrics and report");
