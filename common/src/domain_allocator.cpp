@@ -43,6 +43,14 @@ DomainLease::~DomainLease() {
   if (fd_ >= 0) ::close(fd_);  // closing the descriptor releases the flock
 }
 
+void DomainLease::share_with_children(bool share) {
+  if (fd_ < 0) return;
+  const int flags = ::fcntl(fd_, F_GETFD);
+  if (flags < 0 || ::fcntl(fd_, F_SETFD, share ? flags & ~FD_CLOEXEC : flags | FD_CLOEXEC) != 0) {
+    throw std::runtime_error(std::string("cannot change the domain lock's descriptor flags: ") + std::strerror(errno));
+  }
+}
+
 std::filesystem::path default_domain_lock_dir() {
   if (const char* dir = std::getenv("SHOAL_DOMAIN_LOCK_DIR"); dir != nullptr && *dir != '\0') return dir;
   return std::filesystem::temp_directory_path() / "shoal-domains";

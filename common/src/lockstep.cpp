@@ -29,6 +29,7 @@ const char* to_string(DropReason reason) {
     case DropReason::kUnknownProducer: return "unknown_producer";
     case DropReason::kMalformed: return "malformed";
     case DropReason::kOutsideWindow: return "outside_window";
+    case DropReason::kOtherRun: return "other_run";
   }
   return "unknown";
 }

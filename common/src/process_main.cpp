@@ -1,6 +1,11 @@
 #include "shoal/common/process_main.hpp"
 
 #include <spdlog/spdlog.h>
+#include <sys/prctl.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdlib>
 
 #include <exception>
 #include <filesystem>
@@ -28,8 +33,24 @@ void log_own_peak_rss() {
 
 }  // namespace
 
+bool die_with_supervisor() {
+  const char* text = std::getenv(kSupervisorPidVariable);
+  if (text == nullptr || *text == '\0') return true;
+  char* end = nullptr;
+  const long supervisor = std::strtol(text, &end, 10);
+  if (end == text || *end != '\0' || supervisor <= 1) return true;
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  // The supervisor may have died between starting this process and the prctl above: then this
+  // process is already someone else's child, and no signal will come.
+  return ::getppid() == static_cast<pid_t>(supervisor);
+}
+
 int process_main(int argc, const char* const* argv, const ProcessMainSpec& spec,
                  const std::function<int(const ProcessContext&)>& run) {
+  if (!die_with_supervisor()) {
+    std::cerr << spec.program << ": the supervisor that started it has gone; not starting\n";
+    return kExitRuntimeFailure;
+  }
   CLI::App app{spec.program + ": " + spec.description};
   ProcessContext context;
   std::filesystem::path scenario_file;

@@ -22,6 +22,7 @@
 #include "shoal/common/scenario.hpp"
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/launcher_state.hpp"
+#include "shoal/deploy/process_table.hpp"
 
 namespace shoal::deploy {
 namespace {
@@ -171,6 +172,12 @@ shoal_msg_FaultCommand command_of(const FaultOptions& options, const Swarm& swar
     command.duration_s = *options.duration_s;
   }
   dds::set_string(command.origin, kOrigin);
+  // Only the swarm of this folder acts on it (lockstep_dds/admission.hpp, RunGuard).
+  std::error_code error;
+  const auto run = std::filesystem::weakly_canonical(std::filesystem::absolute(options.run_dir), error);
+  const std::string run_text = (error ? std::filesystem::absolute(options.run_dir) : run).string();
+  // A path beyond the field's 256 bytes could only be cut: then any run on the domain may take it.
+  if (run_text.size() < sizeof command.run) dds::set_string(command.run, run_text);
   const int n = swarm.vehicle_count;
   if (options.kind == "cut") {
     command.kind = shoal_msg_FAULT_CUT_LINK;
@@ -284,6 +291,30 @@ int domain_of_run_dir(const std::filesystem::path& run_dir) {
                    "or a lockstep or realtime `shoal run` folder?); give --domain N");
 }
 
+// A run that has ended hears no more faults, and its domain may by now be another run's:
+// refused (exit 2), unless the user names the domain (--domain) as well.
+void refuse_finished_run(const FaultOptions& options) {
+  if (options.domain_id) return;
+  const auto launcher = launcher_state_path(options.run_dir);
+  if (std::filesystem::exists(launcher)) {
+    const LauncherState state = read_launcher_state(launcher);
+    if (state.phase == "finished") {
+      throw UsageError("RUN_DIR " + options.run_dir.string() + ": that run has finished (launcher.json phase " +
+                       "finished); its domain " + std::to_string(state.domain_id) + " may be another run's now");
+    }
+    if (state.supervisor_pid > 0 && !same_process_alive(state.supervisor_pid, state.supervisor_start_ticks)) {
+      throw UsageError("RUN_DIR " + options.run_dir.string() + ": its launcher (pid " +
+                       std::to_string(state.supervisor_pid) + ") is gone, so the run has ended");
+    }
+  }
+  if (std::filesystem::exists(options.run_dir / "manifest.json")) {
+    const RunFolder folder = RunFolder::open(options.run_dir);
+    if (folder.manifest().value("finished", false)) {
+      throw UsageError("RUN_DIR " + options.run_dir.string() + ": that run has finished (manifest.json)");
+    }
+  }
+}
+
 int run_fault(const FaultOptions& options, std::ostream& out) {
   if (!(options.timeout_s > 0.0 && std::isfinite(options.timeout_s))) {
     throw UsageError("--timeout: must be > 0 s");
@@ -291,6 +322,7 @@ int run_fault(const FaultOptions& options, std::ostream& out) {
   if (!std::filesystem::is_directory(options.run_dir)) {
     throw UsageError("RUN_DIR " + options.run_dir.string() + ": not a directory");
   }
+  refuse_finished_run(options);
   const Swarm swarm = swarm_of(options);
   std::vector<std::uint16_t> group_of;
   shoal_msg_FaultCommand command = command_of(options, swarm, group_of);

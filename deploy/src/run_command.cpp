@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <chrono>
@@ -90,23 +91,32 @@ class ProgressPrinter {
   std::thread thread_;
 };
 
-// The scenario's death policies (run.on_vehicle_death, run.on_rosv_death): an agent that dies
-// before the run's end under end_run ends the run. The observer runs on the supervisor's
-// thread, so it only notes why and asks for the teardown with SIGTERM to this process, which
-// the supervisor handles like a user's Ctrl-C (request_stop is not reachable from here).
+// The death policies: an agent that dies before the run's end under end_run
+// (run.on_vehicle_death, run.on_rosv_death) ends the run, and so does physics or the channel
+// dying, always — the swarm has no clock without physics and no acoustic channel without comms,
+// so `continue` would only leave every process waiting for the watchdog (issue 15: 60 s). The
+// observer runs on the supervisor's thread, so it only notes why and asks for the teardown with
+// SIGTERM to this process, which the supervisor handles like a user's Ctrl-C (request_stop is
+// not reachable from here).
 class DeathPolicyObserver final : public ExitObserver {
  public:
   DeathPolicyObserver(const Scenario& scenario, std::shared_ptr<std::string> ended_by)
       : vehicle_(scenario.run.on_vehicle_death), rosv_(scenario.run.on_rosv_death), ended_by_(std::move(ended_by)) {}
   void on_exit(const InstanceExit& exit) override {
     if (exit.during_teardown || (exit.exit_code && *exit.exit_code == 0) || !ended_by_->empty()) return;
-    const bool rosv = exit.instance == "rosv";
-    const bool vehicle = vehicle_index(exit.instance).has_value();
-    if (!(rosv && rosv_ == DeathPolicy::kEndRun) && !(vehicle && vehicle_ == DeathPolicy::kEndRun)) return;
-    *ended_by_ = exit.instance + " " + exit.describe() + " (run." + (rosv ? "on_rosv_death" : "on_vehicle_death") +
-                 ": end_run)";
+    const std::string rule = policy_of(exit.instance);
+    if (rule.empty()) return;
+    *ended_by_ = exit.instance + " " + exit.describe() + " (" + rule + ")";
     std::cerr << "shoal: " << *ended_by_ << ": ending the run" << std::endl;
     ::kill(::getpid(), SIGTERM);
+  }
+
+  // The rule that ends the run when `instance` dies, or "" when the run goes on without it.
+  std::string policy_of(const std::string& instance) const {
+    if (instance == "physics" || instance == "comms") return "the swarm cannot run without " + instance;
+    if (instance == "rosv" && rosv_ == DeathPolicy::kEndRun) return "run.on_rosv_death: end_run";
+    if (vehicle_index(instance) && vehicle_ == DeathPolicy::kEndRun) return "run.on_vehicle_death: end_run";
+    return "";
   }
 
  private:
@@ -159,6 +169,22 @@ nlohmann::json read_json(const std::filesystem::path& file) {
   nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   return j.is_discarded() ? nlohmann::json() : j;
 }
+
+// The launcher's own faults.csv row when a death ended the run, after physics (the file's
+// writer) has gone: at the tick progress.json last said.
+void record_run_end(const std::filesystem::path& run_dir, const std::string& why) {
+  const nlohmann::json progress = read_json(run_dir / "progress.json");
+  const auto faults = run_dir / "faults.csv";
+  const bool fresh = !std::filesystem::exists(faults);
+  std::ofstream out(faults, std::ios::app);
+  if (fresh) out << "k,t,source,kind,subject,description\n";
+  std::string text = why;
+  std::replace(text.begin(), text.end(), '"', '\'');
+  out << progress.value("k", 0) << ',' << progress.value("t", 0.0) << ",launcher,run_ended,"
+      << why.substr(0, why.find(' ')) << ",\"" << text << "\"\n";
+  if (!out) std::cerr << "shoal: cannot append to " << faults.string() << std::endl;
+}
+
 
 struct RunCommandOptions {
   std::filesystem::path scenario;
@@ -226,7 +252,10 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     with_policy.push_back([&scenario, ended_by](const UpSession&) -> std::unique_ptr<ExitObserver> {
       return std::make_unique<DeathPolicyObserver>(scenario, ended_by);
     });
+    // Every child holds the domain's lock too: it stays taken until the last of them has gone.
+    lease.share_with_children(true);
     const int up_code = run_up(up, with_policy);
+    lease.share_with_children(false);
     process_faults.stop();
     printer.stop();
     const LauncherState state = read_launcher_state(launcher_state_path(run_dir));
@@ -244,6 +273,7 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     if (!ended_by->empty()) {
       folder.manifest()["ended_by"] = *ended_by;
       completed = false;
+      record_run_end(run_dir, *ended_by);
     }
     if (!completed) std::cerr << "shoal: physics did not reach the last tick; see " << (run_dir / "logs").string() << std::endl;
   }

@@ -22,6 +22,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "shoal/common/process_main.hpp"
 #include "shoal/deploy/process_table.hpp"
 
 extern char** environ;
@@ -120,6 +121,8 @@ std::vector<std::string> spawn_environment(const Instance& instance) {
     result.push_back(text);
   }
   for (const auto& [name, value] : instance.env) result.push_back(name + "=" + value);
+  // Who the child must not outlive (process_main: a parent-death signal and a check).
+  result.push_back(std::string(kSupervisorPidVariable) + "=" + std::to_string(::getpid()));
   return result;
 }
 

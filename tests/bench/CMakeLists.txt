@@ -64,3 +64,12 @@ if(TARGET shoal)
   set_tests_properties(bench.sweep PROPERTIES LABELS bench TIMEOUT 300 RUN_SERIAL TRUE
     ENVIRONMENT "CYCLONEDDS_URI=file://${SHOAL_DDS_CONFIG}")
 endif()
+
+# The supervisor's exit detection (issue 15: a SIGKILLed child seen within 300 ms): 20 trials,
+# p50 and p99 printed for docs/reliability.md.
+if(TARGET shoal_deploy_lib)
+  add_executable(exit_detection_bench exit_detection_bench.cpp)
+  target_link_libraries(exit_detection_bench PRIVATE shoal_deploy_lib shoal_test_support)
+  add_test(NAME bench.exit_detection COMMAND exit_detection_bench)
+  set_tests_properties(bench.exit_detection PROPERTIES LABELS bench TIMEOUT 120)
+endif()

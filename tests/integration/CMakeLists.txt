@@ -88,6 +88,8 @@ shoal_integration_test(mission_process_faults 300 bash ${CMAKE_CURRENT_SOURCE_DI
 # paper.yaml whole: success with |l - l_opt| <= 0.5 m; no_avoidance.yaml (k_O = 0) collides.
 shoal_integration_test(mission_forgery 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_forgery.sh ${mission_args})
 
+shoal_integration_test(mission_ending 240 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_ending.sh ${mission_args})
+
 shoal_integration_test(mission_paper 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_paper.sh ${mission_args})
 # 20 s of paper.yaml in realtime at 1x: last tick reached, jitter and delivery error reported.
 shoal_integration_test(realtime_mission 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/realtime_mission.sh ${mission_args})

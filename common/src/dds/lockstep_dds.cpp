@@ -218,6 +218,37 @@ std::string describe_participant(const Roster& roster, const std::optional<dds::
   return hex;
 }
 
+namespace {
+
+std::string canonical_text(const std::filesystem::path& path) {
+  std::error_code error;
+  const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, error);
+  return (error ? path : canonical).lexically_normal().string();
+}
+
+}  // namespace
+
+RunGuard::RunGuard(const std::filesystem::path& run_dir, DropLedger& ledger)
+    : run_(run_dir.empty() ? std::string() : canonical_text(run_dir)), ledger_(ledger) {}
+
+bool RunGuard::admit(const shoal_msg_FaultCommand& command, dds_instance_handle_t) {
+  if (std::memchr(command.run, '\0', sizeof command.run) == nullptr) {
+    file_drop(ledger_, Drop{.topic = dds::TopicTraits<shoal_msg_FaultCommand>::name,
+                            .producer = shoal_msg_NO_PRODUCER,
+                            .k = 0,
+                            .reason = DropReason::kMalformed,
+                            .detail = "run is not terminated"});
+    return false;
+  }
+  if (command.run[0] == '\0' || run_.empty() || canonical_text(command.run) == run_) return true;
+  file_drop(ledger_, Drop{.topic = dds::TopicTraits<shoal_msg_FaultCommand>::name,
+                          .producer = shoal_msg_NO_PRODUCER,
+                          .k = 0,
+                          .reason = DropReason::kOtherRun,
+                          .detail = "fault " + std::to_string(command.fault_id) + " is for " + command.run + ", not " + run_});
+  return false;
+}
+
 void file_drop(DropLedger& ledger, const Drop& drop) {
   const DropLedger::Firsts firsts = ledger.add(drop);
   if (firsts.of_topic_producer_reason) {

@@ -216,7 +216,8 @@ struct ChannelLinks {
 
 // Step 0's end: every process the channel hears bound to its participant, and only the bound
 // one heard for each sample (lockstep_dds/admission.hpp).
-void guard_readers(ChannelLinks& links, std::uint32_t node_count, std::chrono::nanoseconds watchdog) {
+void guard_readers(ChannelLinks& links, std::uint32_t node_count, const std::filesystem::path& run_dir,
+                   std::chrono::nanoseconds watchdog) {
   links.roster.wait_for_roles({"physics"}, watchdog);
   links.roster.wait_for_producers(lockstep::producer_ids(0, static_cast<lockstep::ProducerId>(node_count - 1)),
                                   watchdog);
@@ -224,6 +225,7 @@ void guard_readers(ChannelLinks& links, std::uint32_t node_count, std::chrono::n
   lockstep::guard(links.truths, links.roster, links.ledger);
   if (links.outputs) lockstep::guard(*links.outputs, links.roster, links.ledger);
   if (links.transmissions) lockstep::guard(*links.transmissions, links.roster, links.ledger);
+  lockstep::guard_commands(links.commands, run_dir, links.ledger);
 }
 
 // The first dropped sample of each reason since the last call, as a FaultEvent for faults.csv.
@@ -260,7 +262,7 @@ class LockstepPort final : public lockstep::Port<ChannelInputs, ChannelOutputs> 
       : links_(links),
         node_count_(node_count),
         truths_(links.participant, links.truths, nullptr,
-                {.what = "GroundTruth", .watchdog = watchdog, .ledger = &links.ledger}),
+                {.what = "GroundTruth", .watchdog = watchdog, .ledger = &links.ledger, .source = "physics"}),
         // No exit monitor: GroundTruth{k} names only agents whose AgentOutput{k−1} physics has,
         // and each wrote its ModemTransmission{k−1} before that.
         transmissions_(links.participant, *links.transmissions, nullptr,
@@ -580,7 +582,7 @@ int run_channel_process(const Scenario& scenario, const ProcessOptions& options)
   if (links.transmissions) gate.expect(*links.transmissions, node_count);
   for (const auto& [node, writer] : links.deliveries_writers.writers()) gate.expect(writer, 1);
   gate.announce_ready(watchdog);
-  guard_readers(links, node_count, watchdog);
+  guard_readers(links, node_count, options.run_dir, watchdog);
   spdlog::info("start gate passed: {} nodes on the {} channel; {}", node_count, to_string(scenario.comms.profile),
                to_string(scenario.run.mode));
 

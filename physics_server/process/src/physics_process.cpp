@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <span>
 #include <sstream>
@@ -117,6 +118,7 @@ void pass_start_gate(PhysicsLinks& links, const Scenario& scenario, const Physic
   links.roster.wait_for_processes(names, options.watchdog);
   lockstep::guard(links.outputs, links.roster, links.ledger);
   lockstep::guard(links.events, links.roster, links.ledger);
+  lockstep::guard_commands(links.commands, options.run_dir, links.ledger);
 }
 
 // The first dropped sample of each reason since the last call, as faults.csv rows.
@@ -251,6 +253,37 @@ AgentExit leave(LiveSet& live, const PhysicsLinks& links, ProducerId dead, TickI
   return {.id = dead, .reason = links.exits.describe(dead) + " exited at tick " + std::to_string(k)};
 }
 
+// Lockstep stalls, in wall time (docs/records.md, stalls.csv): a tick whose AgentOutputs took
+// longer than the barrier's stall period names who was still missing then, and how long the
+// whole wait took. Not one of the deterministic records: it depends on the machine, never on
+// what is simulated (a stalled agent is waited for, as DESIGN.md says).
+class StallLog {
+ public:
+  explicit StallLog(const std::filesystem::path& run_dir) : path_(run_dir.empty() ? run_dir : run_dir / "stalls.csv") {}
+
+  void add(TickIndex k, double t_s, const std::vector<ProducerId>& stalled, std::chrono::nanoseconds waited) {
+    if (stalled.empty()) return;
+    const double waited_s = std::chrono::duration<double>(waited).count();
+    for (ProducerId id : stalled) {
+      spdlog::warn("tick {}: waited {:.3f} s of wall time for {}'s AgentOutput", k, waited_s,
+                   comms::node_name(static_cast<comms::NodeId>(id)));
+    }
+    if (path_.empty()) return;
+    if (!out_.is_open()) {
+      out_.open(path_, std::ios::trunc);
+      out_ << "k,t,subject,waited_s\n";
+    }
+    for (ProducerId id : stalled) {
+      out_ << k << ',' << t_s << ',' << comms::node_name(static_cast<comms::NodeId>(id)) << ',' << waited_s << '\n';
+    }
+    out_.flush();
+  }
+
+ private:
+  std::filesystem::path path_;
+  std::ofstream out_;
+};
+
 // What both modes' ports share: the live set, physics' last step, the publisher; step k's
 // inputs are what came of tick k − 1 (nothing at k = 0).
 class PhysicsPort : public lockstep::Port<PhysicsInputs, PhysicsOutputs> {
@@ -290,6 +323,7 @@ class LockstepPort final : public PhysicsPort {
       : PhysicsPort(links, std::move(live), last_step),
         options_(options),
         tick_s_(tick_s),
+        stalls_(options.run_dir),
         barrier_(links.participant, links.outputs, &links.exits,
                  {.what = "AgentOutput", .watchdog = options.watchdog, .ledger = &links.ledger}) {}
 
@@ -308,6 +342,7 @@ class LockstepPort final : public PhysicsPort {
  private:
   void collect(TickIndex k, PhysicsInputs& inputs) override {
     auto result = barrier_.wait(k, live_);
+    stalls_.add(k, static_cast<double>(k) * tick_s_, result.stalled, result.waited);
     // The agents whose AgentOutput{k} carried frames, for GroundTruth{k + 1}.
     transmitted_.clear();
     inputs.outputs.reserve(result.samples.size());
@@ -322,6 +357,7 @@ class LockstepPort final : public PhysicsPort {
 
   const PhysicsProcessOptions& options_;
   const double tick_s_;
+  StallLog stalls_;
   lockstep::Barrier<shoal_msg_AgentOutput> barrier_;
   std::vector<ProducerId> transmitted_;
 };

@@ -2,7 +2,8 @@
 // One DDS domain id per run (DESIGN.md, "DDS rules"): ids 1 to 232 (Cyclone's port mapping
 // ends at 232), a lock file each, so concurrent runs, sweeps and tests never hear each other.
 // The lock is an flock on an O_CLOEXEC descriptor: it is released when the lease is destroyed
-// or the process dies, however it dies.
+// or the process dies, however it dies — and, once shared with children, only when the last of
+// them has gone too (an flock belongs to the open file, which every inherited copy holds).
 #include <cstdint>
 #include <filesystem>
 
@@ -19,6 +20,10 @@ class DomainLease {
   DomainLease& operator=(const DomainLease&) = delete;
   ~DomainLease();
   uint32_t id() const { return id_; }
+  // While on, every process this one starts inherits the lock's descriptor, so the domain stays
+  // taken until the last of them has exited, even when this process dies first (issue 15: a
+  // launcher killed with SIGKILL left its swarm running on a domain the next run could take).
+  void share_with_children(bool share);
 
  private:
   friend DomainLease allocate_domain(const std::filesystem::path&);

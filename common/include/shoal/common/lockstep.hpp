@@ -121,6 +121,7 @@ enum class DropReason {
   kUnknownProducer,  // a producer id (or role) no process in the run has
   kMalformed,        // a non-finite value, or a sequence beyond its bound
   kOutsideWindow,    // a tick beyond the one the barrier can next hand over
+  kOtherRun,         // a FaultCommand for another run's folder (FaultCommand.run)
 };
 const char* to_string(DropReason reason);
 

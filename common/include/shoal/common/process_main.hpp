@@ -42,7 +42,17 @@ struct ProcessContext {
   Scenario scenario;       // loaded with the --set overrides
 };
 
-// Parses, loads and validates (exit 2 on any refusal), starts logging, then returns `run`'s
+// The environment variable with the pid of the supervisor that started this process (set by
+// deploy/supervisor.cpp for every child it starts).
+inline constexpr const char* kSupervisorPidVariable = "SHOAL_SUPERVISOR_PID";
+
+// A process started by a supervisor dies with it: SIGTERM when the supervisor dies (a parent-
+// death signal), and an exit at once when it is already gone (it died before the signal was
+// asked for). Nothing without kSupervisorPidVariable. Returns false when the supervisor is gone.
+bool die_with_supervisor();
+
+// Dies with its supervisor (die_with_supervisor), parses, loads and validates (exit 2 on any
+// refusal), starts logging, then returns `run`'s
 // exit code; an exception out of `run` is logged and gives kExitRuntimeFailure.
 int process_main(int argc, const char* const* argv, const ProcessMainSpec& spec,
                  const std::function<int(const ProcessContext&)>& run);

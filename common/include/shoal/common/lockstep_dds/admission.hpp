@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -158,6 +159,23 @@ class WriterGuard final : public dds::SampleFilter<T> {
   DropLedger& ledger_;
   std::map<dds_instance_handle_t, dds::Guid> participants_;
 };
+
+// FaultCommands name the run folder they are for (FaultCommand.run): one for another folder —
+// `shoal fault` aimed at a finished run whose domain a new run has since taken — is dropped.
+class RunGuard final : public dds::SampleFilter<shoal_msg_FaultCommand> {
+ public:
+  RunGuard(const std::filesystem::path& run_dir, DropLedger& ledger);
+  bool admit(const shoal_msg_FaultCommand& command, dds_instance_handle_t writer) override;
+
+ private:
+  std::string run_;  // canonical
+  DropLedger& ledger_;
+};
+
+inline void guard_commands(dds::Reader<shoal_msg_FaultCommand>& reader, const std::filesystem::path& run_dir,
+                           DropLedger& ledger) {
+  reader.filter_with(std::make_shared<RunGuard>(run_dir, ledger));
+}
 
 // Installs a WriterGuard on reader (after the gate has bound the processes it hears).
 template <class T>

@@ -59,8 +59,11 @@ class AgentLockstepPort final : public AgentPort<Sensor, Inputs> {
       : AgentPort<Sensor, Inputs>(links, std::move(who), read),
         self_{this->who_.self},
         sensor_from_{this->who_.sensor_from},
-        sensors_(links.participant, links.sensors, nullptr, {.what = dds::TopicTraits<Sensor>::name, .watchdog = watchdog, .ledger = &links.ledger}),
-        deliveries_(links.participant, links.deliveries, nullptr, {.what = "ModemDeliveries", .watchdog = watchdog, .ledger = &links.ledger}) {}
+        sensors_(links.participant, links.sensors, nullptr,
+                 {.what = dds::TopicTraits<Sensor>::name, .watchdog = watchdog, .ledger = &links.ledger,
+                  .source = "physics"}),
+        deliveries_(links.participant, links.deliveries, nullptr,
+                    {.what = "ModemDeliveries", .watchdog = watchdog, .ledger = &links.ledger, .source = "comms"}) {}
 
   std::optional<Received<Inputs>> receive(TickIndex k) override {
     Received<Inputs> received;

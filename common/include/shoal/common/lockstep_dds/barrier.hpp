@@ -113,6 +113,9 @@ struct BarrierOptions {
   // more than one tick ahead of a barrier that waits for it (it needs that barrier's owner's
   // next samples first), so anything later is not the producer's and never becomes due.
   TickIndex max_ticks_ahead = 1;
+  // A wait longer than this is a stall: Result::stalled names who was still missing then.
+  std::chrono::nanoseconds stall = std::chrono::seconds(1);
+  std::string source;  // who writes them when one process does ("physics"), for messages
 };
 
 // Waits for one sample of tick k from every expected producer that is still alive.
@@ -122,6 +125,8 @@ class Barrier {
   struct Result {
     std::vector<dds::Owned<T>> samples;  // sorted by producer id
     std::vector<ProducerId> exited;      // expected producers found dead while waiting
+    std::vector<ProducerId> stalled;     // still missing after options.stall (none: no stall)
+    std::chrono::nanoseconds waited{0};  // the whole wait, in wall time
   };
 
   Barrier(const dds::Participant& participant, const dds::Reader<T>& reader, ExitMonitor* exits,
@@ -136,7 +141,8 @@ class Barrier {
   Result wait(TickIndex k, const LiveSet& expected) {
     Result result;
     LiveSet waiting_for = expected;
-    auto last_progress = std::chrono::steady_clock::now();
+    const auto started = std::chrono::steady_clock::now();
+    auto last_progress = started;
     size_t have = 0;
     const auto drain = [&] {
       for (auto& sample : reader_.take()) {
@@ -183,6 +189,7 @@ class Barrier {
       }
       const auto missing = collector_.missing(k, waiting_for);
       if (missing.empty()) break;
+      if (result.stalled.empty() && std::chrono::steady_clock::now() - started >= options_.stall) result.stalled = missing;
       if (waiting_for.size() - missing.size() != have) {
         have = waiting_for.size() - missing.size();
         last_progress = std::chrono::steady_clock::now();
@@ -192,6 +199,7 @@ class Barrier {
       waitset_.wait(std::min<std::chrono::nanoseconds>(options_.slice, options_.watchdog - waited));
     }
     for (auto& [id, sample] : collector_.take(k, waiting_for)) result.samples.push_back(std::move(sample));
+    result.waited = std::chrono::steady_clock::now() - started;
     return result;
   }
 
@@ -242,7 +250,7 @@ std::string Barrier<T>::watchdog_message(TickIndex k, const std::vector<Producer
   }
   return options_.what + " barrier at tick " + std::to_string(k) + ": no progress for " +
          std::to_string(std::chrono::duration_cast<std::chrono::seconds>(waited).count()) +
-         " s, still missing " + names;
+         " s, still missing " + names + (options_.source.empty() ? "" : " from " + options_.source);
 }
 
 }  // namespace shoal::lockstep
