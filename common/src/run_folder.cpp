@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <ctime>
 #include <fstream>
@@ -39,7 +41,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     out << text;
     out.flush();
-    if (!out) throw std::runtime_error("cannot write " + temp.string());
+    if (!out) throw std::runtime_error("cannot write " + temp.string() + ": " + std::strerror(errno));
   }
   std::filesystem::rename(temp, path);
 }

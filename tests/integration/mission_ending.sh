@@ -7,7 +7,10 @@
 #   ends as a physics failure;
 # - the launcher killed with SIGKILL takes its children with it (a parent-death signal), and
 #   each child holds the domain's lock file, so the domain stays locked until the last is gone;
-# - `shoal fault` refuses a finished run's folder (exit 2).
+# - `shoal fault` refuses a finished run's folder (exit 2);
+# - after each SIGKILL every CSV parses to its last complete line and `shoal report` rebuilds;
+# - a full disk (a 1 MiB tmpfs, when this machine lets the test mount one) ends the run with
+#   an error that says so.
 # Usage: mission_ending.sh BUILD/bin SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -43,6 +46,24 @@ start_run() {
   fail "$1: the run never got going"
 }
 
+# check_records RUN_DIR: after a SIGKILL every CSV parses to its last complete line, and
+# `shoal report` rebuilds from the folder (its own scenario.yaml).
+check_records() {
+  /usr/bin/python3 - "$1" <<'PY'
+import csv, glob, sys
+for path in sorted(glob.glob(f"{sys.argv[1]}/*.csv")):
+    text = open(path, newline="").read()
+    complete = text[: text.rfind("\n") + 1]
+    rows = list(csv.reader(complete.splitlines()))
+    bad = [i for i, r in enumerate(rows) if len(r) != len(rows[0])]
+    if bad:
+        sys.exit(f"FAIL: {path}: rows {bad[:5]} do not have the header's {len(rows[0])} cells")
+PY
+  local rc=0
+  "$bin/shoal" report "$1" >"$work/report.out" 2>&1 || rc=$?
+  [ -f "$1/report.md" ] && [ -f "$1/metrics.json" ] || { cat "$work/report.out" >&2; fail "shoal report did not rebuild $1 (exit $rc)"; }
+}
+
 for victim in physics comms; do
   start_run "kill-$victim"
   pid=$(pid_of "$run_dir" "$victim")
@@ -60,6 +81,7 @@ for victim in physics comms; do
   grep -q "\"ended_by\": \"$victim killed by signal 9" "$run_dir/manifest.json" \
     || { grep ended_by "$run_dir/manifest.json" >&2; fail "manifest.json does not say $victim ended the run"; }
   [ -z "$(test_pids)" ] || fail "processes left after the run without $victim: $(test_pids)"
+  check_records "$run_dir"
 done
 echo "ok: losing physics or the channel ends the run within 1 s, in faults.csv and manifest.json"
 
@@ -139,4 +161,22 @@ for _ in $(seq 1 40); do
 done
 [ "${#left[@]}" -eq 0 ] || fail "children outlived the launcher by 2 s: ${left[*]}"
 flock -n "$lock" true || fail "domain $domain still locked after the last child"
+check_records "$run_dir"
 echo "ok: the launcher's children die with it; its domain is locked until the last is gone"
+echo "ok: after each SIGKILL every CSV parses to its last complete line and shoal report rebuilds"
+
+# A full disk: a 1 MiB tmpfs as the runs folder (needs root to mount; skipped without).
+tiny="$work/tiny"
+mkdir -p "$tiny"
+if mount -t tmpfs -o size=1m tmpfs "$tiny" 2>/dev/null; then
+  rc=0
+  timeout -k 10 120 "$bin/shoal" run "${args[@]}" --runs-dir "$tiny" >"$work/full.log" 2>&1 || rc=$?
+  message=$(grep -h "No space left on device" "$work/full.log" "$tiny"/*/logs/*.log 2>/dev/null | head -n 1 || true)
+  umount "$tiny"
+  [ "$rc" -ne 0 ] || fail "a run on a full disk exited 0"
+  [ -n "$message" ] || { show_log "$work/full.log"; fail "nothing says the disk is full"; }
+  echo "full disk: exit $rc, $message"
+  echo "ok: a full disk ends the run with a clear error"
+else
+  echo "full disk: skipped (cannot mount a tmpfs here)"
+fi

@@ -37,6 +37,8 @@ mission_cleanup() {
     kill -KILL "${left[@]}" 2>/dev/null || true
     sleep 0.2
   done
+  # A test that mounted something in its work dir (a small tmpfs for a full disk) and failed.
+  awk -v w="$work/" 'index($2, w) == 1 { print $2 }' /proc/mounts | while read -r m; do umount "$m" || true; done
   rm -rf "$work"
 }
 trap mission_cleanup EXIT

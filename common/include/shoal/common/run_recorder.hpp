@@ -67,7 +67,9 @@ class CsvTable {
   }
   // A row given as a list of already formatted cells (for tables whose width is data).
   void row_cells(const std::vector<std::string>& cells);
-  void flush() { out_.flush(); }
+  // @throws std::runtime_error naming the file and the system's reason (a full disk) when what
+  // was written so far could not be.
+  void flush();
   const std::vector<std::string>& columns() const { return columns_; }
 
  private:
