@@ -35,7 +35,7 @@ start_run() {
   "$bin/shoal" run "${args[@]}" --runs-dir "$work/$1" >"$work/$1.log" 2>&1 &
   launcher=$!
   run_dir=""
-  for _ in $(seq 1 600); do
+  for _ in $(seq 1 2400); do  # 120 s: slow under the sanitizers
     run_dir=$(find "$work/$1" -mindepth 1 -maxdepth 1 -type d | head -n 1)
     if [ -n "$run_dir" ] && [ -f "$run_dir/progress.json" ] && [ "$(field "$run_dir" "s['phase']")" = running ]; then
       return 0

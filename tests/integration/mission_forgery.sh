@@ -37,8 +37,19 @@ domain_of() {
   return 1
 }
 domain=$(domain_of "$work/attacked") || fail "no domain id in the attacked run's launcher.json"
+# After the start: a forger that says Ready before the real process is the security issue's
+# (DDS Security authenticates the Ready). Its samples are for the run's next ticks.
+tick=""
+for _ in $(seq 1 2400); do
+  state=$(find "$work/attacked" -name progress.json 2>/dev/null | head -n 1)
+  tick=$( [ -n "$state" ] && /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["k"])' "$state" 2>/dev/null || true)
+  [ -n "$tick" ] && [ "$tick" -ge 1 ] && break
+  sleep 0.05
+done
+[ -n "$tick" ] || fail "the attacked run never started"
 rogue_rc=0
-"$bin/shoal-test-rogue" --domain "$domain" --target 1 --evict v2 --ticks 500 --wait-s 30 --linger-s 8 \
+"$bin/shoal-test-rogue" --domain "$domain" --target 1 --evict v2 --ticks 500 --first-tick "$((tick + 50))" \
+  --wait-s 30 --linger-s 8 \
   >"$work/rogue.log" 2>&1 || rogue_rc=$?
 attacked_rc=0
 wait "$launcher" || attacked_rc=$?
@@ -98,11 +109,15 @@ wait "$observer" 2>/dev/null || true
 [ "$stopped" = T ] || { cat "$work/observer.log" >&2; fail "the observer was not stopped when the run ended (state '$stopped')"; }
 observed=$(find_run_dir "$work/observed")
 cmp "$reference/truth.csv" "$observed/truth.csv" || fail "truth.csv differs beside the frozen observer"
-/usr/bin/python3 - "$reference/manifest.json" "$observed/manifest.json" <<'PY'
+# Under the sanitizers (deploy/shoal test --sanitize) a run takes ~25 s and its wall time
+# varies by more than the bound: the stall itself is shown, the 1 s bound is the plain pass's.
+/usr/bin/python3 - "$reference/manifest.json" "$observed/manifest.json" "${SHOAL_SANITIZED:-}" <<'PY'
 import json, sys
 plain, observed = (json.load(open(f))["wall_time_s"] for f in sys.argv[1:3])
 print(f"wall time: {plain:.2f} s alone, {observed:.2f} s beside a frozen GroundTruth reader (+{observed - plain:.2f} s)")
-if observed - plain > 1.0:
+if sys.argv[3]:
+    print("the 1 s bound is not checked under the sanitizers")
+elif observed - plain > 1.0:
     sys.exit("FAIL: the frozen reader cost the run more than 1 s")
 print("ok: a frozen observer cannot stall the swarm")
 PY

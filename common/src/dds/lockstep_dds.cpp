@@ -108,8 +108,22 @@ std::map<std::string, ProducerId> StartGate::wait_for(const std::vector<std::str
 
 // ---- admission (issue 15) -----------------------------------------------------------------
 
+namespace {
+
+// Ready as the roster reads it: transient-local like every Ready, but keep-all. With keep-last 1
+// (per process name) a later Ready for a bound process — a forger's, after the gate — replaced
+// the real one in the reader before the roster took it, and the forger was bound (seen under
+// ASan, where the roster polled late: integration.mission_forgery).
+dds::Qos roster_qos() {
+  dds::Qos qos = dds::Qos::ready();
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
+  return qos;
+}
+
+}  // namespace
+
 Roster::Roster(const dds::Participant& participant)
-    : participant_(participant.get()), topic_(participant), reader_(participant, topic_, dds::Qos::ready()) {}
+    : participant_(participant.get()), topic_(participant), reader_(participant, topic_, roster_qos()) {}
 
 std::vector<Roster::Entry> Roster::poll() {
   std::vector<Entry> bound;

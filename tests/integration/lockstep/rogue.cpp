@@ -30,13 +30,15 @@ int main(int argc, char** argv) {
   int target = 1;                 // the producer id forged (v0 is producer 1)
   std::string evict = "v2";       // the process a forged ProcessExit names
   std::uint32_t ticks = 500;
+  std::uint32_t first_tick = 0;
   double thrust_n = 150.0;
   double wait_s = 30.0;
   double linger_s = 10.0;
   app.add_option("--domain", domain, "the run's DDS domain id")->required();
   app.add_option("--target", target, "the producer id to forge AgentOutput and SensorFrame for");
   app.add_option("--evict", evict, "the process a forged ProcessExit names");
-  app.add_option("--ticks", ticks, "forged AgentOutputs, for ticks 0..N-1");
+  app.add_option("--ticks", ticks, "forged AgentOutputs and SensorFrames, one per tick");
+  app.add_option("--first-tick", first_tick, "the first tick forged (the run's next ones: ahead of time)");
   app.add_option("--thrust-n", thrust_n, "[N] each forged thrust");
   app.add_option("--wait-s", wait_s, "[s] how long to wait for physics' AgentOutput reader");
   app.add_option("--linger-s", linger_s, "[s] how long to keep the writers after writing");
@@ -90,14 +92,14 @@ int main(int argc, char** argv) {
   shoal_msg_AgentOutput output{};
   output.id = static_cast<std::uint16_t>(target);
   dds::point_sequence(output.thrust, std::span<const double>(thrust));
-  for (std::uint32_t k = 0; k < ticks; ++k) {
+  for (std::uint32_t k = first_tick; k < first_tick + ticks; ++k) {
     output.k = k;
     outputs.write(output);
   }
   std::vector<double> nan_thrust(8, std::numeric_limits<double>::quiet_NaN());
   shoal_msg_AgentOutput poisoned = output;
   dds::point_sequence(poisoned.thrust, std::span<const double>(nan_thrust));
-  for (std::uint32_t k = 1; k <= 3; ++k) {
+  for (std::uint32_t k = first_tick + 1; k <= first_tick + 3; ++k) {
     poisoned.k = k;
     outputs.write(poisoned);
   }
@@ -112,7 +114,7 @@ int main(int argc, char** argv) {
   frame.imu_fresh = frame.dvl_fresh = frame.depth_fresh = true;
   frame.depth = -50.0;
   frame.v_V[0] = 3.0;
-  for (std::uint32_t k = 0; k < ticks; ++k) {
+  for (std::uint32_t k = first_tick; k < first_tick + ticks; ++k) {
     frame.k = k;
     frame.t = 0.02 * k;
     sensors.write(frame);

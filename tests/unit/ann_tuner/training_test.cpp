@@ -72,7 +72,11 @@ TEST(Training, SameSeedSameNetworkBitForBit) {
   EXPECT_EQ(a.runs[a.chosen_run].validation_mse_curve, b.runs[b.chosen_run].validation_mse_curve);
   o.seed = 3;
   const auto c = train_surrogate(samples, o);
-  EXPECT_NE(a.surrogate.weights().hidden, c.surrogate.weights().hidden);
+  // Another seed may choose another hidden size: Eigen compares only matrices of one size (the
+  // sanitizer pass, with Eigen's assertions on, caught a comparison of two sizes).
+  const auto& ha = a.surrogate.weights().hidden;
+  const auto& hc = c.surrogate.weights().hidden;
+  EXPECT_TRUE(ha.rows() != hc.rows() || ha.cols() != hc.cols() || ha != hc);
 }
 
 TEST(Training, EarlyStoppingStopsAndKeepsTheBestWeights) {
