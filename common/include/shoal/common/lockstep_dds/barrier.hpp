@@ -115,7 +115,7 @@ struct BarrierOptions {
   TickIndex max_ticks_ahead = 1;
   // A wait longer than this is a stall: Result::stalled names who was still missing then.
   std::chrono::nanoseconds stall = std::chrono::seconds(1);
-  std::string source;  // who writes them when one process does ("physics"), for messages
+  std::string source{};  // who writes them when one process does ("physics"), for messages
 };
 
 // Waits for one sample of tick k from every expected producer that is still alive.
