@@ -23,6 +23,7 @@
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/python_script.hpp"
 #include "shoal/common/run_folder.hpp"
+#include "shoal/common/run_recorder.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/inprocess_engine.hpp"
@@ -178,10 +179,10 @@ void record_run_end(const std::filesystem::path& run_dir, const std::string& why
   const bool fresh = !std::filesystem::exists(faults);
   std::ofstream out(faults, std::ios::app);
   if (fresh) out << "k,t,source,kind,subject,description\n";
-  std::string text = why;
-  std::replace(text.begin(), text.end(), '"', '\'');
+  std::string description;
+  append_csv_cell(description, why);
   out << progress.value("k", 0) << ',' << progress.value("t", 0.0) << ",launcher,run_ended,"
-      << why.substr(0, why.find(' ')) << ",\"" << text << "\"\n";
+      << why.substr(0, why.find(' ')) << ',' << description << '\n';
   if (!out) std::cerr << "shoal: cannot append to " << faults.string() << std::endl;
 }
 

@@ -17,6 +17,21 @@
 
 namespace shoal {
 
+// Appends one CSV cell to line: a cell with a comma, quote or line break is quoted (RFC 4180),
+// so free text such as a fault's description keeps the row's width.
+inline void append_csv_cell(std::string& line, std::string_view text) {
+  if (text.find_first_of(",\"\n\r") == std::string_view::npos) {
+    line.append(text);
+    return;
+  }
+  line += '"';
+  for (char c : text) {
+    if (c == '"') line += '"';
+    line += c;
+  }
+  line += '"';
+}
+
 // A number in its shortest round-trip form (std::to_chars); NaN as "nan". Returns a view
 // into `buffer`.
 template <class N>
@@ -74,19 +89,8 @@ class CsvTable {
 
  private:
   [[noreturn]] void throw_width(size_t got) const;
-  // A cell with a comma, quote or line break is quoted (RFC 4180), so free text such as a
-  // fault's description keeps the row's width.
   void append(std::string_view text) {
-    if (text.find_first_of(",\"\n\r") == std::string_view::npos) {
-      line_.append(text);
-    } else {
-      line_ += '"';
-      for (char c : text) {
-        if (c == '"') line_ += '"';
-        line_ += c;
-      }
-      line_ += '"';
-    }
+    append_csv_cell(line_, text);
     line_ += ',';
   }
   void append(const std::string& text) { append(std::string_view(text)); }
