@@ -90,4 +90,12 @@ void RunFolder::mark_finished(bool success) {
   save();
 }
 
+std::string run_folder_identity(const std::filesystem::path& dir) {
+  std::error_code error;
+  const std::filesystem::path absolute = std::filesystem::absolute(dir, error);
+  if (error) return dir.lexically_normal().string();
+  const std::filesystem::path canonical = std::filesystem::weakly_canonical(absolute, error);
+  return (error ? absolute : canonical).lexically_normal().string();
+}
+
 }  // namespace shoal

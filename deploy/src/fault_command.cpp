@@ -173,9 +173,7 @@ shoal_msg_FaultCommand command_of(const FaultOptions& options, const Swarm& swar
   }
   dds::set_string(command.origin, kOrigin);
   // Only the swarm of this folder acts on it (lockstep_dds/admission.hpp, RunGuard).
-  std::error_code error;
-  const auto run = std::filesystem::weakly_canonical(std::filesystem::absolute(options.run_dir), error);
-  const std::string run_text = (error ? std::filesystem::absolute(options.run_dir) : run).string();
+  const std::string run_text = run_folder_identity(options.run_dir);
   // A path beyond the field's 256 bytes could only be cut: then any run on the domain may take it.
   if (run_text.size() < sizeof command.run) dds::set_string(command.run, run_text);
   const int n = swarm.vehicle_count;

@@ -159,8 +159,9 @@ std::vector<Endpoint> discover(int domain_id, const TopicsOptions& options) {
       });
     }
     std::vector<Endpoint> out;
-    for (const auto& [reader, direction] : {std::pair{publications.get(), "writer"}, {subscriptions.get(), "reader"}}) {
+    for (const auto& [reader, kind] : {std::pair{publications.get(), "writer"}, {subscriptions.get(), "reader"}}) {
       const Loan loan(reader);
+      const char* direction = kind;  // clang 14 cannot capture a structured binding
       loan.each([&](void* sample) {
         const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(sample);
         if (std::string_view(e->topic_name).starts_with("DCPS")) return;  // discovery's own (ours)

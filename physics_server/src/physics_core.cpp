@@ -305,11 +305,11 @@ void PhysicsCore::record_event(TickIndex k, double t_s, const std::string& kind,
 }
 
 void PhysicsCore::record_channel_fault(TickIndex k, double t_s, const std::string& kind, std::uint32_t fault_id,
-                                       bool active, const std::string& description) {
+                                       bool active, const std::string& description, const std::string& source) {
   if (!faults_) return;
   // The channel's description of an event that is not active says why already ("ended: …",
   // "cleared (…): …", "refused (…): …").
-  faults_->row(k, t_s, "comms", kind, fault_id, active ? "started: " + description : description);
+  faults_->row(k, t_s, source, kind, fault_id, active ? "started: " + description : description);
   recorder_->flush();
 }
 

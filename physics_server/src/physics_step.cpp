@@ -33,7 +33,8 @@ PhysicsOutputs PhysicsStep::step(lockstep::TickIndex k, const PhysicsInputs& inp
     const lockstep::TickIndex done = k - 1;
     for (const AgentExit& exit : inputs.exits) core_.note_exit_reason(exit.id, exit.reason);
     for (const ChannelFault& fault : inputs.channel_faults) {
-      core_.record_channel_fault(fault.k, fault.t_s, fault.kind, fault.fault_id, fault.active, fault.description);
+      core_.record_channel_fault(fault.k, fault.t_s, fault.kind, fault.fault_id, fault.active, fault.description,
+                                 fault.source);
     }
     for (const PhysicsEvent& event : inputs.events) {
       core_.record_event(event.k, event.t_s, event.kind, event.subject, event.description);

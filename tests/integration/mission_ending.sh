@@ -22,12 +22,6 @@ lockdir=${SHOAL_DOMAIN_LOCK_DIR:-${TMPDIR:-/tmp}/shoal-domains}
 base=("$src/deploy/scenarios/paper.yaml" --mode lockstep --no-report --seed 1 --set run.duration_s=300)
 args=("${base[@]}")
 
-# field RUN_DIR EXPR: a value of launcher.json (EXPR over `s`, the parsed state).
-field() {
-  /usr/bin/python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print($2)" "$1/launcher.json" 2>/dev/null || true
-}
-# pid_of RUN_DIR NAME: the pid of a running instance.
-pid_of() { field "$1" "[i['pid'] for i in s['instances'] if i['name'] == '$2' and i.get('status') == 'running'][0]"; }
 # start_run LABEL: `shoal run` in the background, once every instance runs and ticks go by; sets
 # launcher and run_dir.
 start_run() {
@@ -37,7 +31,7 @@ start_run() {
   run_dir=""
   for _ in $(seq 1 2400); do  # 120 s: slow under the sanitizers
     run_dir=$(find "$work/$1" -mindepth 1 -maxdepth 1 -type d | head -n 1)
-    if [ -n "$run_dir" ] && [ -f "$run_dir/progress.json" ] && [ "$(field "$run_dir" "s['phase']")" = running ]; then
+    if [ -n "$run_dir" ] && [ -f "$run_dir/progress.json" ] && [ "$(launcher_field "$run_dir" "s['phase']")" = running ]; then
       return 0
     fi
     sleep 0.05
@@ -66,7 +60,7 @@ PY
 
 for victim in physics comms; do
   start_run "kill-$victim"
-  pid=$(pid_of "$run_dir" "$victim")
+  pid=$(running_pid "$run_dir" "$victim")
   [ -n "$pid" ] || fail "no running $victim in launcher.json"
   t0=$(date +%s.%N)
   kill -KILL "$pid"
@@ -89,7 +83,7 @@ echo "ok: losing physics or the channel ends the run within 1 s, in faults.csv a
 # stalls.csv.
 args=("${base[@]}" --set run.duration_s=60)
 start_run stall
-v1=$(pid_of "$run_dir" v1)
+v1=$(running_pid "$run_dir" v1)
 kill -STOP "$v1"
 sleep 2
 kill -CONT "$v1"
@@ -108,7 +102,7 @@ echo "ok: a stalled agent's lateness is in stalls.csv"
 # A stalled ROSV and a short watchdog.
 args=("${base[@]}" --set run.watchdog_s=3)
 start_run stalled
-rosv=$(pid_of "$run_dir" rosv)
+rosv=$(running_pid "$run_dir" rosv)
 kill -STOP "$rosv"
 rc=0
 timeout -k 5 60 tail --pid="$launcher" -f /dev/null || true
@@ -137,8 +131,8 @@ echo "ok: shoal fault refuses a finished run"
 
 # The launcher killed: its children go with it; the domain stays locked while one lives.
 start_run orphans
-domain=$(field "$run_dir" "s['domain_id']")
-mapfile -t children < <(field "$run_dir" "'\n'.join(str(i['pid']) for i in s['instances'] if i.get('status') == 'running')")
+domain=$(launcher_field "$run_dir" "s['domain_id']")
+mapfile -t children < <(launcher_field "$run_dir" "'\n'.join(str(i['pid']) for i in s['instances'] if i.get('status') == 'running')")
 [ "${#children[@]}" -ge 3 ] || fail "only ${#children[@]} running children"
 # Every child holds the domain's lock file open, so its flock lasts until the last has gone.
 lock="$lockdir/domain-$domain.lock"

@@ -5,9 +5,10 @@
 # process has, a ProcessExit for a healthy v2 and 500 SensorFrames for v0. The attacked run's
 # truth.csv and estimates.csv are byte-identical to an unattacked run's, v2 never leaves the live
 # set, and the records say what was dropped: faults.csv rows of physics for the first drop of
-# each reason, physics' log with the counts per producer. Then a careless observer: a reliable
-# GroundTruth reader that stops (SIGSTOP) after its first sample costs the same run at most 1 s
-# of wall time (manifest.json's wall_time_s against the reference run's).
+# each reason (and v0's own for the SensorFrames), physics' log with the counts per producer.
+# Then a careless observer: a reliable GroundTruth reader that stops (SIGSTOP) after its first
+# sample costs the same run at most 1 s of wall time (manifest.json's wall_time_s against the
+# reference run's).
 # Usage: mission_forgery.sh BUILD/bin SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -23,19 +24,6 @@ reference=$run_dir
 mkdir -p "$work/attacked"
 timeout -k 10 120 "$bin/shoal" run "${args[@]}" --runs-dir "$work/attacked" >"$work/attacked.log" 2>&1 &
 launcher=$!
-# domain_of RUNS_DIR: the domain id of the run starting there, once its launcher.json says it.
-domain_of() {
-  local state domain
-  for _ in $(seq 1 400); do
-    state=$(find "$1" -name launcher.json 2>/dev/null | head -n 1)
-    if [ -n "$state" ]; then
-      domain=$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1])).get("domain_id", ""))' "$state" 2>/dev/null || true)
-      if [ -n "$domain" ] && [ "$domain" != 0 ]; then echo "$domain"; return 0; fi
-    fi
-    sleep 0.05
-  done
-  return 1
-}
 domain=$(domain_of "$work/attacked") || fail "no domain id in the attacked run's launcher.json"
 # After the start: a forger that says Ready before the real process is the security issue's
 # (DDS Security authenticates the Ready). Its samples are for the run's next ticks.
@@ -68,6 +56,9 @@ if grep -q "agent_exit" "$attacked/faults.csv"; then
 fi
 grep "sample_dropped" "$attacked/faults.csv" || fail "faults.csv has no sample_dropped row"
 grep -q "sample_dropped_foreign_writer" "$attacked/faults.csv" || fail "no foreign_writer row in faults.csv"
+# The forged SensorFrames were dropped by v0 itself, which files its own row (source v0).
+grep -q ",v0,sample_dropped,.*foreign_writer: shoal_SensorFrame" "$attacked/faults.csv" ||
+  fail "no row of v0 for the forged SensorFrames in faults.csv"
 summary=$(grep -h "dropped: " "$attacked"/logs/physics*.log | tail -n 1)
 echo "physics: $summary"
 /usr/bin/python3 - "$summary" <<'PY'

@@ -71,3 +71,25 @@ find_run_dir() {
 }
 
 show_log() { echo "--- $1 (last 40 lines)" >&2; tail -n 40 "$1" >&2; }
+
+# launcher_field RUN_DIR EXPR: a value of the run's launcher.json (EXPR over `s`, the parsed
+# state), or nothing while the file is not there or EXPR does not apply.
+launcher_field() {
+  /usr/bin/python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print($2)" "$1/launcher.json" 2>/dev/null || true
+}
+# running_pid RUN_DIR NAME: the pid of the running instance NAME, or nothing.
+running_pid() { launcher_field "$1" "[i['pid'] for i in s['instances'] if i['name'] == '$2' and i.get('status') == 'running'][0]"; }
+# domain_of RUNS_DIR: the domain id of the run starting there, once its launcher.json says it
+# (within 20 s); fails otherwise.
+domain_of() {
+  local state domain
+  for _ in $(seq 1 400); do
+    state=$(find "$1" -name launcher.json 2>/dev/null | head -n 1)
+    if [ -n "$state" ]; then
+      domain=$(launcher_field "$(dirname "$state")" "s.get('domain_id', '')")
+      if [ -n "$domain" ] && [ "$domain" != 0 ]; then echo "$domain"; return 0; fi
+    fi
+    sleep 0.05
+  done
+  return 1
+}

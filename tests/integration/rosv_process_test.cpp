@@ -69,6 +69,9 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   dds::Writer<shoal_msg_RosvSensors> sensor_writer(physics, sensor_topic, dds::Qos::lockstep(),
                                                   lockstep::receiver_partition(0));
   dds::Reader<shoal_msg_AgentOutput> outputs(physics, output_topic, dds::Qos::lockstep());
+  // Physics hears the agent's dropped samples as FaultEvents (none in a run nobody attacks).
+  dds::Topic<shoal_msg_FaultEvent> event_topic(physics);
+  dds::Reader<shoal_msg_FaultEvent> events(physics, event_topic, dds::Qos::lockstep());
   dds::Reader<shoal_msg_ModemTransmission> transmissions(channel, transmission_topic, dds::Qos::lockstep());
   dds::Writer<shoal_msg_ModemDeliveries> delivery_writer(channel, delivery_topic, dds::Qos::lockstep(),
                                                           lockstep::receiver_partition(0));
@@ -84,6 +87,7 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   lockstep::StartGate gate(physics, "physics", shoal_msg_NO_PRODUCER, "physics");
   gate.expect(sensor_writer, 1);
   gate.expect(outputs, 1);
+  gate.expect(events, 1);
   gate.announce_ready(30s);
   const auto producers = gate.wait_for({"physics", "comms", "rosv"}, 30s);
   EXPECT_EQ(producers.at("rosv"), rosv::kRosvNodeId);
@@ -171,6 +175,7 @@ TEST_F(RosvProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   std::this_thread::sleep_for(100ms);
   for (const auto& t : transmissions.take()) transmission_ticks.push_back(t->k);
   EXPECT_EQ(transmission_ticks, broadcast_ticks);
+  EXPECT_TRUE(events.take().empty()) << "the ROSV dropped a sample of the test's physics or channel";
   const auto status = rosv.wait(15s);
   ASSERT_TRUE(status.has_value()) << "shoal-rosv did not exit after the last tick";
   EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << test::read_file(dir.path() / "rosv.out");

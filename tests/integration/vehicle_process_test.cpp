@@ -39,6 +39,9 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   dds::Writer<shoal_msg_SensorFrame> sensor_writer(physics, sensor_topic, dds::Qos::lockstep(),
                                                    lockstep::receiver_partition(id));
   dds::Reader<shoal_msg_AgentOutput> outputs(physics, output_topic, dds::Qos::lockstep());
+  // Physics hears the agent's dropped samples as FaultEvents (none in a run nobody attacks).
+  dds::Topic<shoal_msg_FaultEvent> event_topic(physics);
+  dds::Reader<shoal_msg_FaultEvent> events(physics, event_topic, dds::Qos::lockstep());
   dds::Reader<shoal_msg_ModemTransmission> transmissions(channel, transmission_topic, dds::Qos::lockstep());
   dds::Writer<shoal_msg_ModemDeliveries> delivery_writer(channel, delivery_topic, dds::Qos::lockstep(),
                                                           lockstep::receiver_partition(id));
@@ -53,6 +56,7 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   lockstep::StartGate gate(physics, "physics", shoal_msg_NO_PRODUCER, "physics");
   gate.expect(sensor_writer, 1);
   gate.expect(outputs, 1);
+  gate.expect(events, 1);
   gate.announce_ready(30s);
   gate.wait_for({"physics", "vehicle-2"}, 30s);
 
@@ -142,6 +146,7 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
                                      heard.front()->frames._buffer[0].payload._length),
             transmitted_payload);
   EXPECT_EQ(barrier.duplicates(), 0u);
+  EXPECT_TRUE(events.take().empty()) << "the vehicle dropped a sample of the test's physics or channel";
   const auto status = vehicle.wait(15s);
   ASSERT_TRUE(status.has_value()) << "shoal-vehicle did not exit after the last tick";
   EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << test::read_file(dir.path() / "vehicle.out");

@@ -133,7 +133,7 @@ std::vector<Roster::Entry> Roster::poll() {
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const shoal_msg_Ready& ready = *samples[i];
     const std::optional<dds::Guid> participant = dds::writer_participant(reader_.get(), writers[i]);
-    if (!participant || std::memchr(ready.process, '\0', sizeof ready.process) == nullptr) continue;
+    if (!participant || !is_terminated(ready.process)) continue;
     Entry entry{.process = ready.process, .producer = ready.producer, .role = ready.role, .participant = *participant};
     if (const Entry* known = by_process(entry.process)) {
       if (known->participant != entry.participant) {
@@ -232,21 +232,11 @@ std::string describe_participant(const Roster& roster, const std::optional<dds::
   return hex;
 }
 
-namespace {
-
-std::string canonical_text(const std::filesystem::path& path) {
-  std::error_code error;
-  const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, error);
-  return (error ? path : canonical).lexically_normal().string();
-}
-
-}  // namespace
-
 RunGuard::RunGuard(const std::filesystem::path& run_dir, DropLedger& ledger)
-    : run_(run_dir.empty() ? std::string() : canonical_text(run_dir)), ledger_(ledger) {}
+    : run_(run_dir.empty() ? std::string() : run_folder_identity(run_dir)), ledger_(ledger) {}
 
 bool RunGuard::admit(const shoal_msg_FaultCommand& command, dds_instance_handle_t) {
-  if (std::memchr(command.run, '\0', sizeof command.run) == nullptr) {
+  if (!is_terminated(command.run)) {
     file_drop(ledger_, Drop{.topic = dds::TopicTraits<shoal_msg_FaultCommand>::name,
                             .producer = shoal_msg_NO_PRODUCER,
                             .k = 0,
@@ -254,13 +244,27 @@ bool RunGuard::admit(const shoal_msg_FaultCommand& command, dds_instance_handle_
                             .detail = "run is not terminated"});
     return false;
   }
-  if (command.run[0] == '\0' || run_.empty() || canonical_text(command.run) == run_) return true;
+  if (command.run[0] == '\0' || run_.empty() || run_folder_identity(command.run) == run_) return true;
   file_drop(ledger_, Drop{.topic = dds::TopicTraits<shoal_msg_FaultCommand>::name,
                           .producer = shoal_msg_NO_PRODUCER,
                           .k = 0,
                           .reason = DropReason::kOtherRun,
                           .detail = "fault " + std::to_string(command.fault_id) + " is for " + command.run + ", not " + run_});
   return false;
+}
+
+shoal_msg_FaultEvent drop_event(const Drop& drop, TickIndex k, double t_s, ProducerId reporter) {
+  shoal_msg_FaultEvent sample{};
+  sample.fault_id = 0;
+  sample.k = k;
+  sample.t = t_s;
+  sample.kind = shoal_msg_FAULT_SAMPLE_DROPPED;
+  sample.active = true;
+  sample.reporter = reporter;
+  dds::set_string(sample.description, std::string(to_string(drop.reason)) + ": " + drop.topic + " for producer " +
+                                          std::to_string(drop.producer) + " at tick " + std::to_string(drop.k) +
+                                          ": " + drop.detail);
+  return sample;
 }
 
 void file_drop(DropLedger& ledger, const Drop& drop) {

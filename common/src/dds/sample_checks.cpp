@@ -37,7 +37,7 @@ std::optional<std::string> too_long(const char* name, const Seq& seq, std::size_
 // An IDL string<N> without its terminator within the bound.
 template <std::size_t N>
 std::optional<std::string> unterminated(const char* name, const char (&field)[N]) {
-  if (std::memchr(field, '\0', N) != nullptr) return std::nullopt;
+  if (is_terminated(field)) return std::nullopt;
   return std::string(name) + " is not terminated";
 }
 

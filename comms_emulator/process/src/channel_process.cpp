@@ -147,6 +147,7 @@ void write_fault_event(const dds::Writer<shoal_msg_FaultEvent>& writer, const Fa
   sample.kind = to_idl(event.kind);
   sample.active = event.active;
   dds::set_string(sample.description, event.description);
+  sample.reporter = shoal_msg_NO_PRODUCER;
   writer.write(sample);
 }
 
@@ -231,16 +232,7 @@ void guard_readers(ChannelLinks& links, std::uint32_t node_count, const std::fil
 // The first dropped sample of each reason since the last call, as a FaultEvent for faults.csv.
 void publish_drops(ChannelLinks& links, TickIndex k, double t_s) {
   for (const lockstep::Drop& drop : links.ledger.take_firsts_of_reason()) {
-    shoal_msg_FaultEvent sample{};
-    sample.fault_id = 0;
-    sample.k = k;
-    sample.t = t_s;
-    sample.kind = shoal_msg_FAULT_SAMPLE_DROPPED;
-    sample.active = true;
-    dds::set_string(sample.description, std::string(lockstep::to_string(drop.reason)) + ": " + drop.topic +
-                                            " for producer " + std::to_string(drop.producer) + " at tick " +
-                                            std::to_string(drop.k) + ": " + drop.detail);
-    links.event_writer.write(sample);
+    links.event_writer.write(lockstep::drop_event(drop, k, t_s, shoal_msg_NO_PRODUCER));
   }
 }
 
@@ -369,7 +361,7 @@ class DeliveryTimer {
 // <run_dir>/comms_realtime.json. Nothing is published for a receiver with nothing due.
 class RealtimePort final : public lockstep::Port<ChannelInputs, ChannelOutputs> {
  public:
-  RealtimePort(const ChannelLinks& links, const Scenario& scenario, const ProcessOptions& options,
+  RealtimePort(ChannelLinks& links, const Scenario& scenario, const ProcessOptions& options,
                std::chrono::nanoseconds watchdog)
       : links_(links),
         run_dir_(options.run_dir),
@@ -413,6 +405,7 @@ class RealtimePort final : public lockstep::Port<ChannelInputs, ChannelOutputs> 
       if (!live_ || live_->contains(deliveries.dst)) timer_->add(j, deliveries);
     }
     for (const FaultEventRecord& event : out.fault_events) write_fault_event(links_.event_writer, event);
+    publish_drops(links_, j, static_cast<double>(j) * tick_s_);
     ticks_.erase(ticks_.begin(), ticks_.lower_bound(j));
     steps_ = j + 1;
     timer_->publish_due(links_.deliveries_writers, errors_);
@@ -541,7 +534,7 @@ class RealtimePort final : public lockstep::Port<ChannelInputs, ChannelOutputs> 
     waitset_.wait(timeout);
   }
 
-  const ChannelLinks& links_;
+  ChannelLinks& links_;
   std::filesystem::path run_dir_;
   const int node_count_;
   const double tick_s_;

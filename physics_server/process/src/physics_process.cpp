@@ -189,7 +189,8 @@ class TickPublisher {
   std::vector<double> obstacle_storage_;
 };
 
-// The channel's FaultEvents that have arrived, for faults.csv (not physics' own sensor ones).
+// The FaultEvents that have arrived, for faults.csv: the channel's, and the agents' dropped
+// samples (not physics' own sensor ones).
 std::vector<ChannelFault> take_channel_faults(const PhysicsLinks& links) {
   std::vector<ChannelFault> faults;
   for (const auto& event : links.events.take()) {
@@ -199,7 +200,10 @@ std::vector<ChannelFault> take_channel_faults(const PhysicsLinks& links) {
                       .kind = fault_kind_name(event->kind),
                       .fault_id = event->fault_id,
                       .active = event->active,
-                      .description = event->description});
+                      .description = event->description,
+                      .source = event->kind == shoal_msg_FAULT_SAMPLE_DROPPED && event->reporter != shoal_msg_NO_PRODUCER
+                                    ? comms::node_name(static_cast<comms::NodeId>(event->reporter))
+                                    : std::string("comms")});
   }
   return faults;
 }
@@ -241,6 +245,7 @@ void publish_sensor_events(PhysicsLinks& links, const TickSnapshot& snapshot) {
     sample.kind = shoal_msg_FAULT_SENSOR;
     sample.active = event.active;
     dds::set_string(sample.description, event.description);
+    sample.reporter = shoal_msg_NO_PRODUCER;
     links.event_writer.write(sample);
   }
 }

@@ -30,7 +30,7 @@ uint32_t run_rosv_process(const Scenario& scenario, const RosvProcessOptions& op
 
   // RosvSensors has one producer (physics, 0), and ModemDeliveries{dst 0} is the ROSV's.
   const lockstep::AgentIdentity who{.name = options.name, .self = kRosvNodeId, .sensor_from = 0};
-  return lockstep::run_agent(core, links, who, read_sensors, realtime, options.watchdog);
+  return lockstep::run_agent(core, links, who, read_sensors, realtime, options.watchdog, scenario.run.tick_s);
 }
 
 }  // namespace shoal::rosv

@@ -159,12 +159,17 @@ TEST(PhysicsCoreTest, AChannelFaultsRowSaysStartedOnceAndTheChannelsOwnWordsAtIt
     core.record_channel_fault(50, 1.0, "cut_link", 1, true, "cut_link v0->rosv (scenario)");
     core.record_channel_fault(75, 1.5, "cut_link", 1, false, "ended: cut_link v0->rosv (scenario)");
     core.record_channel_fault(80, 1.6, "set_loss", 2, false, "refused (cli): no such node v9");
+    core.record_channel_fault(90, 1.8, "sample_dropped", 0, true, "foreign_writer: shoal_SensorFrame", "v1");
   }
   const auto faults = read_rows(dir.path() / "faults.csv");
-  ASSERT_EQ(faults.size(), 4u);
+  ASSERT_EQ(faults.size(), 5u);
+  EXPECT_EQ(faults[1][2], "comms");
   EXPECT_EQ(faults[1][5], "started: cut_link v0->rosv (scenario)");
   EXPECT_EQ(faults[2][5], "ended: cut_link v0->rosv (scenario)");
   EXPECT_EQ(faults[3][5], "refused (cli): no such node v9");
+  // An agent's dropped sample is filed under the agent.
+  EXPECT_EQ(faults[4][2], "v1");
+  EXPECT_EQ(faults[4][5], "started: foreign_writer: shoal_SensorFrame");
 }
 
 TEST(PhysicsCoreTest, OutputsMustBeSortedOnceEachWithTheLayoutsThrustCount) {

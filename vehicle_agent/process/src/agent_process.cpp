@@ -27,7 +27,7 @@ uint32_t run_agent_process(const Scenario& scenario, const AgentProcessOptions& 
   links.guard_readers(options.watchdog);
 
   const lockstep::AgentIdentity who{.name = options.name, .self = id, .sensor_from = id};
-  return lockstep::run_agent(core, links, who, read_sensors, realtime, options.watchdog);
+  return lockstep::run_agent(core, links, who, read_sensors, realtime, options.watchdog, scenario.run.tick_s);
 }
 
 }  // namespace shoal::vehicle

@@ -35,6 +35,12 @@ class RunFolder {
 // Writes text to path through a temp file and a rename, so readers never see half a file.
 void write_file_atomically(const std::filesystem::path& path, const std::string& text);
 
+// A run folder as fault commands name it (FaultCommand.run) and the swarm compares it: absolute,
+// symbolic links resolved as far as the path exists, lexically normal; the absolute path as
+// given when it cannot be resolved. `shoal fault` and the swarm's RunGuard both use it, so one
+// folder always gives one text.
+std::string run_folder_identity(const std::filesystem::path& dir);
+
 // UTC wall time as ISO 8601, e.g. 2026-12-13T08:13:08Z.
 std::string utc_now_iso8601();
 // UTC wall time as the stamp that starts a folder name, e.g. 20261213-081308.

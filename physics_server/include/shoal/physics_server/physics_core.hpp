@@ -90,8 +90,10 @@ class PhysicsCore {
   // One faults.csv row of source physics (the shell's observations, PhysicsEvent).
   void record_event(lockstep::TickIndex k, double t_s, const std::string& kind, const std::string& subject,
                     const std::string& description);
+  // One faults.csv row of a FaultEvent from another process: the channel's faults (source
+  // "comms"), an agent's dropped samples (source its node, "v1").
   void record_channel_fault(lockstep::TickIndex k, double t_s, const std::string& kind, std::uint32_t fault_id,
-                            bool active, const std::string& description);
+                            bool active, const std::string& description, const std::string& source = "comms");
   // The reason an agent left the live set, for faults.csv (e.g. "v2 killed by signal 9"); call
   // before the begin_tick that drops it.
   void note_exit_reason(lockstep::ProducerId id, std::string reason);

@@ -27,6 +27,7 @@ struct ChannelFault {
   std::uint32_t fault_id = 0;
   bool active = false;
   std::string description;
+  std::string source = "comms";  // faults.csv's source: the channel, or the agent that dropped a sample ("v1")
 };
 
 // Something the physics shell saw that belongs in faults.csv (source physics): in realtime, an

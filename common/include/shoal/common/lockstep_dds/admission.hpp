@@ -82,8 +82,10 @@ inline const Roster::Entry* rightful_writer(const Roster& r, const shoal_msg_Ros
 inline const Roster::Entry* rightful_writer(const Roster& r, const shoal_msg_GroundTruth&) { return r.by_role("physics"); }
 inline const Roster::Entry* rightful_writer(const Roster& r, const shoal_msg_Tick&) { return r.by_role("physics"); }
 inline const Roster::Entry* rightful_writer(const Roster& r, const shoal_msg_ModemDeliveries&) { return r.by_role("comms"); }
-// A sensor fault is physics' to apply and answer; every other fault the channel's.
+// A sensor fault is physics' to apply and answer; an agent's dropped sample the agent's (the
+// producer id it reports under); every other fault the channel's.
 inline const Roster::Entry* rightful_writer(const Roster& r, const shoal_msg_FaultEvent& s) {
+  if (s.kind == shoal_msg_FAULT_SAMPLE_DROPPED && s.reporter != shoal_msg_NO_PRODUCER) return r.by_producer(s.reporter);
   return r.by_role(s.kind == shoal_msg_FAULT_SENSOR ? "physics" : "comms");
 }
 inline const Roster::Entry* rightful_writer(const Roster& r, const shoal_msg_ProcessExit&) {

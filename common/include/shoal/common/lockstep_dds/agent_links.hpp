@@ -36,17 +36,20 @@ struct AgentLinks {
         transmissions(realtime ? std::nullopt
                                : std::optional<dds::Writer<shoal_msg_ModemTransmission>>(
                                      std::in_place, participant, transmission_topic, dds::Qos::lockstep_writer())),
+        event_topic(participant),
+        events(participant, event_topic, dds::Qos::lockstep_writer()),
         roster(participant) {}
 
   // Step 0: what the agent's endpoints must match before it says Ready — one writer of Tick
   // (realtime), of its sensors and of its deliveries; AgentOutput read by physics (and in
-  // realtime by the channel), ModemTransmission (lockstep) by the channel.
+  // realtime by the channel), ModemTransmission (lockstep) by the channel, FaultEvent by physics.
   void expect(StartGate& gate) const {
     if (ticks) gate.expect(*ticks, 1);
     gate.expect(sensors, 1);
     gate.expect(deliveries, 1);
     gate.expect(outputs, ticks ? 2 : 1);
     if (transmissions) gate.expect(*transmissions, 1);
+    gate.expect(events, 1);
   }
 
   // Step 0's end: physics and the channel bound to their participants, and only they heard for
@@ -72,6 +75,12 @@ struct AgentLinks {
     outputs.write(output);
   }
 
+  // The first sample of each reason this agent dropped since the last call, as a FaultEvent
+  // that physics puts in faults.csv (lockstep_dds/barrier.hpp, drop_event).
+  void publish_drops(TickIndex k, double t_s, ProducerId self) const {
+    for (const Drop& drop : ledger.take_firsts_of_reason()) events.write(drop_event(drop, k, t_s, self));
+  }
+
   dds::Participant participant;
   dds::Topic<shoal_msg_Tick> tick_topic;
   dds::Topic<Sensor> sensor_topic;
@@ -83,6 +92,8 @@ struct AgentLinks {
   dds::Writer<shoal_msg_AgentOutput> outputs;
   dds::Topic<shoal_msg_ModemTransmission> transmission_topic;
   std::optional<dds::Writer<shoal_msg_ModemTransmission>> transmissions;  // lockstep only
+  dds::Topic<shoal_msg_FaultEvent> event_topic;
+  dds::Writer<shoal_msg_FaultEvent> events;  // its dropped samples, for faults.csv
   Roster roster;      // who is who, from the Ready samples
   mutable DropLedger ledger;  // the samples nobody may act on (logged and counted)
 };

@@ -34,18 +34,22 @@ class AgentPort : public Port<Inputs, AgentOutputFrame> {
  public:
   bool ready(TickIndex) const override { return true; }
 
+  // Tick k's dropped samples (the first of each reason) go out before its AgentOutput, so
+  // physics has them when it records tick k.
   void send(TickIndex k, AgentOutputFrame output) override {
+    links_.publish_drops(k, static_cast<double>(k) * tick_s_, who_.self);
     const AgentOutputSample message(k, output);
     links_.write(message.sample());
   }
 
  protected:
-  AgentPort(const AgentLinks<Sensor>& links, AgentIdentity who, ReadSensors<Sensor, Inputs> read)
-      : links_(links), who_(std::move(who)), read_(read) {}
+  AgentPort(const AgentLinks<Sensor>& links, AgentIdentity who, ReadSensors<Sensor, Inputs> read, double tick_s)
+      : links_(links), who_(std::move(who)), read_(read), tick_s_(tick_s) {}
 
   const AgentLinks<Sensor>& links_;
   const AgentIdentity who_;
   const ReadSensors<Sensor, Inputs> read_;
+  const double tick_s_;  // run.tick_s, for the time of a FaultEvent
 };
 
 // Lockstep: ModemDeliveries{self, k}, then the sensor sample of tick k, each at its barrier.
@@ -55,8 +59,8 @@ template <class Sensor, class Inputs>
 class AgentLockstepPort final : public AgentPort<Sensor, Inputs> {
  public:
   AgentLockstepPort(const AgentLinks<Sensor>& links, AgentIdentity who, ReadSensors<Sensor, Inputs> read,
-                    std::chrono::nanoseconds watchdog)
-      : AgentPort<Sensor, Inputs>(links, std::move(who), read),
+                    std::chrono::nanoseconds watchdog, double tick_s)
+      : AgentPort<Sensor, Inputs>(links, std::move(who), read, tick_s),
         self_{this->who_.self},
         sensor_from_{this->who_.sensor_from},
         sensors_(links.participant, links.sensors, nullptr,
@@ -92,8 +96,8 @@ template <class Sensor, class Inputs>
 class AgentRealtimePort final : public AgentPort<Sensor, Inputs> {
  public:
   AgentRealtimePort(const AgentLinks<Sensor>& links, AgentIdentity who, ReadSensors<Sensor, Inputs> read,
-                    std::chrono::nanoseconds watchdog)
-      : AgentPort<Sensor, Inputs>(links, std::move(who), read),
+                    std::chrono::nanoseconds watchdog, double tick_s)
+      : AgentPort<Sensor, Inputs>(links, std::move(who), read, tick_s),
         follower_(links.participant, *links.ticks, links.sensors, this->who_.sensor_from, watchdog) {}
 
   std::optional<Received<Inputs>> receive(TickIndex) override {
@@ -120,20 +124,20 @@ class AgentRealtimePort final : public AgentPort<Sensor, Inputs> {
 };
 
 // Runs an agent's core to the last tick over DDS in the scenario's mode (after the start gate);
-// returns one past the last tick stepped.
+// returns one past the last tick stepped. tick_s: run.tick_s.
 template <class Core, class Sensor>
 TickIndex run_agent(Core& core, const AgentLinks<Sensor>& links, const AgentIdentity& who,
                     ReadSensors<Sensor, typename Core::InputType> read, bool realtime,
-                    std::chrono::nanoseconds watchdog) {
+                    std::chrono::nanoseconds watchdog, double tick_s) {
   using Inputs = typename Core::InputType;
   if (realtime) {
-    AgentRealtimePort<Sensor, Inputs> port(links, who, read, watchdog);
+    AgentRealtimePort<Sensor, Inputs> port(links, who, read, watchdog, tick_s);
     const TickIndex ticks = Runner<Core>(who.name, core, port).run();
     spdlog::info("{}: last tick {} done (realtime: {} tick(s) skipped); samples dropped: {}", who.name, ticks - 1,
                  port.skipped(), links.ledger.summary());
     return ticks;
   }
-  AgentLockstepPort<Sensor, Inputs> port(links, who, read, watchdog);
+  AgentLockstepPort<Sensor, Inputs> port(links, who, read, watchdog, tick_s);
   const TickIndex ticks = Runner<Core>(who.name, core, port).run();
   spdlog::info("{}: last tick {} done; samples dropped: {}", who.name, ticks - 1, links.ledger.summary());
   return ticks;

@@ -29,6 +29,10 @@ class WatchdogExpired : public std::runtime_error {
 // Files one drop: counted, and logged when it is the first of its (topic, producer, reason)
 // (lockstep_dds/admission.hpp).
 void file_drop(DropLedger& ledger, const Drop& drop);
+// The FaultEvent (FAULT_SAMPLE_DROPPED) that puts the first drop of its reason in faults.csv
+// (physics records every FaultEvent but its own): written at tick k (t_s) by the channel
+// (reporter NO_PRODUCER) or by the agent whose producer id is `reporter`.
+shoal_msg_FaultEvent drop_event(const Drop& drop, TickIndex k, double t_s, ProducerId reporter);
 
 // (producer, tick) of every lockstep sample type.
 inline ProducerId producer_of(const shoal_msg_AgentOutput& s) { return s.id; }
