@@ -56,6 +56,7 @@ add_test(NAME unit.deploy.report_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_S
 set_tests_properties(unit.deploy.report_test PROPERTIES LABELS unit TIMEOUT 120)
 
 add_subdirectory(integration)
+add_subdirectory(fuzz)
 # The benchmarks measure the plain build; the sanitizer build (SHOAL_SANITIZE) leaves them out.
 if(NOT SHOAL_SANITIZE)
   add_subdirectory(bench)

@@ -73,3 +73,10 @@ if(TARGET shoal_deploy_lib)
   add_test(NAME bench.exit_detection COMMAND exit_detection_bench)
   set_tests_properties(bench.exit_detection PROPERTIES LABELS bench TIMEOUT 120)
 endif()
+
+# What the WriterGuard adds per lockstep sample (issue 15), against a write and take over DDS.
+add_executable(admission_bench admission_bench.cpp)
+target_link_libraries(admission_bench PRIVATE shoal_common_dds benchmark::benchmark)
+add_test(NAME bench.admission COMMAND admission_bench --benchmark_min_time=0.5)
+set_tests_properties(bench.admission PROPERTIES LABELS bench TIMEOUT 120 RUN_SERIAL TRUE
+  ENVIRONMENT "CYCLONEDDS_URI=file://${SHOAL_DDS_CONFIG}")

@@ -1,0 +1,3 @@
+name: fuzz-minimal
+run:
+  duration_s: 10
