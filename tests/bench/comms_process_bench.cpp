@@ -174,7 +174,7 @@ class SwarmStandIn {
           const dds::Topic<shoal_msg_ModemDeliveries>& deliveries_topic, const dds::Qos& qos, int n)
         : id(static_cast<uint16_t>(n)),
           self{id},
-          output(p, outputs, qos),
+          output(p, outputs, qos, lockstep::producer_partition(id)),
           deliveries(p, deliveries_topic, qos, lockstep::receiver_partition(id)),
           barrier(p, deliveries, nullptr, {"ModemDeliveries", kWatchdog}),
           payload(n == 0 ? kRosvBroadcastFrameBytes : kVehicleStateFrameBytes, static_cast<uint8_t>(n)) {}

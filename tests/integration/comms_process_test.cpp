@@ -86,7 +86,8 @@ class CommsProcessTest : public test::ShoalTest {
     command_writer_.emplace(p, *command_topic_, qos_);
     event_reader_.emplace(p, *event_topic_, qos_);
     for (int n = 0; n < kNodes; ++n) {
-      transmission_writers_.emplace_back(p, *transmission_topic_, qos_);
+      transmission_writers_.emplace_back(p, *transmission_topic_, qos_,
+                                         lockstep::producer_partition(static_cast<lockstep::ProducerId>(n)));
       delivery_readers_.emplace_back(p, *deliveries_topic_, qos_,
                                      lockstep::receiver_partition(static_cast<lockstep::ProducerId>(n)));
     }

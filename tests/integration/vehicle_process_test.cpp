@@ -38,11 +38,13 @@ TEST_F(VehicleProcessTest, AnswersEveryTickAsTheCoreDoesAndExitsAfterTheLast) {
   dds::Topic<shoal_msg_ModemDeliveries> delivery_topic(channel);
   dds::Writer<shoal_msg_SensorFrame> sensor_writer(physics, sensor_topic, dds::Qos::lockstep(),
                                                    lockstep::receiver_partition(id));
-  dds::Reader<shoal_msg_AgentOutput> outputs(physics, output_topic, dds::Qos::lockstep());
+  dds::Reader<shoal_msg_AgentOutput> outputs(physics, output_topic, dds::Qos::lockstep(),
+                                             lockstep::kEveryProducerPartition);
   // Physics hears the agent's dropped samples as FaultEvents (none in a run nobody attacks).
   dds::Topic<shoal_msg_FaultEvent> event_topic(physics);
   dds::Reader<shoal_msg_FaultEvent> events(physics, event_topic, dds::Qos::lockstep());
-  dds::Reader<shoal_msg_ModemTransmission> transmissions(channel, transmission_topic, dds::Qos::lockstep());
+  dds::Reader<shoal_msg_ModemTransmission> transmissions(channel, transmission_topic, dds::Qos::lockstep(),
+                                                         lockstep::kEveryProducerPartition);
   dds::Writer<shoal_msg_ModemDeliveries> delivery_writer(channel, delivery_topic, dds::Qos::lockstep(),
                                                           lockstep::receiver_partition(id));
   lockstep::Barrier<shoal_msg_AgentOutput> barrier(physics, outputs, nullptr, {"AgentOutput", 30s});

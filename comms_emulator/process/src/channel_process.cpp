@@ -183,12 +183,13 @@ struct ChannelLinks {
                        : std::nullopt),
         truths(participant, truth_topic, qos),
         outputs(realtime ? std::optional<dds::Reader<shoal_msg_AgentOutput>>(std::in_place, participant, output_topic,
-                                                                              qos)
+                                                                              qos, lockstep::kEveryProducerPartition)
                          : std::nullopt),
         transmission_topic(participant),
         transmissions(realtime ? std::nullopt
                                : std::optional<dds::Reader<shoal_msg_ModemTransmission>>(
-                                     std::in_place, participant, transmission_topic, qos)),
+                                     std::in_place, participant, transmission_topic, qos,
+                                     lockstep::kEveryProducerPartition)),
         commands(participant, command_topic, qos),
         deliveries_writers(participant, deliveries_topic, dds::Qos::lockstep_writer(),
                            lockstep::producer_ids(0, static_cast<lockstep::ProducerId>(node_count - 1))),

@@ -62,7 +62,7 @@ struct PhysicsLinks {
                        lockstep::producer_ids(1, static_cast<ProducerId>(vehicles))),
         rosv_writer(participant, rosv_topic, writer_qos, lockstep::receiver_partition(0)),
         truth_writer(participant, truth_topic, writer_qos),
-        outputs(participant, output_topic, qos),
+        outputs(participant, output_topic, qos, lockstep::kEveryProducerPartition),
         events(participant, event_topic, qos),
         commands(participant, command_topic, qos),
         event_writer(participant, event_topic, writer_qos),

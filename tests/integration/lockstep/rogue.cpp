@@ -67,7 +67,9 @@ int main(int argc, char** argv) {
   dds::Topic<shoal_msg_ProcessExit> exit_topic(participant);
   dds::Topic<shoal_msg_SensorFrame> sensor_topic(participant);
   dds::Topic<shoal_msg_Ready> ready_topic(participant);
-  dds::Writer<shoal_msg_AgentOutput> outputs(participant, output_topic, lockstep);
+  // In the forged producer's own partition, where physics reads it (from-<id>).
+  dds::Writer<shoal_msg_AgentOutput> outputs(participant, output_topic, lockstep,
+                                             lockstep::producer_partition(static_cast<lockstep::ProducerId>(target)));
   dds::Writer<shoal_msg_ProcessExit> exits(participant, exit_topic, dds::Qos::exits());
   dds::Writer<shoal_msg_SensorFrame> sensors(participant, sensor_topic, lockstep,
                                              lockstep::receiver_partition(static_cast<lockstep::ProducerId>(target)));

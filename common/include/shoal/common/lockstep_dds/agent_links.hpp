@@ -31,11 +31,12 @@ struct AgentLinks {
                        : std::nullopt),
         sensors(participant, sensor_topic, dds::Qos::lockstep(), receiver_partition(self)),
         deliveries(participant, delivery_topic, dds::Qos::lockstep(), receiver_partition(self)),
-        outputs(participant, output_topic, dds::Qos::lockstep_writer()),
+        outputs(participant, output_topic, dds::Qos::lockstep_writer(), producer_partition(self)),
         transmission_topic(participant),
         transmissions(realtime ? std::nullopt
                                : std::optional<dds::Writer<shoal_msg_ModemTransmission>>(
-                                     std::in_place, participant, transmission_topic, dds::Qos::lockstep_writer())),
+                                     std::in_place, participant, transmission_topic, dds::Qos::lockstep_writer(),
+                                     producer_partition(self))),
         event_topic(participant),
         events(participant, event_topic, dds::Qos::lockstep_writer()),
         roster(participant) {}

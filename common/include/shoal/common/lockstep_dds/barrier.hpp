@@ -53,6 +53,13 @@ TickIndex tick_of(const T& s) {
 // for) another receiver's samples.
 inline std::string receiver_partition(ProducerId receiver) { return "to-" + std::to_string(receiver); }
 
+// The DDS partition a producer's own samples (AgentOutput, ModemTransmission) are written in,
+// and the one pattern their readers take them all with. One partition per producer is what DDS
+// Security's permissions can single out (they are per topic and partition, not per key): with
+// --secure, vehicle i may write AgentOutput in from-i only (docs/security.md).
+inline std::string producer_partition(ProducerId producer) { return "from-" + std::to_string(producer); }
+inline constexpr const char* kEveryProducerPartition = "from-*";
+
 // Producer ids first, first + 1, …, last (none when last < first).
 inline std::vector<ProducerId> producer_ids(ProducerId first, ProducerId last) {
   std::vector<ProducerId> ids;
