@@ -13,6 +13,12 @@ target_compile_definitions(shoal_common PUBLIC SHOAL_VERSION="${PROJECT_VERSION}
 file(GLOB SHOAL_COMMON_DDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/dds/*.cpp)
 add_library(shoal_common_dds STATIC ${SHOAL_COMMON_DDS_SOURCES})
 target_link_libraries(shoal_common_dds PUBLIC shoal_common shoal_idl CycloneDDS::ddsc)
+# Cyclone's DDS Security plugins (docs/security.md): Debian installs them beside libddsc, under
+# its package's own folder; a participant loads them by full path.
+find_path(SHOAL_DDS_SECURITY_PLUGIN_DIR libdds_security_auth.so
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/x86_64-linux-gnu/libddsc0debian
+  NO_DEFAULT_PATH REQUIRED)
+target_compile_definitions(shoal_common_dds PRIVATE SHOAL_DDS_SECURITY_PLUGIN_DIR="${SHOAL_DDS_SECURITY_PLUGIN_DIR}")
 
 # The loopback DDS configuration, compiled in: a shoal process started without
 # CYCLONEDDS_URI still stays on loopback (DESIGN.md, "DDS rules").

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <chrono>
 #include <cmath>
@@ -328,6 +329,11 @@ int run_fault(const FaultOptions& options, std::ostream& out) {
   const bool clearing = command.kind == shoal_msg_FAULT_CLEAR;
   if (!clearing) command.fault_id = next_fault_id(options.run_dir, swarm.scenario_fault_count);
 
+  // A run of `shoal run --secure` hears only its own identities: `shoal fault` joins as the
+  // run's `fault` identity, which may write FaultCommand and read FaultEvent (docs/security.md).
+  const auto identity = options.run_dir / "security" / "fault";
+  const bool secured = std::filesystem::is_directory(identity);
+  if (secured) ::setenv(dds::kIdentityVariable, identity.c_str(), 1);
   dds::Participant participant(static_cast<dds_domainid_t>(domain_id), "shoal-fault");
   dds::Topic<shoal_msg_FaultCommand> command_topic(participant);
   dds::Topic<shoal_msg_FaultEvent> event_topic(participant);
@@ -348,6 +354,11 @@ int run_fault(const FaultOptions& options, std::ostream& out) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+  // Under DDS Security a writer matches before its crypto tokens have reached the reader, and
+  // a sample written in between is lost for good (measured: a command written at the match got
+  // no answer in 5 s; written 1 s after it, it was answered at once). The swarm's own samples
+  // come after its start gate, long after; this one-off writer waits.
+  if (secured) std::this_thread::sleep_for(std::chrono::seconds(1));
   writer.write(command);
 
   dds::WaitSet waitset(participant);

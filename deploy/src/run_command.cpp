@@ -145,6 +145,19 @@ int run_report_tool(const std::filesystem::path& source_dir, const std::filesyst
   return run_python_script(script, args);
 }
 
+// The run's DDS Security identities, CA and signed documents, in <run>/security (owner-only),
+// made by deploy/security/shoal_security.py with openssl (docs/security.md).
+std::filesystem::path make_identities(const std::filesystem::path& run_dir, std::uint32_t domain_id, int vehicles) {
+  const std::filesystem::path script = default_source_dir() / "deploy" / "security" / "shoal_security.py";
+  const int code = run_python_script(script, {run_dir.string(), "--domain", std::to_string(domain_id), "--vehicles",
+                                              std::to_string(vehicles)});
+  if (code != 0) {
+    throw std::runtime_error("--secure: the DDS Security set-up (" + script.string() + ") failed with exit code " +
+                             std::to_string(code));
+  }
+  return run_dir / "security";
+}
+
 // The deployment manifest of one mission: the channel, the ROSV, one agent per vehicle, and
 // physics, which leads (its start gate waits for every other process's Ready).
 std::string mission_manifest(const Scenario& scenario, const std::filesystem::path& scenario_file) {
@@ -195,6 +208,7 @@ struct RunCommandOptions {
   std::filesystem::path runs_dir = "runs";
   bool report = true;
   bool plots = true;  // --no-plots: metrics and report only (campaigns, issue 12)
+  bool secure = false;  // --secure: DDS Security, one identity per process (docs/security.md)
   std::vector<std::string> argv;
 };
 
@@ -204,6 +218,9 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
   if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));
   const Scenario scenario = load_scenario(options.scenario, overrides);  // ConfigError → exit 2
   require_folder("--runs-dir", options.runs_dir);
+  if (options.secure && scenario.run.mode == RunMode::kInprocess) {
+    throw UsageError("--secure: an inprocess run has no DDS to secure; use --mode lockstep or realtime");
+  }
 
   RunFolder folder = RunFolder::create(options.runs_dir, scenario.name, scenario.seed, options.argv);
   const std::filesystem::path run_dir = std::filesystem::absolute(folder.path());
@@ -242,6 +259,11 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     folder.save();
 
     UpOptions up;
+    if (options.secure) {
+      up.security_dir = make_identities(run_dir, lease.id(), scenario.vehicles.count);
+      folder.manifest()["secure"] = true;
+      folder.save();
+    }
     up.manifest.manifest = manifest_file;
     up.manifest.run_dir = run_dir;
     up.manifest.domain_id = static_cast<int>(lease.id());
@@ -334,6 +356,9 @@ Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> obser
   command->add_option("--runs-dir", options->runs_dir, "where run folders are created")->capture_default_str();
   command->add_flag("!--no-report", options->report, "skip metrics and report");
   command->add_flag("!--no-plots", options->plots, "metrics and report without the plots");
+  command->add_flag("--secure", options->secure,
+                    "DDS Security: a CA and one identity per process, each with only its own topics "
+                    "(docs/security.md; lockstep and realtime)");
   return {command, [options, observers = std::move(observers), command] {
             options->argv = {"shoal", "run"};
             for (const auto& arg : command->remaining()) options->argv.push_back(arg);
@@ -341,6 +366,7 @@ Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> obser
             for (const auto& s : options->sets) options->argv.insert(options->argv.end(), {"--set", s});
             if (!options->mode.empty()) options->argv.insert(options->argv.end(), {"--mode", options->mode});
             if (options->seed) options->argv.insert(options->argv.end(), {"--seed", std::to_string(*options->seed)});
+            if (options->secure) options->argv.push_back("--secure");
             return run_mission(*options, observers);
           }};
 }

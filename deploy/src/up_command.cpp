@@ -4,10 +4,12 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <optional>
 
+#include "shoal/common/dds.hpp"
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/launcher_state.hpp"
@@ -110,6 +112,23 @@ int detach_and_supervise(const UpOptions& options, const ExpandedManifest& expan
 
 }  // namespace
 
+// Every instance, and this process (the launcher's Ready and ProcessExit), joins the domain with
+// its own identity (docs/security.md); an instance without one is refused before anything starts.
+static void secure_instances(const std::filesystem::path& security_dir, std::vector<Instance>& instances) {
+  for (Instance& instance : instances) {
+    const std::filesystem::path identity = security_dir / instance.name;
+    if (!std::filesystem::is_directory(identity)) {
+      throw UsageError("--secure: no DDS identity for instance " + instance.name + " in " + security_dir.string());
+    }
+    instance.env.emplace_back(dds::kIdentityVariable, identity.string());
+  }
+  const std::filesystem::path launcher = security_dir / "launcher";
+  if (!std::filesystem::is_directory(launcher)) {
+    throw UsageError("--secure: no DDS identity for the launcher in " + security_dir.string());
+  }
+  ::setenv(dds::kIdentityVariable, launcher.c_str(), 1);
+}
+
 int run_up(const UpOptions& options, const std::vector<ExitObserverFactory>& observers) {
   // A parse first, so a bad manifest is refused before a domain is taken or anything starts.
   load_manifest(options.manifest.manifest);
@@ -125,7 +144,8 @@ int run_up(const UpOptions& options, const std::vector<ExitObserverFactory>& obs
     domain_id = static_cast<int>(lease->id());
   }
 
-  const auto expanded = load_and_expand(options.manifest, domain_id, /*require_binaries=*/true);
+  auto expanded = load_and_expand(options.manifest, domain_id, /*require_binaries=*/true);
+  if (!options.security_dir.empty()) secure_instances(options.security_dir, expanded.instances);
   std::filesystem::create_directories(expanded.context.run_dir / "logs");
   std::cerr << "shoal: up: " << expanded.instances.size() << " instance(s) from "
             << options.manifest.manifest.string() << ", domain " << domain_id << ", run dir "

@@ -2,7 +2,8 @@
 
 # The lockstep probe (leader + followers) used by the foundation's tests and benchmark.
 # The rogue (lockstep/rogue.cpp) forges samples on a running swarm's domain.
-foreach(role leader follower rogue)
+# The intruder (lockstep/intruder.cpp) tries to read and steer a secured swarm (issue 16).
+foreach(role leader follower rogue intruder)
   add_executable(shoal-test-${role} lockstep/${role}.cpp)
   target_link_libraries(shoal-test-${role} PRIVATE shoal_common_dds)
   target_include_directories(shoal-test-${role} PRIVATE lockstep)
@@ -87,6 +88,8 @@ shoal_integration_test(experiment 600 bash ${CMAKE_CURRENT_SOURCE_DIR}/experimen
 shoal_integration_test(mission_process_faults 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_process_faults.sh ${mission_args})
 # paper.yaml whole: success with |l - l_opt| <= 0.5 m; no_avoidance.yaml (k_O = 0) collides.
 shoal_integration_test(mission_forgery 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_forgery.sh ${mission_args})
+# DDS Security (issue 16): --secure gives the same records, and intruders get nothing done.
+shoal_integration_test(mission_secure 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_secure.sh ${mission_args})
 
 shoal_integration_test(mission_ending 240 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_ending.sh ${mission_args})
 

@@ -2,9 +2,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <dds/security/dds_security_api_defs.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <mutex>
 #include <set>
 
@@ -132,9 +135,44 @@ dds_domainid_t pinned_domain(dds_domainid_t domain_id) {
 
 namespace {
 
+// DDS Security (docs/security.md): a process started with SHOAL_DDS_IDENTITY=<folder> joins
+// with that folder's identity, its CA, the domain's governance and its own permissions, through
+// Cyclone's builtin plugins (Debian ships them beside libddsc). A folder that lacks a file is
+// refused here, naming it, rather than by the plugins' less telling "create participant failed".
+void add_security(dds_qos_t* qos, const std::filesystem::path& dir) {
+  static constexpr const char* kFiles[] = {"ca.pem", "identity.pem", "identity_key.pem", "governance.p7s",
+                                           "permissions.p7s"};
+  for (const char* file : kFiles) {
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(dir / file, error)) {
+      throw std::runtime_error("SHOAL_DDS_IDENTITY=" + dir.string() + ": no " + file + " there");
+    }
+  }
+  const std::string plugins = SHOAL_DDS_SECURITY_PLUGIN_DIR;
+  const auto uri = [&dir](const char* file) { return "file:" + (dir / file).string(); };
+  dds_qset_prop(qos, DDS_SEC_PROP_AUTH_LIBRARY_PATH, (plugins + "/libdds_security_auth.so").c_str());
+  dds_qset_prop(qos, DDS_SEC_PROP_AUTH_LIBRARY_INIT, "init_authentication");
+  dds_qset_prop(qos, DDS_SEC_PROP_AUTH_LIBRARY_FINALIZE, "finalize_authentication");
+  dds_qset_prop(qos, DDS_SEC_PROP_CRYPTO_LIBRARY_PATH, (plugins + "/libdds_security_crypto.so").c_str());
+  dds_qset_prop(qos, DDS_SEC_PROP_CRYPTO_LIBRARY_INIT, "init_crypto");
+  dds_qset_prop(qos, DDS_SEC_PROP_CRYPTO_LIBRARY_FINALIZE, "finalize_crypto");
+  dds_qset_prop(qos, DDS_SEC_PROP_ACCESS_LIBRARY_PATH, (plugins + "/libdds_security_ac.so").c_str());
+  dds_qset_prop(qos, DDS_SEC_PROP_ACCESS_LIBRARY_INIT, "init_access_control");
+  dds_qset_prop(qos, DDS_SEC_PROP_ACCESS_LIBRARY_FINALIZE, "finalize_access_control");
+  dds_qset_prop(qos, DDS_SEC_PROP_AUTH_IDENTITY_CA, uri("ca.pem").c_str());
+  dds_qset_prop(qos, DDS_SEC_PROP_AUTH_IDENTITY_CERT, uri("identity.pem").c_str());
+  dds_qset_prop(qos, DDS_SEC_PROP_AUTH_PRIV_KEY, uri("identity_key.pem").c_str());
+  dds_qset_prop(qos, DDS_SEC_PROP_ACCESS_PERMISSIONS_CA, uri("ca.pem").c_str());
+  dds_qset_prop(qos, DDS_SEC_PROP_ACCESS_GOVERNANCE, uri("governance.p7s").c_str());
+  dds_qset_prop(qos, DDS_SEC_PROP_ACCESS_PERMISSIONS, uri("permissions.p7s").c_str());
+}
+
 Qos participant_qos(const std::string& name) {
   Qos qos;
   if (!name.empty()) dds_qset_entity_name(qos.get(), name.c_str());
+  if (const char* identity = std::getenv(kIdentityVariable); identity != nullptr && *identity != '\0') {
+    add_security(qos.get(), identity);
+  }
   return qos;
 }
 

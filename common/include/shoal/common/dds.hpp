@@ -95,6 +95,10 @@ class Qos {
   dds_qos_t* qos_;
 };
 
+// The environment variable that names a process's DDS Security identity folder (docs/security.md;
+// `shoal run --secure` sets it per process). Unset or empty: no security.
+inline constexpr const char* kIdentityVariable = "SHOAL_DDS_IDENTITY";
+
 class Participant {
  public:
   // Joins domain_id with the configuration CYCLONEDDS_URI names (deploy/cyclonedds-loopback.xml

@@ -107,6 +107,10 @@ struct UpOptions {
   ManifestOptions manifest;  // without --domain a free domain id is allocated (and held)
   bool detach = false;         // -d: supervise in the background, return once all started
   double grace_period_s = 5;   // [s] SIGTERM → SIGKILL at teardown
+  // DDS Security (docs/security.md): the run's identities (deploy/security/shoal_security.py);
+  // each instance joins as <security_dir>/<instance name>, the launcher as .../launcher. Empty:
+  // no security.
+  std::filesystem::path security_dir;
 };
 
 // What an observer factory gets to know about the run.
