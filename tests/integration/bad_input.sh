@@ -135,6 +135,7 @@ refused run-seed-negative --seed "${run[@]}" "$paper" --seed -1
 refused run-seed-23-digits --seed "${run[@]}" "$paper" --seed 12345678901234567890123
 refused run-seed-fraction --seed "${run[@]}" "$paper" --seed 1.5
 refused run-seed-word --seed "${run[@]}" "$paper" --seed abc
+refused run-secure-inprocess --secure "${run[@]}" "$paper" --secure
 refused run-runs-dir-is-a-file --runs-dir "$shoal" run --mode inprocess --no-report "$paper" --runs-dir "$work/a_file"
 refused run-bad-mode --mode "${run[@]}" "$paper" --mode turbo
 refused run-unknown-option --frobnicate "${run[@]}" "$paper" --frobnicate
