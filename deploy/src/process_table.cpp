@@ -14,10 +14,19 @@
 namespace shoal::deploy {
 namespace {
 
+// A /proc file's whole text, or "" when it cannot be read. A process that ends between the open
+// and the read makes read(2) fail with ESRCH, which libstdc++'s filebuf throws from underflow
+// even through istreambuf_iterator: once, that ended `shoal up`'s teardown with "basic_filebuf::
+// underflow error reading the file: No such process" (sanitizer pass, launcher_cli_test). A
+// process gone is a process whose file is not there.
 std::string read_whole(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return {};
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  try {
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  } catch (const std::ios_base::failure&) {
+    return {};
+  }
 }
 
 }  // namespace

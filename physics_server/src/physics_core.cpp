@@ -387,6 +387,8 @@ void PhysicsCore::record_truth(const TickSnapshot& snapshot) {
         truth_->row_cells(r.cells());
         break;
       }
+      case BodyKind::kLink:
+        break;  // arm links have no truth.csv row (docs/records.md: rosv, v<i>, object)
     }
   }
 }

@@ -131,3 +131,13 @@ wait "$launcher" || faulted_rc=$?
 [ "$faulted_rc" -eq 0 ] || { show_log "$work/faulted.log"; fail "the faulted secure run exited $faulted_rc"; }
 grep -q "cut_link" "$faulted/faults.csv" || fail "the secured run's faults.csv has no cut_link row"
 echo "ok: shoal fault on the secured run: $(cat "$work/fault.out")"
+
+# An identity folder that lacks a file is refused when the participant is made, naming it.
+mkdir -p "$work/no-identity"
+bad_rc=0
+SHOAL_DDS_IDENTITY=$work/no-identity timeout 20 "$bin/shoal-vehicle" --id 1 --scenario "$src/deploy/scenarios/paper.yaml" \
+  --domain "$domain" --watchdog-s 2 >"$work/no-identity.log" 2>&1 || bad_rc=$?
+[ "$bad_rc" -ne 0 ] || fail "shoal-vehicle started with an empty identity folder"
+grep -q "SHOAL_DDS_IDENTITY=.*no ca.pem there" "$work/no-identity.log" ||
+  { cat "$work/no-identity.log" >&2; fail "the refusal of an empty identity folder does not name the missing file"; }
+echo "ok: an empty identity folder is refused: $(grep -m1 'SHOAL_DDS_IDENTITY' "$work/no-identity.log")"
