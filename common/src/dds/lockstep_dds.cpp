@@ -133,7 +133,12 @@ std::vector<Roster::Entry> Roster::poll() {
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const shoal_msg_Ready& ready = *samples[i];
     const std::optional<dds::Guid> participant = dds::writer_participant(reader_.get(), writers[i]);
-    if (!participant || !is_terminated(ready.process)) continue;
+    if (!is_terminated(ready.process)) continue;
+    if (!participant) {
+      // Its writer has gone: whose it was cannot be told any more (start_gate.hpp).
+      spdlog::warn("a Ready as {} whose writer is no longer matched: ignored", ready.process);
+      continue;
+    }
     Entry entry{.process = ready.process, .producer = ready.producer, .role = ready.role, .participant = *participant};
     if (const Entry* known = by_process(entry.process)) {
       if (known->participant != entry.participant) {

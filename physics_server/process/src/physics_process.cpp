@@ -100,9 +100,9 @@ struct PhysicsLinks {
 // vehicles; RosvSensors to the ROSV; GroundTruth to the channel; AgentOutput comes from every
 // agent; FaultEvent from the channel. Returns once every peer's Ready is in, with the readers
 // guarded: only the process bound to a producer is heard for it (lockstep_dds/admission.hpp).
-void pass_start_gate(PhysicsLinks& links, const Scenario& scenario, const PhysicsProcessOptions& options) {
+void pass_start_gate(lockstep::StartGate& gate, PhysicsLinks& links, const Scenario& scenario,
+                     const PhysicsProcessOptions& options) {
   const auto vehicles = static_cast<std::uint32_t>(scenario.vehicles.count);
-  lockstep::StartGate gate(links.participant, options.name, shoal_msg_NO_PRODUCER, "physics");
   // Tick: read in realtime only, by the channel and every agent (AgentLinks).
   if (scenario.run.mode == RunMode::kRealtime) gate.expect(links.tick_writer, vehicles + 2);
   for (const auto& [vehicle, writer] : links.sensor_writers.writers()) gate.expect(writer, 1);
@@ -546,7 +546,10 @@ std::vector<std::string> default_peer_names(const Scenario& scenario) {
 std::uint32_t run_physics_process(const Scenario& scenario, const PhysicsProcessOptions& options) {
   PhysicsCore core(scenario, options.run_dir);
   PhysicsLinks links(options.domain_id, options.name, static_cast<std::size_t>(scenario.vehicles.count));
-  pass_start_gate(links, scenario, options);
+  // The gate, and with it physics' Ready writer, lives as long as the run (start_gate.hpp): a
+  // peer slower than physics to take that Ready must still find its writer.
+  lockstep::StartGate gate(links.participant, options.name, shoal_msg_NO_PRODUCER, "physics");
+  pass_start_gate(gate, links, scenario, options);
   // progress.json's wall clock starts with tick 0, after the gate (docs/records.md).
   ProgressReporter progress(options.run_dir, nullptr);
   PhysicsStep step(core, progress);

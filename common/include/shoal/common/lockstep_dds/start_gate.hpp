@@ -12,6 +12,12 @@ namespace shoal::lockstep {
 
 // Step 0: a process says Ready once its endpoints have matched what the scenario implies;
 // physics (the leader) starts tick 0 when every Ready is in.
+//
+// Keep the gate for the whole run. Its Ready writer is what a peer's Roster binds the Ready to
+// (the writer's participant), and what serves the transient-local Ready to a reader that has not
+// had it yet: a physics that dropped its gate once its own wait was over, while a vehicle under
+// ASan had still to take physics' Ready, left that vehicle waiting at its gate for 60 s
+// (integration.mission_determinism, about 1 run in 15 under the sanitizers).
 class StartGate {
  public:
   StartGate(const dds::Participant& participant, std::string process, ProducerId producer, std::string role);
