@@ -3,7 +3,7 @@
 obstacle terms (eqs. 3 and 9) on a horizontal plane at the object's depth, computed point by
 point by `shoal-vehicle eval-potentials`, so the picture is the agent's own arithmetic.
 
-    deploy/plot_potentials.py SCENARIO [--set key=value ...] [--goal X,Y] [--out field.png]
+    deploy/plot_potentials.py SCENARIO [--set key=value ...] [--goal X,Y] [--out field.png] [--bin DIR]
 
 G_d sits at --goal (default: on the track, abeam the first obstacle); peers are left out and
 the arm is held inside its workspace, so the picture shows the terms that steer the swarm.
@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-BIN = ROOT / "build" / "bin"
+BIN = ROOT / "build" / "bin"  # --bin: another build's (the sanitizer pass's, say)
 
 
 def resolved_scenario(path, overrides):
@@ -46,13 +46,17 @@ def force(params, state):
 
 
 def main():
+    global BIN
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("scenario")
     parser.add_argument("--set", action="append", default=[], dest="overrides")
     parser.add_argument("--goal", help="G_d as X,Y in W [m]")
     parser.add_argument("--grid", type=int, default=31, help="points per side")
     parser.add_argument("--out", default="potential_field.png")
+    parser.add_argument("--bin", type=Path, help="where shoal and shoal-vehicle are (default: build/bin)")
     args = parser.parse_args()
+    if args.bin is not None:
+        BIN = args.bin.resolve()
 
     s = resolved_scenario(args.scenario, args.overrides)
     p = s["potentials"]

@@ -177,11 +177,13 @@ std::string mission_manifest(const Scenario& scenario, const std::filesystem::pa
   return m.str();
 }
 
+// The object in file, or an empty one where the file is missing or is not an object (progress.json
+// before physics' first tick, metrics.json when the report failed): value() applies either way.
 nlohmann::json read_json(const std::filesystem::path& file) {
   std::ifstream in(file);
-  if (!in) return nlohmann::json();
+  if (!in) return nlohmann::json::object();
   nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  return j.is_discarded() ? nlohmann::json() : j;
+  return j.is_object() ? j : nlohmann::json::object();
 }
 
 // The launcher's own faults.csv row when a death ended the run, after physics (the file's
@@ -313,7 +315,7 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     const int code = run_report_tool(default_source_dir(), run_dir, options.plots);
     const nlohmann::json metrics = read_json(run_dir / "metrics.json");
     success = code == 0 && completed && metrics.value("success", false);
-    if (metrics.is_object()) {
+    if (!metrics.empty()) {
       std::cerr << "shoal: success: " << (success ? "true" : "false");
       // a number, or n/a where the report could not give one (null)
       const auto number = [&metrics](const char* key) {

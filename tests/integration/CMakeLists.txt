@@ -11,7 +11,12 @@ endforeach()
 
 # shoal_integration_test(NAME COMMAND... [TIMEOUT s]): labelled `integration`, run alone
 # (RUN_SERIAL) so that timing-sensitive checks do not share the two cores with other tests.
+# Under the sanitizers (~3x slower) every timeout is three times as long: a hang guard, not a
+# speed check.
 function(shoal_integration_test name timeout)
+  if(SHOAL_SANITIZE)
+    math(EXPR timeout "${timeout} * 3")
+  endif()
   add_test(NAME integration.${name} COMMAND ${ARGN})
   set_tests_properties(integration.${name} PROPERTIES LABELS integration TIMEOUT ${timeout} RUN_SERIAL TRUE
     SKIP_RETURN_CODE 77 ENVIRONMENT "CYCLONEDDS_URI=file://${SHOAL_DDS_CONFIG}")

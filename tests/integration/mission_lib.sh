@@ -25,8 +25,20 @@ stop_hogs() {
   hog_pids=()
 }
 
+# A failed test shows what the sanitizers reported in its runs' logs; SHOAL_KEEP_WORK=1 keeps
+# its work dir.
+show_sanitizer_reports() {
+  local log
+  grep -rlE "ERROR: (Address|Leak)Sanitizer|runtime error:" "$work" 2>/dev/null | while read -r log; do
+    echo "--- sanitizer report in $log" >&2
+    grep -m1 -A30 -E "ERROR: (Address|Leak)Sanitizer|runtime error:" "$log" >&2
+  done
+}
+
 mission_cleanup() {
+  local status=$?
   stop_hogs
+  [ "$status" -eq 0 ] || show_sanitizer_reports
   # A failed or timed-out test may leave a run behind: end what this test started, by pid,
   # again while a supervisor was still starting children when it was killed.
   local left pass
@@ -39,7 +51,7 @@ mission_cleanup() {
   done
   # A test that mounted something in its work dir (a small tmpfs for a full disk) and failed.
   awk -v w="$work/" 'index($2, w) == 1 { print $2 }' /proc/mounts | while read -r m; do umount "$m" || true; done
-  rm -rf "$work"
+  if [ -n "${SHOAL_KEEP_WORK:-}" ]; then echo "kept $work" >&2; else rm -rf "$work"; fi
 }
 trap mission_cleanup EXIT
 trap 'exit 130' INT TERM
@@ -52,6 +64,9 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 run_mission() {
   local label=$1 limit=$2
   shift 2
+  # LIMIT is a hang guard, not a speed check: the sanitizers run a mission ~3x slower, and these
+  # machines vary 1.5x from day to day.
+  [ -n "${SHOAL_SANITIZED:-}" ] && limit=$((limit * 3))
   mkdir -p "$work/$label"
   local t0 t1
   t0=$(date +%s.%N)

@@ -72,8 +72,10 @@ for name in sorted(os.listdir(reference)):
 ref_faults = open(os.path.join(reference, "faults.csv")).read().splitlines()
 sec_faults = open(os.path.join(secure, "faults.csv")).read().splitlines()
 extra = [row for row in sec_faults if row not in ref_faults]
-if any(row not in sec_faults for row in ref_faults) or any("sample_dropped" not in row for row in extra):
-    failures.append(f"faults.csv differs beyond sample_dropped rows: {extra[:3]}")
+lost = [row for row in ref_faults if row not in sec_faults]
+if lost or any("sample_dropped" not in row for row in extra):
+    failures.append(f"faults.csv differs beyond sample_dropped rows: the secure run's own {extra[:3]}, "
+                    f"the reference's own {lost[:3]}")
 # Keys stay in the run folder, owner-only.
 security = os.path.join(secure, "security")
 for root, dirs, files in os.walk(security):

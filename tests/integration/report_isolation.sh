@@ -42,7 +42,7 @@ echo "ok: shoal run survives a closed pipe (exit 0) and its report runs in a hos
 # 2. The report with its plots, and the potential-field plot, in the same environment.
 "${hostile[@]}" "$bin/shoal" report "$run_dir" >"$work/report.log" 2>&1 || { show_log "$work/report.log"; fail "shoal report failed"; }
 [ -s "$run_dir/trajectories.png" ] || { show_log "$work/report.log"; fail "shoal report drew no trajectories.png"; }
-"${hostile[@]}" "$src/deploy/plot_potentials.py" "$scenario" --grid 5 --out "$work/field.png" >"$work/field.log" 2>&1 ||
+"${hostile[@]}" "$src/deploy/plot_potentials.py" "$scenario" --grid 5 --bin "$bin" --out "$work/field.png" >"$work/field.log" 2>&1 ||
   { show_log "$work/field.log"; fail "deploy/plot_potentials.py failed"; }
 [ -s "$work/field.png" ] || fail "deploy/plot_potentials.py drew nothing"
 echo "ok: shoal report (with plots) and deploy/plot_potentials.py run in a hostile Python environment"
