@@ -216,6 +216,47 @@ std::vector<dds_instance_handle_t> matched_writers(dds_entity_t reader) {
   return handles;
 }
 
+LostWriters::LostWriters(dds_entity_t reader) : reader_(reader) {
+  // Known now, while matched: a lost writer is unmatched by the time it is taken.
+  for (dds_instance_handle_t writer : matched_writers(reader_)) {
+    if (auto participant = writer_participant(reader_, writer)) participants_.emplace(writer, *participant);
+  }
+  listener_ = dds_create_listener(this);
+  if (listener_ == nullptr) throw DdsError("dds_create_listener", DDS_RETCODE_OUT_OF_RESOURCES);
+  dds_lset_subscription_matched(listener_, &LostWriters::on_matched);
+  const dds_return_t rc = dds_set_listener(reader_, listener_);
+  if (rc < 0) {
+    dds_delete_listener(listener_);
+    throw DdsError("dds_set_listener", rc);
+  }
+}
+
+LostWriters::~LostWriters() {
+  dds_set_listener(reader_, nullptr);  // returns once no callback of ours runs
+  dds_delete_listener(listener_);
+}
+
+void LostWriters::on_matched(dds_entity_t, dds_subscription_matched_status_t status, void* arg) {
+  if (status.current_count_change >= 0) return;
+  auto* self = static_cast<LostWriters*>(arg);
+  const std::lock_guard lock(self->mutex_);
+  self->lost_.push_back(status.last_publication_handle);
+}
+
+std::vector<std::optional<Guid>> LostWriters::take() {
+  std::vector<dds_instance_handle_t> handles;
+  {
+    const std::lock_guard lock(mutex_);
+    handles.swap(lost_);
+  }
+  std::vector<std::optional<Guid>> out;
+  for (dds_instance_handle_t writer : handles) {
+    const auto known = participants_.find(writer);
+    out.push_back(known != participants_.end() ? std::optional<Guid>(known->second) : writer_participant(reader_, writer));
+  }
+  return out;
+}
+
 Guid participant_guid(dds_entity_t participant) {
   dds_guid_t guid;
   check(dds_get_guid(participant, &guid), "dds_get_guid");

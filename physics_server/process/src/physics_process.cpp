@@ -462,6 +462,9 @@ class RealtimePort final : public PhysicsPort {
         options_(options),
         tick_s_(scenario.run.tick_s),
         tick_ns_(std::llround(scenario.run.tick_s * 1e9)),
+        on_vehicle_death_(scenario.run.on_vehicle_death),
+        on_rosv_death_(scenario.run.on_rosv_death),
+        lost_writers_(links.outputs.get()),
         waitset_(links.participant) {
     waitset_.attach(links.outputs.condition(), 1);
     for (dds_entity_t c : links.exits.conditions()) waitset_.attach(c, 2);
@@ -510,6 +513,7 @@ class RealtimePort final : public PhysicsPort {
         outputs_.forget(dead);
         inputs.exits.push_back(leave(live_, links_, dead, k));
       }
+      take_lost_writers(k, inputs);
       if (outputs_.complete(k, live_)) break;
       const std::int64_t now_ns = lockstep::wall_now_ns();
       if (now_ns >= integrate_by_ns) break;
@@ -524,9 +528,38 @@ class RealtimePort final : public PhysicsPort {
   // [ns] the wall time tick k is due at
   std::int64_t due_ns(TickIndex k) const { return epoch_ns_ + static_cast<std::int64_t>(k) * tick_ns_; }
 
+  // An agent whose AgentOutput writer is lost — killed without its ProcessExit reaching
+  // physics, or on a host cut off from physics' for the participant lease (issue 16) — is
+  // handled as a dead one: it leaves the live set (its vehicle held), and run.on_vehicle_death /
+  // on_rosv_death: end_run ends the run, here, as the launcher does for a process that died.
+  void take_lost_writers(TickIndex k, PhysicsInputs& inputs) {
+    // The agents leave once they have answered the last tick: their writers go then.
+    if (k + 1 >= last_step_) return;
+    for (const auto& participant : lost_writers_.take()) {
+      const lockstep::Roster::Entry* entry = participant ? links_.roster.by_participant(*participant) : nullptr;
+      if (entry == nullptr || !live_.contains(entry->producer)) continue;
+      const ProducerId lost = entry->producer;
+      const std::string who = links_.exits.describe(lost);
+      live_.erase(lost);
+      outputs_.forget(lost);
+      spdlog::warn("tick {}: {}'s AgentOutput writer is lost (its participant's lease ran out, or it left): "
+                   "it leaves the live set; live set from tick {} is {}",
+                   k, who, k + 1, live_.to_string());
+      inputs.exits.push_back({.id = lost, .reason = who + " lost at tick " + std::to_string(k) + " (not heard for its DDS lease)"});
+      const DeathPolicy policy = lost == 0 ? on_rosv_death_ : on_vehicle_death_;
+      if (policy == DeathPolicy::kEndRun) {
+        throw std::runtime_error(who + " is lost and " + (lost == 0 ? "run.on_rosv_death" : "run.on_vehicle_death") +
+                                 " is end_run: ending the run");
+      }
+    }
+  }
+
+
   const PhysicsProcessOptions& options_;
   double tick_s_;
   std::int64_t tick_ns_;
+  DeathPolicy on_vehicle_death_, on_rosv_death_;
+  dds::LostWriters lost_writers_;
   dds::WaitSet waitset_;
   NewestOutputs outputs_;
   StepCost cost_;

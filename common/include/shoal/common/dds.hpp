@@ -14,7 +14,9 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <cstring>
 #include <span>
@@ -204,6 +206,32 @@ std::optional<Guid> writer_participant(dds_entity_t reader, dds_instance_handle_
 std::vector<dds_instance_handle_t> matched_writers(dds_entity_t reader);
 // The GUID of a local participant.
 Guid participant_guid(dds_entity_t participant);
+
+// The writers a reader has lost (DDS_SUBSCRIPTION_MATCHED, a match fewer, as Cyclone's listener
+// thread reports it), by participant: a writer deleted, or one whose participant's lease ran
+// out (Cyclone's Discovery/LeaseDuration, 10 s by default) — a process killed without a word, or
+// on a host cut off from this one. A stop shorter than the lease loses nothing. Owns the
+// reader's listener; must not outlive the reader.
+class LostWriters {
+ public:
+  explicit LostWriters(dds_entity_t reader);
+  ~LostWriters();
+  LostWriters(const LostWriters&) = delete;
+  LostWriters& operator=(const LostWriters&) = delete;
+
+  // The participants of the writers lost since the last call (nullopt: one not matched at the
+  // start, whose participant is no longer known).
+  std::vector<std::optional<Guid>> take();
+
+ private:
+  static void on_matched(dds_entity_t reader, dds_subscription_matched_status_t status, void* arg);
+
+  dds_entity_t reader_;
+  std::map<dds_instance_handle_t, Guid> participants_;  // of the writers matched at the start
+  std::mutex mutex_;
+  std::vector<dds_instance_handle_t> lost_;  // guarded by mutex_
+  dds_listener_t* listener_ = nullptr;
+};
 
 // Decides which of a reader's valid samples its owner may act on (lockstep_dds/admission.hpp):
 // told the writer of each, it returns false for one to drop (and accounts for it).
