@@ -334,6 +334,9 @@ int run_fault(const FaultOptions& options, std::ostream& out) {
   const auto identity = options.run_dir / "security" / "fault";
   const bool secured = std::filesystem::is_directory(identity);
   if (secured) ::setenv(dds::kIdentityVariable, identity.c_str(), 1);
+  // A run placed on hosts is reached as its launcher reaches it, from the launcher's host.
+  const auto hosts_config = options.run_dir / "dds" / "launcher.xml";
+  if (std::filesystem::exists(hosts_config)) ::setenv("CYCLONEDDS_URI", ("file://" + hosts_config.string()).c_str(), 1);
   dds::Participant participant(static_cast<dds_domainid_t>(domain_id), "shoal-fault");
   dds::Topic<shoal_msg_FaultCommand> command_topic(participant);
   dds::Topic<shoal_msg_FaultEvent> event_topic(participant);

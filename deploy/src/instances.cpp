@@ -46,6 +46,16 @@ std::vector<std::string> Instance::command() const {
   return argv;
 }
 
+std::vector<std::string> Instance::launch_command() const {
+  if (exec.empty()) return command();
+  std::vector<std::string> argv = exec;
+  argv.emplace_back("env");
+  for (const auto& [name, value] : env) argv.push_back(name + "=" + value);
+  const std::vector<std::string> own = command();
+  argv.insert(argv.end(), own.begin(), own.end());
+  return argv;
+}
+
 const std::vector<std::string>& builtin_variable_names() {
   static const std::vector<std::string> names{"DOMAIN_ID", "INSTANCE", "REPLICA",
                                               "RUN_DIR",   "SEED",     "SOURCE_DIR"};
@@ -134,6 +144,7 @@ std::vector<Instance> expand_instances(const Manifest& manifest, const Expansion
       instance.start_delay_s = service.start_delay_s;
       instance.binary = binary;
       instance.restart = service.restart;
+      instance.host = service.host.empty() ? manifest.launcher_host : service.host;
 
       std::map<std::string, std::string> variables = context.vars;
       variables["REPLICA"] = std::to_string(replica);
@@ -154,7 +165,12 @@ std::vector<Instance> expand_instances(const Manifest& manifest, const Expansion
       instance.env.emplace_back("SHOAL_DOMAIN_ID", variables["DOMAIN_ID"]);
       instance.env.emplace_back("SHOAL_RUN_DIR", variables["RUN_DIR"]);
       instance.env.emplace_back("SHOAL_INSTANCE", instance.name);
-      if (!sets_dds_uri && !context.dds_uri.empty()) {
+      if (const HostSpec* host = find_host(manifest.hosts, instance.host)) {
+        for (const auto& word : host->exec) instance.exec.push_back(substitute_variables(word, variables, manifest.file));
+        if (!sets_dds_uri) {
+          instance.env.emplace_back("CYCLONEDDS_URI", "file://" + host_dds_config_path(context.run_dir, host->name).string());
+        }
+      } else if (!sets_dds_uri && !context.dds_uri.empty()) {
         instance.env.emplace_back("CYCLONEDDS_URI", context.dds_uri);
       }
       instances.push_back(std::move(instance));

@@ -13,11 +13,13 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "shoal/common/acoustic/nodes.hpp"
 #include "shoal/common/domain_allocator.hpp"
@@ -145,35 +147,65 @@ int run_report_tool(const std::filesystem::path& source_dir, const std::filesyst
   return run_python_script(script, args);
 }
 
-// The run's DDS Security identities, CA and signed documents, in <run>/security (owner-only),
-// made by deploy/security/shoal_security.py with openssl (docs/security.md).
-std::filesystem::path make_identities(const std::filesystem::path& run_dir, std::uint32_t domain_id, int vehicles) {
-  const std::filesystem::path script = default_source_dir() / "deploy" / "security" / "shoal_security.py";
-  const int code = run_python_script(script, {run_dir.string(), "--domain", std::to_string(domain_id), "--vehicles",
-                                              std::to_string(vehicles)});
-  if (code != 0) {
-    throw std::runtime_error("--secure: the DDS Security set-up (" + script.string() + ") failed with exit code " +
-                             std::to_string(code));
-  }
-  return run_dir / "security";
+
+// The instances of one mission: the channel, the ROSV, one agent per vehicle, and physics.
+std::vector<std::string> mission_instances(const Scenario& scenario) {
+  std::vector<std::string> names{"comms", "rosv"};
+  for (int i = 0; i < scenario.vehicles.count; ++i) names.push_back(vehicle_node(i));
+  names.emplace_back("physics");
+  return names;
 }
 
-// The deployment manifest of one mission: the channel, the ROSV, one agent per vehicle, and
-// physics, which leads (its start gate waits for every other process's Ready).
-std::string mission_manifest(const Scenario& scenario, const std::filesystem::path& scenario_file) {
+// A placement may place only the mission's instances: checked before the run folder is made.
+void check_placement(const HostPlacement& placement, const std::vector<std::string>& names) {
+  for (std::size_t i = 0; i < placement.place.size(); ++i) {
+    const std::string& instance = placement.place[i].first;
+    if (std::find(names.begin(), names.end(), instance) != names.end()) continue;
+    std::string known;
+    for (const auto& name : names) known += (known.empty() ? "" : ", ") + name;
+    throw ConfigError({.file = placement.file.string(), .line = placement.place_lines[i], .key = "place." + instance,
+                       .value = instance, .problem = "is not an instance of this mission", .allowed = known,
+                       .set_origin = {}});
+  }
+}
+
+// The deployment manifest of one mission (mission_instances); physics leads (its start gate
+// waits for every other process's Ready); with a placement, its hosts and each instance's host.
+std::string mission_manifest(const Scenario& scenario, const std::filesystem::path& scenario_file,
+                             const std::optional<HostPlacement>& placement) {
+  const std::vector<std::string> names = mission_instances(scenario);
+  std::map<std::string, std::string> host_of;
+  if (placement) {
+    check_placement(*placement, names);
+    host_of.insert(placement->place.begin(), placement->place.end());
+  }
+
   std::ostringstream m;
   const std::string common = "--scenario, \"" + scenario_file.string() + "\", --watchdog-s, \"" +
                              std::to_string(scenario.run.watchdog_s) + "\"";
   m << "# The processes of one shoal mission, written by `shoal run` (issue 6). Instance names are\n"
-       "# the channel's node names, which physics's start gate waits for.\n"
-       "services:\n";
-  m << "  - name: comms\n    binary: shoal-comms\n    args: [" << common << "]\n    order: 0\n";
-  m << "  - name: rosv\n    binary: shoal-rosv\n    args: [" << common << "]\n    order: 0\n";
-  for (int i = 0; i < scenario.vehicles.count; ++i) {
-    m << "  - name: " << vehicle_node(i) << "\n    binary: shoal-vehicle\n    args: [--id, \"" << i + 1 << "\", "
-      << common << "]\n    order: 0\n";
+       "# the channel's node names, which physics's start gate waits for.\n";
+  if (placement) {
+    YAML::Emitter hosts;
+    hosts << YAML::BeginMap << YAML::Key << "hosts" << YAML::Value << YAML::BeginSeq;
+    for (const HostSpec& host : placement->hosts) {
+      hosts << YAML::BeginMap << YAML::Key << "name" << YAML::Value << host.name << YAML::Key << "address"
+            << YAML::Value << host.address << YAML::Key << "exec" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (const ManifestText& word : host.exec) hosts << YAML::DoubleQuoted << word.text;
+      hosts << YAML::EndSeq << YAML::EndMap;
+    }
+    hosts << YAML::EndSeq << YAML::Key << "launcher_host" << YAML::Value << placement->launcher_host << YAML::EndMap;
+    m << "# Placed on hosts by " << placement->file.string() << " (shoal run --hosts).\n" << hosts.c_str() << "\n";
   }
-  m << "  - name: physics\n    binary: shoal-physics\n    args: [" << common << "]\n    order: 1\n";
+  m << "services:\n";
+  for (const std::string& name : names) {
+    const bool vehicle = vehicle_index(name).has_value();
+    const std::string binary = vehicle ? "shoal-vehicle" : "shoal-" + name;
+    m << "  - name: " << name << "\n    binary: " << binary << "\n    args: [";
+    if (vehicle) m << "--id, \"" << *vehicle_index(name) + 1 << "\", ";
+    m << common << "]\n    order: " << (name == "physics" ? 1 : 0) << "\n";
+    if (const auto it = host_of.find(name); it != host_of.end()) m << "    host: " << it->second << "\n";
+  }
   return m.str();
 }
 
@@ -211,6 +243,7 @@ struct RunCommandOptions {
   bool report = true;
   bool plots = true;  // --no-plots: metrics and report only (campaigns, issue 12)
   bool secure = false;  // --secure: DDS Security, one identity per process (docs/security.md)
+  std::filesystem::path hosts;  // --hosts: a placement file (manifest.hpp, HostPlacement)
   std::vector<std::string> argv;
 };
 
@@ -222,6 +255,15 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
   require_folder("--runs-dir", options.runs_dir);
   if (options.secure && scenario.run.mode == RunMode::kInprocess) {
     throw UsageError("--secure: an inprocess run has no DDS to secure; use --mode lockstep or realtime");
+  }
+
+  std::optional<HostPlacement> placement;
+  if (!options.hosts.empty()) {
+    if (scenario.run.mode == RunMode::kInprocess) {
+      throw UsageError("--hosts: an inprocess run is one process; use --mode lockstep or realtime");
+    }
+    placement = load_host_placement(options.hosts);  // ConfigError → exit 2
+    check_placement(*placement, mission_instances(scenario));
   }
 
   RunFolder folder = RunFolder::create(options.runs_dir, scenario.name, scenario.seed, options.argv);
@@ -257,7 +299,7 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     DomainLease lease = allocate_domain();
     folder.manifest()["domain_id"] = lease.id();
     const std::filesystem::path manifest_file = run_dir / "mission.yaml";
-    write_file_atomically(manifest_file, mission_manifest(scenario, scenario_file));
+    write_file_atomically(manifest_file, mission_manifest(scenario, scenario_file, placement));
     folder.save();
 
     UpOptions up;
@@ -361,6 +403,10 @@ Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> obser
   command->add_flag("--secure", options->secure,
                     "DDS Security: a CA and one identity per process, each with only its own topics "
                     "(docs/security.md; lockstep and realtime)");
+  command->add_option("--hosts", options->hosts,
+                      "place the processes on hosts (a file with hosts, launcher_host and place: instance: host; "
+                      "docs/deploy.md)")
+      ->check(CLI::ExistingFile);
   return {command, [options, observers = std::move(observers), command] {
             options->argv = {"shoal", "run"};
             for (const auto& arg : command->remaining()) options->argv.push_back(arg);
@@ -369,6 +415,7 @@ Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> obser
             if (!options->mode.empty()) options->argv.insert(options->argv.end(), {"--mode", options->mode});
             if (options->seed) options->argv.insert(options->argv.end(), {"--seed", std::to_string(*options->seed)});
             if (options->secure) options->argv.push_back("--secure");
+            if (!options->hosts.empty()) options->argv.insert(options->argv.end(), {"--hosts", options->hosts.string()});
             return run_mission(*options, observers);
           }};
 }

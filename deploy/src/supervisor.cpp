@@ -187,7 +187,7 @@ struct Supervisor::Impl {
       runtime.record.service = spec.service;
       runtime.record.replica = spec.replica;
       runtime.record.log = options.run_dir / "logs" / (spec.name + ".log");
-      runtime.record.command = spec.command();
+      runtime.record.command = spec.launch_command();
       runtime.spec = std::move(spec);
       instances.push_back(std::move(runtime));
     }
@@ -299,8 +299,10 @@ struct Supervisor::Impl {
     auto env_strings = spawn_environment(runtime.spec);
     auto argv = c_strings(argv_strings);
     auto envp = c_strings(env_strings);
-    const int error = ::posix_spawn(&pid, runtime.spec.binary.c_str(), &actions, &attributes,
-                                    argv.data(), envp.data());
+    // On another host the program is the host's exec prefix (ssh, ip), looked up on PATH.
+    const int error = runtime.spec.exec.empty()
+                          ? ::posix_spawn(&pid, runtime.spec.binary.c_str(), &actions, &attributes, argv.data(), envp.data())
+                          : ::posix_spawnp(&pid, argv[0], &actions, &attributes, argv.data(), envp.data());
     posix_spawnattr_destroy(&attributes);
     posix_spawn_file_actions_destroy(&actions);
     return error;

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -11,6 +12,8 @@
 
 #include "shoal/common/dds.hpp"
 #include "shoal/common/domain_allocator.hpp"
+#include "shoal/common/python_script.hpp"
+#include "shoal/common/run_folder.hpp"
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/launcher_state.hpp"
 
@@ -129,6 +132,49 @@ static void secure_instances(const std::filesystem::path& security_dir, std::vec
   ::setenv(dds::kIdentityVariable, launcher.c_str(), 1);
 }
 
+// With hosts, each host's Cyclone config in the run dir (manifest.hpp), and the launcher's own
+// participant (its Ready and ProcessExit) on its host's.
+static void write_host_configs(const ExpandedManifest& expanded) {
+  const Manifest& manifest = expanded.manifest;
+  if (manifest.hosts.empty()) return;
+  for (const HostSpec& host : manifest.hosts) {
+    const std::filesystem::path file = host_dds_config_path(expanded.context.run_dir, host.name);
+    std::filesystem::create_directories(file.parent_path());
+    write_file_atomically(file, host_dds_config(manifest.hosts, host));
+  }
+  // launcher.xml: what `shoal fault` on the launcher's host joins with.
+  const std::filesystem::path launcher = host_dds_config_path(expanded.context.run_dir, "launcher");
+  write_file_atomically(launcher, host_dds_config(manifest.hosts, *find_host(manifest.hosts, manifest.launcher_host)));
+  const std::string uri = "file://" + launcher.string();
+  ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+}
+
+// --secure on a manifest: its instances must be a mission's (the identities are per role).
+static int mission_vehicles(const std::vector<Instance>& instances) {
+  int vehicles = 0;
+  for (const Instance& instance : instances) {
+    if (instance.name == "comms" || instance.name == "rosv" || instance.name == "physics") continue;
+    if (instance.name.size() < 2 || instance.name[0] != 'v' ||
+        instance.name.find_first_not_of("0123456789", 1) != std::string::npos) {
+      throw UsageError("--secure: instance " + instance.name + " is not one of a mission's (comms, rosv, v<i>, "
+                       "physics), which have the identities docs/security.md lists");
+    }
+    vehicles = std::max(vehicles, std::stoi(instance.name.substr(1)) + 1);
+  }
+  return vehicles;
+}
+
+std::filesystem::path make_identities(const std::filesystem::path& run_dir, std::uint32_t domain_id, int vehicles) {
+  const std::filesystem::path script = default_source_dir() / "deploy" / "security" / "shoal_security.py";
+  const int code = run_python_script(script, {run_dir.string(), "--domain", std::to_string(domain_id), "--vehicles",
+                                              std::to_string(vehicles)});
+  if (code != 0) {
+    throw std::runtime_error("--secure: the DDS Security set-up (" + script.string() + ") failed with exit code " +
+                             std::to_string(code));
+  }
+  return run_dir / "security";
+}
+
 int run_up(const UpOptions& options, const std::vector<ExitObserverFactory>& observers) {
   // A parse first, so a bad manifest is refused before a domain is taken or anything starts.
   load_manifest(options.manifest.manifest);
@@ -145,8 +191,15 @@ int run_up(const UpOptions& options, const std::vector<ExitObserverFactory>& obs
   }
 
   auto expanded = load_and_expand(options.manifest, domain_id, /*require_binaries=*/true);
-  if (!options.security_dir.empty()) secure_instances(options.security_dir, expanded.instances);
+  std::filesystem::path security_dir = options.security_dir;
+  if (options.secure && security_dir.empty()) {
+    std::filesystem::create_directories(expanded.context.run_dir);
+    security_dir = make_identities(expanded.context.run_dir, static_cast<std::uint32_t>(domain_id),
+                                   mission_vehicles(expanded.instances));
+  }
+  if (!security_dir.empty()) secure_instances(security_dir, expanded.instances);
   std::filesystem::create_directories(expanded.context.run_dir / "logs");
+  write_host_configs(expanded);
   std::cerr << "shoal: up: " << expanded.instances.size() << " instance(s) from "
             << options.manifest.manifest.string() << ", domain " << domain_id << ", run dir "
             << expanded.context.run_dir.string() << std::endl;
@@ -161,6 +214,9 @@ Subcommand add_up_command(CLI::App& app, std::vector<ExitObserverFactory> observ
   add_manifest_options(*command, options->manifest, "the lowest free id, held while the run lasts");
   command->add_flag("-d,--detach", options->detach,
                     "supervise in the background; return once every instance has started");
+  command->add_flag("--secure", options->secure,
+                    "DDS Security for a mission's manifest: a CA and one identity per process in "
+                    "<run-dir>/security (docs/security.md)");
   command->add_option("--grace-period", options->grace_period_s,
                       "seconds from SIGTERM to SIGKILL when tearing down")
       ->check(CLI::NonNegativeNumber)

@@ -95,6 +95,9 @@ shoal_integration_test(mission_process_faults 300 bash ${CMAKE_CURRENT_SOURCE_DI
 shoal_integration_test(mission_forgery 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_forgery.sh ${mission_args})
 # DDS Security (issue 16): --secure gives the same records, and intruders get nothing done.
 shoal_integration_test(mission_secure 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_secure.sh ${mission_args})
+# Several hosts as network namespaces (needs root): the paper scenario in lockstep with the
+# records of inprocess, the realtime scene with 20 ms more on v2's links, a host cut off mid-run.
+shoal_integration_test(mission_hosts 600 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_hosts.sh ${mission_args})
 
 shoal_integration_test(mission_ending 240 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_ending.sh ${mission_args})
 

@@ -136,6 +136,13 @@ refused run-seed-23-digits --seed "${run[@]}" "$paper" --seed 123456789012345678
 refused run-seed-fraction --seed "${run[@]}" "$paper" --seed 1.5
 refused run-seed-word --seed "${run[@]}" "$paper" --seed abc
 refused run-secure-inprocess --secure "${run[@]}" "$paper" --secure
+hosts_ok=$(write hosts-ok.yaml $'hosts:\n  - {name: base, address: 198.51.100.1}\n')
+refused run-hosts-inprocess --hosts "${run[@]}" "$paper" --hosts "$hosts_ok"
+lockstep_run=("$shoal" run --mode lockstep --no-report --runs-dir "$work/runs")
+refused run-hosts-bad-address hosts.0.address "${lockstep_run[@]}" "$paper" \
+  --hosts "$(write hosts-bad.yaml $'hosts:\n  - {name: base, address: 10.0.0.999}\n')"
+refused run-hosts-unknown-instance place.v9 "${lockstep_run[@]}" "$paper" \
+  --hosts "$(write hosts-v9.yaml $'hosts:\n  - {name: base, address: 198.51.100.1}\nplace: {v9: base}\n')"
 refused run-runs-dir-is-a-file --runs-dir "$shoal" run --mode inprocess --no-report "$paper" --runs-dir "$work/a_file"
 refused run-bad-mode --mode "${run[@]}" "$paper" --mode turbo
 refused run-unknown-option --frobnicate "${run[@]}" "$paper" --frobnicate

@@ -134,6 +134,22 @@ wait "$launcher" || faulted_rc=$?
 grep -q "cut_link" "$faulted/faults.csv" || fail "the secured run's faults.csv has no cut_link row"
 echo "ok: shoal fault on the secured run: $(cat "$work/fault.out")"
 
+# `shoal up --secure` of a mission's manifest (the reference's, on a 5 s scenario) makes the
+# identities in its run dir and runs under them; a manifest with other instances is refused.
+"$bin/shoal" validate "$src/deploy/scenarios/paper.yaml" --set seed=1 --set run.duration_s=5 >"$work/short.yaml"
+sed "s|$reference/scenario.yaml|$work/short.yaml|g" "$reference/mission.yaml" >"$work/short-mission.yaml"
+up_rc=0
+timeout -k 10 120 "$bin/shoal" up -f "$work/short-mission.yaml" --run-dir "$work/up-secure" --secure >"$work/up.log" 2>&1 || up_rc=$?
+[ "$up_rc" -eq 0 ] || { show_log "$work/up.log"; fail "shoal up --secure exited $up_rc"; }
+[ -f "$work/up-secure/security/v0/identity.pem" ] || fail "shoal up --secure made no identity for v0"
+[ "$(sed -n '$=' "$work/up-secure/truth.csv")" -eq $((251 * 6 + 1)) ] || fail "shoal up --secure did not run 5 s"
+printf 'services:\n  - {name: recorder, binary: /bin/true}\n' >"$work/other.yaml"
+other_rc=0
+"$bin/shoal" up -f "$work/other.yaml" --run-dir "$work/up-other" --secure >"$work/other.log" 2>&1 || other_rc=$?
+[ "$other_rc" -eq 2 ] && grep -q "instance recorder is not one of a mission's" "$work/other.log" ||
+  { cat "$work/other.log" >&2; fail "shoal up --secure of a non-mission manifest exited $other_rc"; }
+echo "ok: shoal up --secure ran a mission's manifest under its own identities, and refused another manifest"
+
 # An identity folder that lacks a file is refused when the participant is made, naming it.
 mkdir -p "$work/no-identity"
 bad_rc=0

@@ -5,6 +5,8 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
+
 #include "test_support.hpp"
 
 namespace shoal::deploy {
@@ -191,6 +193,41 @@ TEST_F(InstancesTest, TheExampleManifestExpands) {
 TEST_F(InstancesTest, InstanceNames) {
   EXPECT_EQ(instance_name("leader", 1, 0), "leader");
   EXPECT_EQ(instance_name("follower", 6, 3), "follower-3");
+}
+
+// A service on a host with an exec prefix starts through it, its environment on the command line
+// (ssh does not carry it), and joins DDS with its host's config; one on the launcher's host
+// starts as it is, with that host's config.
+TEST_F(InstancesTest, HostsGiveTheExecPrefixAndTheirOwnDdsConfig) {
+  const auto manifest = parse_manifest(R"(
+hosts:
+  - {name: base, address: 198.51.100.1}
+  - {name: auv0, address: 198.51.100.10, exec: [ip, netns, exec, "ns-${INSTANCE}"]}
+services:
+  - {name: physics, binary: /bin/true, args: [--x]}
+  - {name: v0, binary: /bin/true, args: [--id, "1"], host: auv0, env: {A: "b"}}
+)",
+                                       "run.yaml");
+  const auto instances = expand_instances(manifest, test_context());
+  ASSERT_EQ(instances.size(), 2u);
+  const Instance& physics = instances[0];
+  EXPECT_EQ(physics.host, "base");
+  EXPECT_TRUE(physics.exec.empty());
+  EXPECT_EQ(physics.launch_command(), physics.command());
+  EXPECT_EQ(env_value(physics, "CYCLONEDDS_URI"), "file:///runs/r1/dds/base.xml");
+  const Instance& v0 = instances[1];
+  EXPECT_EQ(v0.host, "auv0");
+  EXPECT_EQ(env_value(v0, "CYCLONEDDS_URI"), "file:///runs/r1/dds/auv0.xml");
+  EXPECT_EQ(v0.command(), (std::vector<std::string>{"/bin/true", "--id", "1"}));
+  const std::vector<std::string> launched = v0.launch_command();
+  ASSERT_GE(launched.size(), 8u);
+  EXPECT_EQ((std::vector<std::string>(launched.begin(), launched.begin() + 5)),
+            (std::vector<std::string>{"ip", "netns", "exec", "ns-v0", "env"}));
+  EXPECT_NE(std::find(launched.begin(), launched.end(), "A=b"), launched.end());
+  EXPECT_NE(std::find(launched.begin(), launched.end(), "SHOAL_DOMAIN_ID=17"), launched.end());
+  EXPECT_NE(std::find(launched.begin(), launched.end(), "CYCLONEDDS_URI=file:///runs/r1/dds/auv0.xml"), launched.end());
+  EXPECT_EQ((std::vector<std::string>(launched.end() - 3, launched.end())),
+            (std::vector<std::string>{"/bin/true", "--id", "1"}));
 }
 
 }  // namespace

@@ -211,5 +211,80 @@ TEST_F(ManifestTest, LoadsFromAFileAndNamesIt) {
   EXPECT_THROW(load_manifest(dir.path() / "missing.yaml"), ConfigError);
 }
 
+// ---- hosts (issue 16) ----------------------------------------------------------------------
+
+TEST_F(ManifestTest, ReadsHostsAndPlacesServices) {
+  const auto manifest = parse_manifest(R"(
+hosts:
+  - {name: base, address: 198.51.100.1}
+  - {name: auv0, address: 198.51.100.10, exec: [ssh, -o, BatchMode=yes, auv0]}
+services:
+  - {name: physics, binary: /bin/true}
+  - {name: v0, binary: /bin/true, host: auv0}
+)",
+                                       "run.yaml");
+  ASSERT_EQ(manifest.hosts.size(), 2u);
+  EXPECT_EQ(manifest.launcher_host, "base");  // the first host
+  EXPECT_TRUE(manifest.hosts[0].exec.empty());
+  ASSERT_EQ(manifest.hosts[1].exec.size(), 4u);
+  EXPECT_EQ(manifest.hosts[1].exec[3].text, "auv0");
+  EXPECT_EQ(manifest.services[0].host, "");
+  EXPECT_EQ(manifest.services[1].host, "auv0");
+}
+
+TEST_F(ManifestTest, BadHostsAreRefusedNamingLineAndKey) {
+  expect_refused("hosts:\n  - {name: a, address: 10.0.0.300}\nservices:\n  - {name: x, binary: /bin/true}\n", 2,
+                 "hosts.0.address", {"IPv4"});
+  expect_refused("hosts:\n  - {name: a, address: 10.0.0.1}\n  - {name: b, address: 10.0.0.1}\n"
+                 "services:\n  - {name: x, binary: /bin/true}\n",
+                 3, "hosts.1.address", {"another host"});
+  expect_refused("hosts:\n  - {name: a, address: 10.0.0.1}\n  - {name: a, address: 10.0.0.2}\n"
+                 "services:\n  - {name: x, binary: /bin/true}\n",
+                 3, "hosts.1.name", {"twice"});
+  expect_refused("hosts:\n  - {name: launcher, address: 10.0.0.1}\nservices:\n  - {name: x, binary: /bin/true}\n", 2,
+                 "hosts.0.name", {"reserved"});
+  expect_refused("hosts:\n  - {name: a, address: 10.0.0.1}\nservices:\n  - {name: x, binary: /bin/true, host: b}\n", 4,
+                 "services.0.host", {"not one of hosts"});
+  expect_refused("services:\n  - {name: x, binary: /bin/true, host: b}\n", 2, "services.0.host",
+                 {"the manifest has no hosts"});
+  expect_refused("hosts:\n  - {name: a, address: 10.0.0.1}\nlauncher_host: z\nservices:\n  - {name: x, binary: /bin/true}\n",
+                 3, "launcher_host", {"not one of hosts"});
+  expect_refused("hosts:\n  - {name: a, address: 10.0.0.1, exec: ssh a}\nservices:\n  - {name: x, binary: /bin/true}\n", 2,
+                 "hosts.0.exec", {"not a list"});
+}
+
+TEST_F(ManifestTest, EachHostsDdsConfigIsItsInterfaceWithEveryHostAPeer) {
+  const auto manifest = parse_manifest(R"(
+hosts:
+  - {name: base, address: 198.51.100.1}
+  - {name: auv0, address: 198.51.100.10}
+services:
+  - {name: x, binary: /bin/true}
+)",
+                                       "run.yaml");
+  const std::string xml = host_dds_config(manifest.hosts, manifest.hosts[1]);
+  EXPECT_NE(xml.find("<NetworkInterface address=\"198.51.100.10\" multicast=\"false\"/>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<Peer address=\"198.51.100.1\"/>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<Peer address=\"198.51.100.10\"/>"), std::string::npos) << xml;
+  EXPECT_EQ(xml.find("127.0.0.1"), std::string::npos) << xml;
+  EXPECT_EQ(host_dds_config_path("/runs/r1", "auv0"), std::filesystem::path("/runs/r1/dds/auv0.xml"));
+}
+
+TEST_F(ManifestTest, PlacementFileReadsHostsAndPlaces) {
+  TempDir dir;
+  const auto file = dir.write("hosts.yaml", "hosts:\n  - {name: base, address: 198.51.100.1}\n"
+                                            "  - {name: auv0, address: 198.51.100.10, exec: [ip, netns, exec, ns0]}\n"
+                                            "place: {v0: auv0}\n");
+  const HostPlacement placement = load_host_placement(file);
+  EXPECT_EQ(placement.launcher_host, "base");
+  ASSERT_EQ(placement.place.size(), 1u);
+  EXPECT_EQ(placement.place[0], (std::pair<std::string, std::string>{"v0", "auv0"}));
+  const auto bad = dir.write("bad.yaml", "hosts:\n  - {name: base, address: 198.51.100.1}\nplace: {v0: auv9}\n");
+  EXPECT_THROW(load_host_placement(bad), ConfigError);
+  const auto none = dir.write("none.yaml", "place: {v0: auv0}\n");
+  EXPECT_THROW(load_host_placement(none), ConfigError);
+}
+
 }  // namespace
 }  // namespace shoal::deploy

@@ -111,7 +111,14 @@ struct UpOptions {
   // each instance joins as <security_dir>/<instance name>, the launcher as .../launcher. Empty:
   // no security.
   std::filesystem::path security_dir;
+  // --secure: make them (in <run-dir>/security, for a mission's instances: comms, rosv, v<i>,
+  // physics) when security_dir is empty.
+  bool secure = false;
 };
+
+// The run's DDS Security identities, CA and signed documents, in <run>/security (owner-only),
+// made by deploy/security/shoal_security.py with openssl (docs/security.md). Returns the folder.
+std::filesystem::path make_identities(const std::filesystem::path& run_dir, std::uint32_t domain_id, int vehicles);
 
 // What an observer factory gets to know about the run.
 struct UpSession {

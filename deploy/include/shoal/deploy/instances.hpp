@@ -24,12 +24,17 @@ struct Instance {
   std::vector<std::string> args;  // substituted
   // What shoal sets on top of its own environment, in this order: the manifest's env
   // (substituted), SHOAL_DOMAIN_ID, SHOAL_RUN_DIR, SHOAL_INSTANCE, and CYCLONEDDS_URI unless
-  // the manifest's env sets it.
+  // the manifest's env sets it (with hosts: its host's config, host_dds_config_path).
   std::vector<std::pair<std::string, std::string>> env;
   RestartPolicy restart;
+  std::string host;               // the manifest's host it runs on; "" without hosts
+  std::vector<std::string> exec;  // that host's command prefix (substituted); empty: here
 
-  // binary, then args: the argv the instance is started with.
+  // binary, then args: the instance's own command line (a compose service's command).
   std::vector<std::string> command() const;
+  // What the launcher starts: command() here; on a host with an exec prefix, the prefix, then
+  // `env` with the instance's environment (ssh does not carry it), then command().
+  std::vector<std::string> launch_command() const;
 };
 
 // Everything the substitution variables and binary paths depend on.

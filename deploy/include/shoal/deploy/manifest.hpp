@@ -14,6 +14,19 @@
 //       max_restarts: 3            # only with on-failure/always; default 3
 //       order: 1                   # start order; lower first, equal orders start together
 //       start_delay_s: 0.5         # wait after the previous order's start; default 0
+//       host: auv0                 # one of hosts (below); default: launcher_host
+//   hosts:                         # optional (issue 16): where services run; without it, here on
+//     - name: base                 #   loopback. [A-Za-z0-9][A-Za-z0-9_.-]*, unique
+//       address: 10.77.0.1         # the IPv4 address of its DDS interface, unique
+//       exec: []                   # the command prefix that starts a process there; [] (the
+//     - name: auv0                 #   default): this machine, as the launcher
+//       address: 10.77.0.10
+//       exec: [ssh, -o, BatchMode=yes, auv0]   # or [ip, netns, exec, NS] for a namespace
+//   launcher_host: base            # where `shoal up` itself runs; default: the first host
+//
+// With hosts, each host gets a Cyclone config of its own, <run-dir>/dds/<host>.xml (its
+// interface, multicast off, every host's address a peer), which its instances get as
+// CYCLONEDDS_URI unless their env sets one; the launcher's own participant uses its host's.
 //
 // Arguments and environment values may use ${REPLICA}, ${INSTANCE}, ${DOMAIN_ID}, ${RUN_DIR},
 // ${SEED}, ${SOURCE_DIR} and any `--var KEY=VALUE`; `$$` is a literal `$` (see instances.hpp).
@@ -57,14 +70,51 @@ struct ServiceSpec {
   RestartPolicy restart;
   int order = 0;             // start order; lower first
   double start_delay_s = 0;  // [s] >= 0, after the previous order group started
+  std::string host;          // one of the manifest's hosts; "" for its launcher_host
   int line = 0;              // where the service begins
+};
+
+// A machine, or a network namespace, that services run on.
+struct HostSpec {
+  std::string name;
+  std::string address;             // dotted IPv4
+  std::vector<ManifestText> exec;  // command prefix; empty: this machine
+  int line = 0;
 };
 
 struct Manifest {
   std::filesystem::path file;                    // where it was read from (for messages)
   std::optional<std::filesystem::path> bin_dir;  // absolute when given
   std::vector<ServiceSpec> services;
+  std::vector<HostSpec> hosts;                   // empty: every service here, on loopback
+  std::string launcher_host;                     // one of hosts; "" without hosts
 };
+
+// The placement `shoal run --hosts FILE` reads: the same hosts and launcher_host as a
+// manifest, and which host each of the mission's instances runs on (the rest: launcher_host).
+//   hosts: [...]
+//   launcher_host: base
+//   place: {v0: auv0, v1: auv1}
+struct HostPlacement {
+  std::vector<HostSpec> hosts;
+  std::string launcher_host;
+  std::vector<std::pair<std::string, std::string>> place;  // instance -> host, in file order
+  std::vector<int> place_lines;                            // where each was written
+  std::filesystem::path file;
+};
+
+// Reads and validates a placement file; throws ConfigError.
+HostPlacement load_host_placement(const std::filesystem::path& file);
+
+// The host's Cyclone DDS config: its address as the only interface, no multicast, unicast
+// discovery to every host of the manifest.
+std::string host_dds_config(const std::vector<HostSpec>& hosts, const HostSpec& host);
+
+// Where a run keeps a host's Cyclone config: <run_dir>/dds/<host>.xml.
+std::filesystem::path host_dds_config_path(const std::filesystem::path& run_dir, const std::string& host);
+
+// The host named `name`, or nullptr.
+const HostSpec* find_host(const std::vector<HostSpec>& hosts, const std::string& name);
 
 // Reads and validates a manifest file; throws ConfigError.
 Manifest load_manifest(const std::filesystem::path& file);
