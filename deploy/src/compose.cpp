@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <map>
 
 namespace shoal::deploy {
@@ -22,6 +23,19 @@ std::map<int, std::vector<const Instance*>> by_order(const std::vector<Instance>
   std::map<int, std::vector<const Instance*>> groups;
   for (const auto& instance : instances) groups[instance.order].push_back(&instance);
   return groups;
+}
+
+// The files an instance's arguments name by absolute path, outside the run dir (mounted whole).
+std::vector<std::string> read_only_mounts(const Instance& instance, const std::filesystem::path& run_dir) {
+  std::vector<std::string> files;
+  const std::string inside = run_dir.empty() ? std::string() : run_dir.string() + "/";
+  for (const auto& arg : instance.args) {
+    std::error_code error;
+    if (arg.empty() || arg.front() != '/' || !std::filesystem::is_regular_file(arg, error)) continue;
+    if (!inside.empty() && arg.rfind(inside, 0) == 0) continue;
+    if (std::find(files.begin(), files.end(), arg) == files.end()) files.push_back(arg);
+  }
+  return files;
 }
 
 }  // namespace
@@ -54,13 +68,23 @@ std::string compose_yaml(const std::vector<Instance>& instances, const ComposeOp
   for (const auto& instance : instances) {
     out << YAML::Key << instance.name << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "image" << YAML::Value << options.image;
+    if (!options.build_context.empty()) {
+      out << YAML::Key << "build" << YAML::Value << YAML::BeginMap << YAML::Key << "context" << YAML::Value
+          << options.build_context.string() << YAML::Key << "dockerfile" << YAML::Value << "deploy/Dockerfile"
+          << YAML::EndMap;
+    }
     out << YAML::Key << "network_mode" << YAML::Value << "host";
     out << YAML::Key << "command" << YAML::Value << YAML::BeginSeq;
-    for (const auto& word : instance.command()) out << YAML::DoubleQuoted << escape_dollars(word);
+    std::vector<std::string> command = instance.command();
+    if (!options.bin_dir.empty() && instance.binary.parent_path() == options.bin_dir) {
+      command.front() = instance.binary.filename().string();
+    }
+    for (const auto& word : command) out << YAML::DoubleQuoted << escape_dollars(word);
     out << YAML::EndSeq;
     out << YAML::Key << "environment" << YAML::Value << YAML::BeginMap;
     for (const auto& [name, value] : instance.env) {
-      out << YAML::Key << name << YAML::Value << YAML::DoubleQuoted << escape_dollars(value);
+      out << YAML::Key << name << YAML::Value << YAML::DoubleQuoted
+          << (name == "SHOAL_DOMAIN_ID" ? "${SHOAL_DOMAIN_ID:-" + value + "}" : escape_dollars(value));
     }
     out << YAML::EndMap;
     out << YAML::Key << "restart" << YAML::Value << YAML::DoubleQuoted
@@ -70,10 +94,12 @@ std::string compose_yaml(const std::vector<Instance>& instances, const ComposeOp
       for (const Instance* dependency : *before) out << dependency->name;
       out << YAML::EndSeq;
     }
-    if (!options.run_dir.empty()) {
-      out << YAML::Key << "volumes" << YAML::Value << YAML::BeginSeq
-          << YAML::DoubleQuoted << (options.run_dir.string() + ":" + options.run_dir.string())
-          << YAML::EndSeq;
+    const std::vector<std::string> mounts = read_only_mounts(instance, options.run_dir);
+    if (!options.run_dir.empty() || !mounts.empty()) {
+      out << YAML::Key << "volumes" << YAML::Value << YAML::BeginSeq;
+      if (!options.run_dir.empty()) out << YAML::DoubleQuoted << (options.run_dir.string() + ":" + options.run_dir.string());
+      for (const auto& file : mounts) out << YAML::DoubleQuoted << (file + ":" + file + ":ro");
+      out << YAML::EndSeq;
     }
     out << YAML::EndMap;
   }

@@ -4,6 +4,7 @@
 
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/compose.hpp"
+#include "shoal/common/run_folder.hpp"
 
 namespace shoal::deploy {
 
@@ -11,31 +12,46 @@ namespace shoal::deploy {
 constexpr int kComposeDefaultDomainId = 1;
 
 int run_compose(const ComposeCommandOptions& options) {
-  const auto expanded = load_and_expand(options.manifest,
-                                        options.manifest.domain_id.value_or(kComposeDefaultDomainId),
-                                        /*require_binaries=*/false);
+  auto expanded = load_and_expand(options.manifest, options.manifest.domain_id.value_or(kComposeDefaultDomainId),
+                                  /*require_binaries=*/false);
+  const ExpansionContext& context = expanded.context;
+  // The DDS configs go in the run dir, which every service mounts at the same path: the
+  // loopback one (for instances on the default) and, with hosts, each host's.
+  std::filesystem::create_directories(context.run_dir / "dds");
+  const std::filesystem::path loopback = context.run_dir / "dds" / "loopback.xml";
+  std::filesystem::copy_file(context.source_dir / "deploy" / "cyclonedds-loopback.xml", loopback,
+                             std::filesystem::copy_options::overwrite_existing);
+  for (const HostSpec& host : expanded.manifest.hosts) {
+    write_file_atomically(host_dds_config_path(context.run_dir, host.name), host_dds_config(expanded.manifest.hosts, host));
+  }
+  for (Instance& instance : expanded.instances) {
+    for (auto& [name, value] : instance.env) {
+      if (name == "CYCLONEDDS_URI" && value == context.dds_uri) value = "file://" + loopback.string();
+    }
+  }
   ComposeOptions compose;
   compose.image = options.image;
-  compose.run_dir = expanded.context.run_dir;
+  compose.run_dir = context.run_dir;
   compose.manifest = options.manifest.manifest;
+  compose.bin_dir = expanded.manifest.bin_dir.value_or(context.bin_dir);
+  compose.build_context = context.source_dir;
   const std::string text = compose_yaml(expanded.instances, compose);
   if (options.output == "-") {
     std::cout << text;
     return 0;
   }
-  std::ofstream out(options.output, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + options.output.string());
-  std::cerr << "shoal: wrote " << expanded.instances.size() << " service(s) to "
-            << options.output.string() << std::endl;
+  write_file_atomically(options.output, text);
+  std::cerr << "shoal: wrote " << expanded.instances.size() << " service(s) to " << options.output.string()
+            << " (image " << options.image << ", built from " << (context.source_dir / "deploy" / "Dockerfile").string()
+            << "; DDS configs in " << (context.run_dir / "dds").string() << ")" << std::endl;
   return 0;
 }
 
 Subcommand add_compose_command(CLI::App& app) {
   auto options = std::make_shared<ComposeCommandOptions>();
   CLI::App* command = app.add_subcommand(
-      "compose", "write a docker-compose.yml of the manifest's instances (network_mode: host)");
+      "compose", "write a docker-compose.yml of the manifest's instances (image from deploy/Dockerfile, "
+                 "network_mode: host)");
   add_manifest_options(*command, options->manifest, std::to_string(kComposeDefaultDomainId));
   command->add_option("-o,--output", options->output, "compose file to write, - for stdout")
       ->capture_default_str();

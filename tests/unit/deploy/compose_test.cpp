@@ -11,6 +11,7 @@ namespace shoal::deploy {
 namespace {
 
 using shoal::test::ShoalTest;
+using shoal::test::TempDir;
 
 constexpr const char* kManifest = R"(
 services:
@@ -92,13 +93,15 @@ TEST_F(ComposeTest, CommandsAndEnvironmentAreThoseUpStarts) {
     const YAML::Node environment = services[instance.name]["environment"];
     ASSERT_EQ(environment.size(), instance.env.size());
     for (const auto& [name, value] : instance.env) {
+      if (name == "SHOAL_DOMAIN_ID") continue;  // below
       EXPECT_EQ(unescape(environment[name].as<std::string>()), value) << name;
     }
   }
   // `$` is escaped for compose's interpolation.
   EXPECT_EQ(services["follower-1"]["command"][2].as<std::string>(), "echo follower-1 costs $$5");
   EXPECT_EQ(services["follower-1"]["environment"]["LIMIT"].as<std::string>(), "7");
-  EXPECT_EQ(services["leader"]["environment"]["SHOAL_DOMAIN_ID"].as<std::string>(), "9");
+  // The domain is compose's to interpolate: the manifest's, unless SHOAL_DOMAIN_ID is set.
+  EXPECT_EQ(services["leader"]["environment"]["SHOAL_DOMAIN_ID"].as<std::string>(), "${SHOAL_DOMAIN_ID:-9}");
   EXPECT_EQ(services["leader"]["environment"]["CYCLONEDDS_URI"].as<std::string>(),
             "file:///cfg.xml");
 }
@@ -123,6 +126,35 @@ TEST_F(ComposeTest, EachInstanceDependsOnThePreviousStartOrder) {
   for (const auto& dep : services["recorder"]["depends_on"]) recorder_deps.push_back(dep.as<std::string>());
   EXPECT_EQ(recorder_deps,
             (std::vector<std::string>{"follower-0", "follower-1", "follower-2", "leader"}));
+}
+
+// What makes the file run (issue 16): the image's binaries by name (its PATH), the scenario a
+// command names mounted read-only at its own path, and the image buildable from deploy/Dockerfile.
+TEST_F(ComposeTest, ImageBinariesByNameTheScenarioMountedAndABuild) {
+  TempDir dir;
+  const auto scenario = dir.write("paper.yaml", "name: paper\n");
+  ExpansionContext context;
+  context.domain_id = 4;
+  context.run_dir = "/runs/r4";
+  context.bin_dir = "/opt/shoal/bin";
+  const auto instances = expand_instances(
+      parse_manifest("services:\n  - {name: v0, binary: shoal-vehicle, args: [--scenario, \"" + scenario.string() +
+                         "\", --run-dir, /runs/r4/x.yaml]}\n",
+                     "run.yaml"),
+      context);
+  ComposeOptions options;
+  options.run_dir = "/runs/r4";
+  options.bin_dir = "/opt/shoal/bin";
+  options.build_context = "/src/shoal";
+  const YAML::Node v0 = YAML::Load(compose_yaml(instances, options))["services"]["v0"];
+  EXPECT_EQ(v0["image"].as<std::string>(), "shoal:bookworm");
+  EXPECT_EQ(v0["command"][0].as<std::string>(), "shoal-vehicle");
+  EXPECT_EQ(v0["build"]["context"].as<std::string>(), "/src/shoal");
+  EXPECT_EQ(v0["build"]["dockerfile"].as<std::string>(), "deploy/Dockerfile");
+  ASSERT_EQ(v0["volumes"].size(), 2u);
+  EXPECT_EQ(v0["volumes"][0].as<std::string>(), "/runs/r4:/runs/r4");
+  EXPECT_EQ(v0["volumes"][1].as<std::string>(), scenario.string() + ":" + scenario.string() + ":ro");
+  EXPECT_EQ(v0["environment"]["SHOAL_DOMAIN_ID"].as<std::string>(), "${SHOAL_DOMAIN_ID:-4}");
 }
 
 }  // namespace

@@ -395,7 +395,7 @@ TEST_F(LauncherCliTest, ComposeHasTheInstancesAndCommandsUpStarted) {
     const YAML::Node service = services[name];
     ASSERT_TRUE(service.IsMap()) << name;
     EXPECT_EQ(service["network_mode"].as<std::string>(), "host");
-    EXPECT_EQ(service["image"].as<std::string>(), "shoal:latest");
+    EXPECT_EQ(service["image"].as<std::string>(), "shoal:bookworm");
     std::vector<std::string> command;
     for (const auto& word : service["command"]) command.push_back(word.as<std::string>());
     EXPECT_EQ(command, instance["command"].get<std::vector<std::string>>()) << name;

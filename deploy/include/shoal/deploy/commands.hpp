@@ -172,7 +172,7 @@ Subcommand add_logs_command(CLI::App& app);
 struct ComposeCommandOptions {
   ManifestOptions manifest;  // without --domain, DOMAIN_ID is 1
   std::filesystem::path output = "docker-compose.yml";  // "-" for stdout
-  std::string image = "shoal:latest";
+  std::string image = "shoal:bookworm";  // what deploy/Dockerfile builds
 };
 
 int run_compose(const ComposeCommandOptions& options);
