@@ -21,9 +21,7 @@ int run_compose(const ComposeCommandOptions& options) {
   const std::filesystem::path loopback = context.run_dir / "dds" / "loopback.xml";
   std::filesystem::copy_file(context.source_dir / "deploy" / "cyclonedds-loopback.xml", loopback,
                              std::filesystem::copy_options::overwrite_existing);
-  for (const HostSpec& host : expanded.manifest.hosts) {
-    write_file_atomically(host_dds_config_path(context.run_dir, host.name), host_dds_config(expanded.manifest.hosts, host));
-  }
+  write_host_dds_configs(expanded.manifest.hosts, context.run_dir);
   for (Instance& instance : expanded.instances) {
     for (auto& [name, value] : instance.env) {
       if (name == "CYCLONEDDS_URI" && value == context.dds_uri) value = "file://" + loopback.string();

@@ -46,13 +46,32 @@ std::vector<std::string> Instance::command() const {
   return argv;
 }
 
+// 'word', with each ' in it written '\'': one word to a POSIX shell whatever it holds.
+std::string shell_quoted(const std::string& word) {
+  std::string quoted = "'";
+  for (const char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
 std::vector<std::string> Instance::launch_command() const {
   if (exec.empty()) return command();
-  std::vector<std::string> argv = exec;
-  argv.emplace_back("env");
-  for (const auto& [name, value] : env) argv.push_back(name + "=" + value);
+  std::vector<std::string> words{"env"};
+  for (const auto& [name, value] : env) words.push_back(name + "=" + value);
   const std::vector<std::string> own = command();
-  argv.insert(argv.end(), own.begin(), own.end());
+  words.insert(words.end(), own.begin(), own.end());
+  std::vector<std::string> argv = exec;
+  // ssh hands the remote shell one command line, the words joined by spaces: each is quoted so
+  // that it arrives as it is (ip netns exec and the like take the words themselves).
+  if (std::filesystem::path(exec.front()).filename() == "ssh") {
+    std::string line;
+    for (const auto& word : words) {
+      if (!line.empty()) line += ' ';
+      line += shell_quoted(word);
+    }
+    argv.push_back(line);
+  } else {
+    argv.insert(argv.end(), words.begin(), words.end());
+  }
   return argv;
 }
 

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "shoal/common/run_folder.hpp"
 #include "shoal/deploy/instances.hpp"
 
 namespace shoal::deploy {
@@ -210,6 +211,14 @@ const HostSpec* find_host(const std::vector<HostSpec>& hosts, const std::string&
 
 std::filesystem::path host_dds_config_path(const std::filesystem::path& run_dir, const std::string& host) {
   return run_dir / "dds" / (host + ".xml");
+}
+
+void write_host_dds_configs(const std::vector<HostSpec>& hosts, const std::filesystem::path& run_dir) {
+  for (const HostSpec& host : hosts) {
+    const std::filesystem::path file = host_dds_config_path(run_dir, host.name);
+    std::filesystem::create_directories(file.parent_path());
+    write_file_atomically(file, host_dds_config(hosts, host));
+  }
 }
 
 std::string host_dds_config(const std::vector<HostSpec>& hosts, const HostSpec& host) {

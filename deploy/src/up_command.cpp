@@ -137,11 +137,7 @@ static void secure_instances(const std::filesystem::path& security_dir, std::vec
 static void write_host_configs(const ExpandedManifest& expanded) {
   const Manifest& manifest = expanded.manifest;
   if (manifest.hosts.empty()) return;
-  for (const HostSpec& host : manifest.hosts) {
-    const std::filesystem::path file = host_dds_config_path(expanded.context.run_dir, host.name);
-    std::filesystem::create_directories(file.parent_path());
-    write_file_atomically(file, host_dds_config(manifest.hosts, host));
-  }
+  write_host_dds_configs(manifest.hosts, expanded.context.run_dir);
   // launcher.xml: what `shoal fault` on the launcher's host joins with.
   const std::filesystem::path launcher = host_dds_config_path(expanded.context.run_dir, "launcher");
   write_file_atomically(launcher, host_dds_config(manifest.hosts, *find_host(manifest.hosts, manifest.launcher_host)));
@@ -154,7 +150,7 @@ static int mission_vehicles(const std::vector<Instance>& instances) {
   int vehicles = 0;
   for (const Instance& instance : instances) {
     if (instance.name == "comms" || instance.name == "rosv" || instance.name == "physics") continue;
-    if (instance.name.size() < 2 || instance.name[0] != 'v' ||
+    if (instance.name.size() < 2 || instance.name.size() > 4 || instance.name[0] != 'v' ||
         instance.name.find_first_not_of("0123456789", 1) != std::string::npos) {
       throw UsageError("--secure: instance " + instance.name + " is not one of a mission's (comms, rosv, v<i>, "
                        "physics), which have the identities docs/security.md lists");

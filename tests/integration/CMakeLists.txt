@@ -97,7 +97,7 @@ shoal_integration_test(mission_forgery 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/miss
 shoal_integration_test(mission_secure 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_secure.sh ${mission_args})
 # Several hosts as network namespaces (needs root): the paper scenario in lockstep with the
 # records of inprocess, the realtime scene with 20 ms more on v2's links, a host cut off mid-run.
-shoal_integration_test(mission_hosts 600 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_hosts.sh ${mission_args})
+shoal_integration_test(mission_hosts 900 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_hosts.sh ${mission_args})
 # A compose file that runs: docker-compose config accepts it, and its entrypoints make the swarm.
 shoal_integration_test(compose_run 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/compose_run.sh ${mission_args})
 

@@ -27,7 +27,9 @@ fi
 
 vehicles=4
 hosts=$work/hosts.yaml
-trap 'mission_cleanup; netns_remove' EXIT
+trap 'mission_cleanup || true; netns_remove' EXIT
+# A run of this test that ctest killed (SIGKILL: no trap) left its namespaces: remove them.
+netns_remove_stale sh
 netns_make "sh$$" "$vehicles" "$hosts"
 base_ns=$netns_base
 rx_packets() { netns_rx_packets "$1"; }
@@ -49,7 +51,7 @@ bin=$work/wrap
 # 1. Lockstep: the paper scenario, across the namespaces and inprocess.
 before=()
 for i in $(seq 0 $((vehicles - 1))); do before+=("$(rx_packets "$i")"); done
-in_base lockstep 300 "$src/deploy/scenarios/paper.yaml" --mode lockstep --seed 1
+in_base lockstep 120 "$src/deploy/scenarios/paper.yaml" --mode lockstep --seed 1
 [ "$run_rc" -eq 0 ] || { show_log "$work/lockstep.log"; fail "the lockstep run across namespaces exited $run_rc"; }
 hosts_dir=$run_dir
 for i in $(seq 0 $((vehicles - 1))); do
@@ -58,7 +60,7 @@ for i in $(seq 0 $((vehicles - 1))); do
   [ "$crossed" -gt 1000 ] || fail "only $crossed packets crossed v$i's veth: did v$i run in its namespace?"
 done
 bin=$bin_real
-run_mission inprocess 300 "$src/deploy/scenarios/paper.yaml" --mode inprocess --seed 1 --no-report
+run_mission inprocess 120 "$src/deploy/scenarios/paper.yaml" --mode inprocess --seed 1 --no-report
 [ "$run_rc" -eq 0 ] || { show_log "$work/inprocess.log"; fail "the inprocess run exited $run_rc"; }
 for table in truth.csv commands.csv estimates.csv contacts.csv comms.csv; do
   cmp -s "$hosts_dir/$table" "$run_dir/$table" || fail "$table across namespaces differs from inprocess"
@@ -96,14 +98,22 @@ mkdir -p "$work/cut"
 timeout -k 10 120 "$bin/shoal" run "$src/deploy/scenarios/paper.yaml" --mode realtime --no-report --seed 1 \
   --set run.duration_s=25 --hosts "$hosts" --runs-dir "$work/cut" >"$work/cut.log" 2>&1 &
 launcher=$!
-cut_dir=""
+# simulated_t RUNS_DIR: the t physics' progress.json last gave, or nothing yet.
+simulated_t() {
+  local dir
+  dir=$(find_run_dir "$1" 2>/dev/null) || return 0
+  sed -n 's/.*"t":\([0-9.]*\).*/\1/p' "$dir/progress.json" 2>/dev/null || true
+}
+cut_at=""
 for _ in $(seq 1 600); do
-  cut_dir=$(find_run_dir "$work/cut" 2>/dev/null) &&
-    [ "$(sed -n 's/.*"t":\([0-9.]*\).*/\1/p' "$cut_dir/progress.json" 2>/dev/null | cut -d. -f1)" -ge 5 ] 2>/dev/null && break
+  kill -0 "$launcher" 2>/dev/null || { show_log "$work/cut.log"; fail "the run to cut ended before t = 5 s"; }
+  cut_at=$(simulated_t "$work/cut")
+  [ -n "$cut_at" ] && [ "${cut_at%%.*}" -ge 5 ] && break
   sleep 0.1
 done
+[ -n "$cut_at" ] && [ "${cut_at%%.*}" -ge 5 ] || { show_log "$work/cut.log"; fail "the run to cut never reached t = 5 s"; }
 ip -n "$base_ns" link set vb2 down
-cut_at=$(sed -n 's/.*"t":\([0-9.]*\).*/\1/p' "$cut_dir/progress.json")
+cut_dir=$(find_run_dir "$work/cut")
 echo "v2's veth cut at t = $cut_at s"
 cut_rc=0
 wait "$launcher" || cut_rc=$?
@@ -119,9 +129,10 @@ assert v2, "physics never took v2 out of the live set"
 lost_after = float(v2[0]["t"]) - cut_at
 print(f"v2 cut at {cut_at:.2f} s, out of the live set at {float(v2[0]['t']):.2f} s (+{lost_after:.2f} s); "
       f"the run reached t = {progress['t']} s; shoal run exit {rc}")
-assert "lost" in v2[0]["description"], f"v2 left for another reason: {v2[0]['description']}"
+assert "was lost" in v2[0]["description"], f"v2 left for another reason: {v2[0]['description']}"
 assert 5.0 <= lost_after <= 15.0, f"v2 was taken out {lost_after:.2f} s after the cut (the lease is 10 s)"
 assert not [r for r in rows if r["subject"] != "v2"], "another agent left too"
-assert progress["last_k"] >= 1250, f"the run did not go on to its end (last tick {progress['last_k']})"
+assert progress["k"] == progress["last_k"], f"the run stopped at tick {progress['k']} of {progress['last_k']}"
+assert rc == 0, f"shoal run exited {rc} (run.on_vehicle_death is continue: the run must end as usual)"
 PY
 echo "ok: a namespace cut off mid-run is lost after the lease and handled as a dead agent"

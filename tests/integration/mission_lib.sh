@@ -27,12 +27,14 @@ stop_hogs() {
 
 # A failed test shows what the sanitizers reported in its runs' logs; SHOAL_KEEP_WORK=1 keeps
 # its work dir.
+# (It runs in the EXIT trap under set -e and pipefail: it must not fail when there is none.)
 show_sanitizer_reports() {
   local log
-  grep -rlE "ERROR: (Address|Leak)Sanitizer|runtime error:" "$work" 2>/dev/null | while read -r log; do
+  { grep -rlE "ERROR: (Address|Leak)Sanitizer|runtime error:" "$work" 2>/dev/null || true; } | while read -r log; do
     echo "--- sanitizer report in $log" >&2
-    grep -m1 -A30 -E "ERROR: (Address|Leak)Sanitizer|runtime error:" "$log" >&2
+    grep -m1 -A30 -E "ERROR: (Address|Leak)Sanitizer|runtime error:" "$log" >&2 || true
   done
+  return 0
 }
 
 mission_cleanup() {

@@ -47,6 +47,20 @@ netns_remove() {
   done
 }
 
+# netns_remove_stale PREFIX: removes the namespaces PREFIX<pid>-* of a pid that is gone (a run
+# killed without its trap: ctest's timeout sends SIGKILL), and what still runs in them.
+netns_remove_stale() {
+  local ns pid
+  for ns in $(ip netns list | awk '{ print $1 }'); do
+    [[ $ns =~ ^$1([0-9]+)- ]] || continue
+    pid=${BASH_REMATCH[1]}
+    kill -0 "$pid" 2>/dev/null && continue
+    echo "removing namespace $ns of a run that is gone (pid $pid)" >&2
+    ip netns pids "$ns" 2>/dev/null | xargs -r kill -KILL 2>/dev/null || true
+    ip netns del "$ns" 2>/dev/null || true
+  done
+}
+
 # netns_rx_packets I: packets that came in from vehicle I's namespace on its veth's base end.
 netns_rx_packets() {
   ip -n "$netns_base" -s -j link show "vb$1" |

@@ -251,11 +251,13 @@ void publish_sensor_events(PhysicsLinks& links, const TickSnapshot& snapshot) {
 }
 
 // An agent found dead while tick k's outputs were awaited: out of the live set from tick k + 1.
-AgentExit leave(LiveSet& live, const PhysicsLinks& links, ProducerId dead, TickIndex k) {
+// `how`: "exited" (its ProcessExit), or how else physics found it gone.
+AgentExit leave(LiveSet& live, const PhysicsLinks& links, ProducerId dead, TickIndex k,
+                const std::string& how = "exited") {
   live.erase(dead);
-  spdlog::warn("tick {}: {} left; live set from tick {} is {}", k, links.exits.describe(dead), k + 1,
+  spdlog::warn("tick {}: {} {}; live set from tick {} is {}", k, links.exits.describe(dead), how, k + 1,
                live.to_string());
-  return {.id = dead, .reason = links.exits.describe(dead) + " exited at tick " + std::to_string(k)};
+  return {.id = dead, .reason = links.exits.describe(dead) + " " + how + " at tick " + std::to_string(k)};
 }
 
 // Lockstep stalls, in wall time (docs/records.md, stalls.csv): a tick whose AgentOutputs took
@@ -528,37 +530,36 @@ class RealtimePort final : public PhysicsPort {
   // [ns] the wall time tick k is due at
   std::int64_t due_ns(TickIndex k) const { return epoch_ns_ + static_cast<std::int64_t>(k) * tick_ns_; }
 
-  // An agent whose AgentOutput writer is lost — killed without its ProcessExit reaching
-  // physics, or on a host cut off from physics' for the participant lease (issue 16) — is
-  // handled as a dead one: it leaves the live set (its vehicle held), and run.on_vehicle_death /
-  // on_rosv_death: end_run ends the run, here, as the launcher does for a process that died.
+  // An agent whose AgentOutput writer is lost — its process ended without its ProcessExit
+  // reaching physics yet, or sits on a host cut off from physics' for the participant lease
+  // (issue 16) — is handled as a dead one: it leaves the live set (its vehicle held). Under
+  // run.on_vehicle_death / on_rosv_death: end_run physics then ends the run, as the launcher
+  // does for a process that died: at the next tick, once this one has recorded the agent_exit.
   void take_lost_writers(TickIndex k, PhysicsInputs& inputs) {
+    if (!end_run_.empty()) throw std::runtime_error(end_run_);
     // The agents leave once they have answered the last tick: their writers go then.
     if (k + 1 >= last_step_) return;
     for (const auto& participant : lost_writers_.take()) {
       const lockstep::Roster::Entry* entry = participant ? links_.roster.by_participant(*participant) : nullptr;
       if (entry == nullptr || !live_.contains(entry->producer)) continue;
       const ProducerId lost = entry->producer;
-      const std::string who = links_.exits.describe(lost);
-      live_.erase(lost);
       outputs_.forget(lost);
-      spdlog::warn("tick {}: {}'s AgentOutput writer is lost (its participant's lease ran out, or it left): "
-                   "it leaves the live set; live set from tick {} is {}",
-                   k, who, k + 1, live_.to_string());
-      inputs.exits.push_back({.id = lost, .reason = who + " lost at tick " + std::to_string(k) + " (not heard for its DDS lease)"});
-      const DeathPolicy policy = lost == 0 ? on_rosv_death_ : on_vehicle_death_;
-      if (policy == DeathPolicy::kEndRun) {
-        throw std::runtime_error(who + " is lost and " + (lost == 0 ? "run.on_rosv_death" : "run.on_vehicle_death") +
-                                 " is end_run: ending the run");
+      inputs.exits.push_back(leave(live_, links_, lost, k, "was lost (its writers left, or its DDS lease ran out)"));
+      const bool rosv = lost == 0;
+      if ((rosv ? on_rosv_death_ : on_vehicle_death_) == DeathPolicy::kEndRun && end_run_.empty()) {
+        end_run_ = links_.exits.describe(lost) + " was lost and " + (rosv ? "run.on_rosv_death" : "run.on_vehicle_death") +
+                   " is end_run: physics ends the run";
       }
     }
   }
+
 
 
   const PhysicsProcessOptions& options_;
   double tick_s_;
   std::int64_t tick_ns_;
   DeathPolicy on_vehicle_death_, on_rosv_death_;
+  std::string end_run_;  // why the run ends at the next tick ("": it goes on)
   dds::LostWriters lost_writers_;
   dds::WaitSet waitset_;
   NewestOutputs outputs_;

@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "test_support.hpp"
 
@@ -228,6 +229,36 @@ services:
   EXPECT_NE(std::find(launched.begin(), launched.end(), "CYCLONEDDS_URI=file:///runs/r1/dds/auv0.xml"), launched.end());
   EXPECT_EQ((std::vector<std::string>(launched.end() - 3, launched.end())),
             (std::vector<std::string>{"/bin/true", "--id", "1"}));
+}
+
+// After an ssh prefix the remote shell gets one command line: its words come back as they were,
+// quotes, semicolons and dollars included (checked by handing the line to sh, as sshd would).
+TEST_F(InstancesTest, AnSshPrefixGetsOneShellQuotedCommandLine) {
+  const auto manifest = parse_manifest(R"(
+hosts:
+  - {name: base, address: 198.51.100.1}
+  - {name: auv0, address: 198.51.100.10, exec: [ssh, -tt, auv0]}
+services:
+  - {name: v0, binary: /bin/echo, args: ["it's; $$HOME `x` \\n"], host: auv0, env: {A: "b c"}}
+)",
+                                       "run.yaml");
+  const auto instances = expand_instances(manifest, test_context());
+  const std::vector<std::string> launched = instances[0].launch_command();
+  ASSERT_EQ(launched.size(), 4u);
+  EXPECT_EQ((std::vector<std::string>(launched.begin(), launched.begin() + 3)),
+            (std::vector<std::string>{"ssh", "-tt", "auv0"}));
+  FILE* shell = ::popen(("/bin/sh -c " + std::string("'") + [&] {
+                          std::string escaped;
+                          for (char c : launched[3]) escaped += c == '\'' ? std::string("'\\''") : std::string(1, c);
+                          return escaped;
+                        }() + "'").c_str(),
+                        "r");
+  ASSERT_NE(shell, nullptr);
+  std::string out;
+  char buffer[256];
+  while (std::fgets(buffer, sizeof buffer, shell) != nullptr) out += buffer;
+  ASSERT_EQ(::pclose(shell), 0) << launched[3];
+  EXPECT_EQ(out, "it's; $HOME `x` \\n\n") << launched[3];
 }
 
 }  // namespace

@@ -33,7 +33,8 @@ struct Instance {
   // binary, then args: the instance's own command line (a compose service's command).
   std::vector<std::string> command() const;
   // What the launcher starts: command() here; on a host with an exec prefix, the prefix, then
-  // `env` with the instance's environment (ssh does not carry it), then command().
+  // `env` with the instance's environment (ssh does not carry it), then command() — for an ssh
+  // prefix as one command line of shell-quoted words, which the remote shell splits back.
   std::vector<std::string> launch_command() const;
 };
 

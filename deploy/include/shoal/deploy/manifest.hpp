@@ -21,7 +21,7 @@
 //       exec: []                   # the command prefix that starts a process there; [] (the
 //     - name: auv0                 #   default): this machine, as the launcher
 //       address: 10.77.0.10
-//       exec: [ssh, -o, BatchMode=yes, auv0]   # or [ip, netns, exec, NS] for a namespace
+//       exec: [ssh, -tt, -o, BatchMode=yes, auv0]   # or [ip, netns, exec, NS] for a namespace
 //   launcher_host: base            # where `shoal up` itself runs; default: the first host
 //
 // With hosts, each host gets a Cyclone config of its own, <run-dir>/dds/<host>.xml (its
@@ -112,6 +112,9 @@ std::string host_dds_config(const std::vector<HostSpec>& hosts, const HostSpec& 
 
 // Where a run keeps a host's Cyclone config: <run_dir>/dds/<host>.xml.
 std::filesystem::path host_dds_config_path(const std::filesystem::path& run_dir, const std::string& host);
+
+// Writes every host's config there (shoal up, shoal compose).
+void write_host_dds_configs(const std::vector<HostSpec>& hosts, const std::filesystem::path& run_dir);
 
 // The host named `name`, or nullptr.
 const HostSpec* find_host(const std::vector<HostSpec>& hosts, const std::string& name);
