@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "shoal/ann_tuner/dataset.hpp"
+#include "shoal/common/shell_quote.hpp"
 
 namespace shoal::ann_tuner {
 namespace {
@@ -64,12 +65,6 @@ CommandOutput capture(const std::vector<std::string>& args) {
   }
   if (WIFEXITED(status)) out.exit_code = WEXITSTATUS(status);
   return out;
-}
-
-std::string shell_quote(const std::string& text) {
-  std::string quoted = "'";
-  for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
 }
 
 std::string first_line(const std::string& text) {

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "shoal/common/shell_quote.hpp"
+
 namespace shoal::deploy {
 namespace {
 
@@ -46,13 +48,6 @@ std::vector<std::string> Instance::command() const {
   return argv;
 }
 
-// 'word', with each ' in it written '\'': one word to a POSIX shell whatever it holds.
-std::string shell_quoted(const std::string& word) {
-  std::string quoted = "'";
-  for (const char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
 std::vector<std::string> Instance::launch_command() const {
   if (exec.empty()) return command();
   std::vector<std::string> words{"env"};
@@ -66,7 +61,7 @@ std::vector<std::string> Instance::launch_command() const {
     std::string line;
     for (const auto& word : words) {
       if (!line.empty()) line += ' ';
-      line += shell_quoted(word);
+      line += shell_quote(word);
     }
     argv.push_back(line);
   } else {

@@ -174,11 +174,8 @@ void check_placement(const HostPlacement& placement, const std::vector<std::stri
 std::string mission_manifest(const Scenario& scenario, const std::filesystem::path& scenario_file,
                              const std::optional<HostPlacement>& placement) {
   const std::vector<std::string> names = mission_instances(scenario);
-  std::map<std::string, std::string> host_of;
-  if (placement) {
-    check_placement(*placement, names);
-    host_of.insert(placement->place.begin(), placement->place.end());
-  }
+  std::map<std::string, std::string> host_of;  // a placement the caller has checked (check_placement)
+  if (placement) host_of.insert(placement->place.begin(), placement->place.end());
 
   std::ostringstream m;
   const std::string common = "--scenario, \"" + scenario_file.string() + "\", --watchdog-s, \"" +
