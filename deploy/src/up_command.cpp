@@ -10,6 +10,7 @@
 #include <iostream>
 #include <optional>
 
+#include "shoal/common/acoustic/nodes.hpp"
 #include "shoal/common/dds.hpp"
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/python_script.hpp"
@@ -150,12 +151,12 @@ static int mission_vehicles(const std::vector<Instance>& instances) {
   int vehicles = 0;
   for (const Instance& instance : instances) {
     if (instance.name == "comms" || instance.name == "rosv" || instance.name == "physics") continue;
-    if (instance.name.size() < 2 || instance.name.size() > 4 || instance.name[0] != 'v' ||
-        instance.name.find_first_not_of("0123456789", 1) != std::string::npos) {
+    const std::optional<int> index = vehicle_index(instance.name);
+    if (!index) {
       throw UsageError("--secure: instance " + instance.name + " is not one of a mission's (comms, rosv, v<i>, "
                        "physics), which have the identities docs/security.md lists");
     }
-    vehicles = std::max(vehicles, std::stoi(instance.name.substr(1)) + 1);
+    vehicles = std::max(vehicles, *index + 1);
   }
   return vehicles;
 }
