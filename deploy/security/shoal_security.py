@@ -48,45 +48,58 @@ def producer(p):
 EVERY_PRODUCER = "from-*"  # the readers' pattern (kEveryProducerPartition)
 
 
+def ready(role, producer_id, process):
+    """The partition of one process's Ready: its whole claim (lockstep_dds/start_gate.hpp,
+    ready_partition), so an identity may say Ready as itself only."""
+    return f"ready/{role}/{'none' if producer_id is None else producer_id}/{process}"
+
+EVERY_READY = "ready/*"  # the readers' pattern (kEveryReadyPartition)
+READY_IN = ([topic("Ready")], [EVERY_READY])
+
+
 def grants(identity, vehicles):
     """What an identity may publish and subscribe: a list of (topics, partitions) per direction.
 
     partitions None is the default partition only (the DDS Security rule for a criterion
     without <partitions>)."""
-    def agent_out(p):
-        # Its own AgentOutput and ModemTransmission only: in its own partition.
-        return [([topic("FaultEvent"), topic("Ready")], None),
+    def agent_out(role, p):
+        # Its own Ready, AgentOutput and ModemTransmission only: each in its own partition.
+        return [([topic("FaultEvent")], None),
+                ([topic("Ready")], [ready(role, p, identity)]),
                 ([topic("AgentOutput"), topic("ModemTransmission")], [producer(p)])]
-    agent_in = ([topic("Tick"), topic("Ready")], None)
+    agent_in = [([topic("Tick")], None), READY_IN]
     if identity == "launcher":
-        return {"publish": [([topic("Ready"), topic("ProcessExit")], None)], "subscribe": []}
+        return {"publish": [([topic("Ready")], [ready("launcher", None, "launcher")]), ([topic("ProcessExit")], None)],
+                "subscribe": []}
     if identity == "physics":
         return {
             "publish": [
-                ([topic(t) for t in ("Tick", "GroundTruth", "FaultEvent", "Ready")], None),
+                ([topic(t) for t in ("Tick", "GroundTruth", "FaultEvent")], None),
+                ([topic("Ready")], [ready("physics", None, "physics")]),
                 ([topic("SensorFrame")], [receiver(p) for p in range(1, vehicles + 1)]),
                 ([topic("RosvSensors")], [receiver(0)]),
                 (["shoal_Monitor"], [MONITOR_PARTITION]),
             ],
-            "subscribe": [([topic(t) for t in ("Ready", "ProcessExit", "FaultCommand", "FaultEvent")], None),
+            "subscribe": [([topic(t) for t in ("ProcessExit", "FaultCommand", "FaultEvent")], None), READY_IN,
                           ([topic("AgentOutput")], [EVERY_PRODUCER])],
         }
     if identity == "comms":
         return {
             "publish": [
-                ([topic("FaultEvent"), topic("Ready")], None),
+                ([topic("FaultEvent")], None),
+                ([topic("Ready")], [ready("comms", None, "comms")]),
                 ([topic("ModemDeliveries")], [receiver(p) for p in range(0, vehicles + 1)]),
             ],
-            "subscribe": [([topic(t) for t in ("Tick", "GroundTruth", "FaultCommand", "Ready")], None),
+            "subscribe": [([topic(t) for t in ("Tick", "GroundTruth", "FaultCommand")], None), READY_IN,
                           ([topic("AgentOutput"), topic("ModemTransmission")], [EVERY_PRODUCER])],
         }
     if identity == "rosv":
-        return {"publish": agent_out(0),
-                "subscribe": [agent_in, ([topic("RosvSensors"), topic("ModemDeliveries")], [receiver(0)])]}
+        return {"publish": agent_out("rosv", 0),
+                "subscribe": agent_in + [([topic("RosvSensors"), topic("ModemDeliveries")], [receiver(0)])]}
     if identity.startswith("v") and identity[1:].isdigit() and int(identity[1:]) < vehicles:
         p = int(identity[1:]) + 1
-        return {"publish": agent_out(p),
-                "subscribe": [agent_in, ([topic("SensorFrame"), topic("ModemDeliveries")], [receiver(p)])]}
+        return {"publish": agent_out("vehicle", p),
+                "subscribe": agent_in + [([topic("SensorFrame"), topic("ModemDeliveries")], [receiver(p)])]}
     if identity == "monitor":
         return {"publish": [], "subscribe": [(["shoal_Monitor"], [MONITOR_PARTITION])]}
     if identity == "fault":

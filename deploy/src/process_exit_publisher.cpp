@@ -10,7 +10,8 @@ namespace shoal::deploy {
 ProcessExitPublisher::ProcessExitPublisher(int domain_id)
     : participant_(static_cast<dds_domainid_t>(domain_id), "shoal"),
       ready_topic_(participant_),
-      ready_writer_(participant_, ready_topic_, dds::Qos::ready()),
+      ready_writer_(participant_, ready_topic_, dds::Qos::ready(),
+                    lockstep::ready_partition(lockstep::kLauncherRole, shoal_msg_NO_PRODUCER, "launcher")),
       topic_(participant_),
       writer_(participant_, topic_, dds::Qos::exits()) {
   shoal_msg_Ready ready{};

@@ -201,7 +201,9 @@ std::string general_process(const std::string& name) {
 std::string general_partition(const std::string& partition) {
   static const std::regex receiver("to-[0-9]+");
   static const std::regex producer("from-[0-9]+");
-  return std::regex_replace(std::regex_replace(partition, receiver, "to-<id>"), producer, "from-<id>");
+  static const std::regex ready("ready/[^*,]+");
+  const std::string general = std::regex_replace(std::regex_replace(partition, receiver, "to-<id>"), producer, "from-<id>");
+  return std::regex_replace(general, ready, "ready/<role>/<producer>/<process>");
 }
 
 struct Row {

@@ -6,8 +6,10 @@
 # heard; one with the monitor's identity (valid, but only the monitoring publication) is refused
 # both endpoints; one with v1's identity may not write in v0's partition (from-1) nor read
 # GroundTruth, and what it writes for v0 in its own partition (from-2) is dropped by physics as
-# another participant's. Then `shoal fault` on a second secured run is heard (it joins as the
-# run's `fault` identity).
+# another participant's. None of them may write Ready in physics' own partition
+# (ready/physics/none/physics), and the Ready as physics that v1's identity writes in its own
+# (ready/vehicle/2/v1) is ignored by physics' roster. Then `shoal fault` on a second secured run
+# is heard (it joins as the run's `fault` identity).
 # Usage: mission_secure.sh BUILD/bin SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -39,14 +41,16 @@ for _ in $(seq 1 1200); do
 done
 [ -n "$tick" ] || { show_log "$work/secure.log"; fail "the secure run never ticked"; }
 security=$secure/security
-intrude() {  # LABEL IDENTITY_DIR (empty: none) PARTITION_PRODUCER
-  SHOAL_DDS_IDENTITY=$2 "$bin/shoal-test-intruder" --domain "$domain" --target 1 --partition "$3" \
-    --first-tick "$((tick + 100))" --ticks 300 --listen-s 6 >"$work/$1.json" 2>"$work/$1.log"
+intrude() {  # LABEL IDENTITY_DIR (empty: none) PARTITION_PRODUCER [ARGS...]
+  local label=$1 identity=$2 partition=$3
+  shift 3
+  SHOAL_DDS_IDENTITY=$identity "$bin/shoal-test-intruder" --domain "$domain" --target 1 --partition "$partition" \
+    --first-tick "$((tick + 100))" --ticks 300 --listen-s 6 "$@" >"$work/$label.json" 2>"$work/$label.log"
 }
 intrude stranger "" 1 & p1=$!
 intrude monitor "$security/monitor" 1 & p2=$!
 intrude vehicle "$security/v1" 1 & p3=$!
-intrude own "$security/v1" 2 & p4=$!
+intrude own "$security/v1" 2 --own-ready-partition ready/vehicle/2/v1 & p4=$!
 for p in $p1 $p2 $p3 $p4; do wait "$p" || fail "an intruder failed (logs in $work)"; done
 secure_rc=0
 wait "$launcher" || secure_rc=$?
@@ -95,6 +99,20 @@ if v["agentoutput_writer"] != "denied":
     failures.append(f"v1's identity was allowed an AgentOutput writer in v0's partition: {v}")
 if o["agentoutput_writer"] != "created" or o["agentoutput_written"] == 0:
     failures.append(f"v1's identity could not write AgentOutputs in its own partition (the test needs it to): {o}")
+# Nobody but physics' identity may write in physics' Ready partition; what v1's identity says as
+# physics from its own is refused by every roster, physics' included.
+if s["ready_as_physics_matched"] != 0:
+    failures.append(f"the intruder without an identity matched a Ready reader: {s}")
+for label, r in (("monitor", m), ("vehicle", v), ("own", o)):
+    if r["ready_as_physics_writer"] != "denied":
+        failures.append(f"the {label} intruder was allowed a Ready writer in physics' partition: {r}")
+if o["ready_own_writer"] != "created" or o["ready_own_written"] != 1:
+    failures.append(f"v1's identity could not say Ready in its own partition (the test needs it to): {o}")
+physics_log = "".join(open(os.path.join(secure, "logs", log)).read()
+                      for log in sorted(os.listdir(os.path.join(secure, "logs"))) if log.startswith("physics"))
+refusal = "a Ready as physics is ignored: its writer is in partition ready/vehicle/2/v1, not ready/physics/none/physics"
+if refusal not in physics_log:
+    failures.append(f"physics' log does not say it ignored v1's Ready as physics ({refusal!r})")
 # Physics heard what v1's identity wrote for v0 in its own partition and dropped every one.
 summary = ""
 for log in sorted(os.listdir(os.path.join(secure, "logs"))):
@@ -112,7 +130,8 @@ if others:
 if failures:
     sys.exit("FAIL: " + "; ".join(failures))
 print(f"ok: records as without --secure; the stranger and the monitor got nothing; v1's identity was refused v0's "
-      f"partition and GroundTruth, and its {foreign} AgentOutputs for v0 in its own were dropped")
+      f"partition, GroundTruth and physics' Ready partition, its {foreign} AgentOutputs for v0 in its own were dropped, "
+      f"and its Ready as physics was ignored")
 PY
 
 # `shoal fault` on a secured run joins as the run's `fault` identity and is heard.

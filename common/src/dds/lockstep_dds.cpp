@@ -53,12 +53,27 @@ std::string ExitMonitor::describe(ProducerId producer) const {
   return "producer " + std::to_string(producer);
 }
 
+std::string ready_partition(const std::string& role, ProducerId producer, const std::string& process) {
+  const std::string id = producer == shoal_msg_NO_PRODUCER ? std::string("none") : std::to_string(producer);
+  return "ready/" + role + "/" + id + "/" + process;
+}
+
+std::string misplaced_ready(dds_entity_t reader, dds_instance_handle_t writer, const shoal_msg_Ready& ready) {
+  const std::optional<std::vector<std::string>> partitions = dds::writer_partitions(reader, writer);
+  if (!partitions) return "its writer is no longer matched";
+  const std::string claim = ready_partition(ready.role, ready.producer, ready.process);
+  if (partitions->size() == 1 && partitions->front() == claim) return "";
+  std::string found;
+  for (const auto& p : *partitions) found += (found.empty() ? "" : ",") + p;
+  return "its writer is in partition " + (found.empty() ? std::string("(default)") : found) + ", not " + claim;
+}
+
 StartGate::StartGate(const dds::Participant& participant, std::string process, ProducerId producer,
                      std::string role)
     : participant_(participant.get()),
       topic_(participant),
-      writer_(participant, topic_, dds::Qos::ready()),
-      reader_(participant, topic_, dds::Qos::ready()),
+      writer_(participant, topic_, dds::Qos::ready(), ready_partition(role, producer, process)),
+      reader_(participant, topic_, dds::Qos::ready(), kEveryReadyPartition),
       process_(std::move(process)),
       producer_(producer),
       role_(std::move(role)) {}
@@ -94,7 +109,17 @@ std::map<std::string, ProducerId> StartGate::wait_for(const std::vector<std::str
   waitset.attach(reader_.condition(), 1);
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
-    for (auto& ready : reader_.take()) seen_[ready->process] = ready->producer;
+    std::vector<dds_instance_handle_t> writers;
+    auto samples = reader_.take(&writers);
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const shoal_msg_Ready& ready = *samples[i];
+      if (!is_terminated(ready.process) || !is_terminated(ready.role)) continue;
+      if (const std::string why = misplaced_ready(reader_.get(), writers[i], ready); !why.empty()) {
+        spdlog::warn("{}: a Ready as {} not counted at the gate: {}", process_, ready.process, why);
+        continue;
+      }
+      seen_[ready.process] = ready.producer;
+    }
     std::string missing;
     for (const auto& name : processes) {
       if (!seen_.contains(name)) missing += " " + name;
@@ -123,7 +148,9 @@ dds::Qos roster_qos() {
 }  // namespace
 
 Roster::Roster(const dds::Participant& participant)
-    : participant_(participant.get()), topic_(participant), reader_(participant, topic_, roster_qos()) {}
+    : participant_(participant.get()),
+      topic_(participant),
+      reader_(participant, topic_, roster_qos(), kEveryReadyPartition) {}
 
 std::vector<Roster::Entry> Roster::poll() {
   std::vector<Entry> bound;
@@ -132,11 +159,17 @@ std::vector<Roster::Entry> Roster::poll() {
   auto samples = reader_.take(&writers);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const shoal_msg_Ready& ready = *samples[i];
+    if (!is_terminated(ready.process) || !is_terminated(ready.role)) continue;
     const std::optional<dds::Guid> participant = dds::writer_participant(reader_.get(), writers[i]);
-    if (!is_terminated(ready.process)) continue;
     if (!participant) {
       // Its writer has gone: whose it was cannot be told any more (start_gate.hpp).
       spdlog::warn("a Ready as {} whose writer is no longer matched: ignored", ready.process);
+      continue;
+    }
+    // Under DDS Security only the identity the claim names may write in its partition.
+    if (const std::string why = misplaced_ready(reader_.get(), writers[i], ready); !why.empty()) {
+      ++refused_claims_;
+      spdlog::error("a Ready as {} is ignored: {}", ready.process, why);
       continue;
     }
     Entry entry{.process = ready.process, .producer = ready.producer, .role = ready.role, .participant = *participant};

@@ -6,6 +6,11 @@
 // achieved, for the test to judge alongside physics' counters and the truth:
 //   {"identity": "...", "groundtruth_reader": "created"|"denied", "groundtruth_samples": n,
 //    "agentoutput_writer": "created"|"denied", "agentoutput_matched": n, "agentoutput_written": n}
+// It also tries to say Ready as physics: with a writer in physics' own Ready partition (its
+// claim's, which only physics' identity may write in) and, with --own-ready-partition, from a
+// writer in a partition its identity may write in, which every roster must refuse:
+//   {..., "ready_as_physics_writer": "created"|"denied", "ready_as_physics_matched": n,
+//    "ready_own_writer": "created"|"denied"|"", "ready_own_matched": n, "ready_own_written": n}
 // "denied": creating the endpoint failed (access control refused it); a created endpoint that
 // matches nothing is what an unauthenticated participant gets.
 #include <CLI/CLI.hpp>
@@ -40,6 +45,9 @@ int main(int argc, char** argv) {
   app.add_option("--first-tick", first_tick, "the first tick written (the run's next ones: ahead of time)");
   app.add_option("--ticks", ticks, "AgentOutputs written, one per tick");
   app.add_option("--listen-s", listen_s, "[s] how long to try: matching, then reading GroundTruth");
+  std::string own_ready_partition;
+  app.add_option("--own-ready-partition", own_ready_partition,
+                 "also say Ready as physics from a writer in this partition (one its identity may write in)");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_default_logger(spdlog::stderr_color_mt("intruder"));  // stdout is the JSON line
 
@@ -71,12 +79,50 @@ int main(int argc, char** argv) {
     result["agentoutput_writer"] = "denied";
   }
 
+  std::optional<dds::Topic<shoal_msg_Ready>> ready_topic;
+  std::optional<dds::Writer<shoal_msg_Ready>> ready_as_physics;
+  std::optional<dds::Writer<shoal_msg_Ready>> ready_own;
+  try {
+    ready_topic.emplace(participant);
+    ready_as_physics.emplace(participant, *ready_topic, dds::Qos::ready(),
+                             lockstep::ready_partition("physics", shoal_msg_NO_PRODUCER, "physics"));
+    result["ready_as_physics_writer"] = "created";
+  } catch (const dds::DdsError& error) {
+    spdlog::info("intruder: a Ready writer in physics' partition refused: {}", error.what());
+    result["ready_as_physics_writer"] = "denied";
+  }
+  result["ready_own_writer"] = "";
+  if (!own_ready_partition.empty()) {
+    try {
+      if (!ready_topic) ready_topic.emplace(participant);
+      ready_own.emplace(participant, *ready_topic, dds::Qos::ready(), own_ready_partition);
+      result["ready_own_writer"] = "created";
+    } catch (const dds::DdsError& error) {
+      spdlog::info("intruder: a Ready writer in {} refused: {}", own_ready_partition, error.what());
+      result["ready_own_writer"] = "denied";
+    }
+  }
+  shoal_msg_Ready as_physics{};
+  dds::set_string(as_physics.process, "physics");
+  dds::set_string(as_physics.role, "physics");
+  as_physics.producer = shoal_msg_NO_PRODUCER;
+  if (ready_as_physics) ready_as_physics->write(as_physics);
+
   // Matching takes a handshake when it is allowed at all: give it the listening time.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(listen_s);
   std::size_t truth_samples = 0;
   while (std::chrono::steady_clock::now() < deadline && (!outputs || outputs->matched() < 1)) {
     if (truths) truth_samples += truths->take().size();
     std::this_thread::sleep_for(5ms);
+  }
+  std::uint32_t ready_written = 0;
+  if (ready_own) {
+    // Once it reaches somebody: a Ready is transient-local, but a refused one is logged once.
+    while (std::chrono::steady_clock::now() < deadline && ready_own->matched() < 1) std::this_thread::sleep_for(5ms);
+    if (ready_own->matched() > 0) {
+      ready_own->write(as_physics);
+      ++ready_written;
+    }
   }
   std::uint32_t written = 0;
   if (outputs && outputs->matched() > 0) {
@@ -97,6 +143,9 @@ int main(int argc, char** argv) {
   result["groundtruth_samples"] = truth_samples;
   result["agentoutput_matched"] = outputs ? outputs->matched() : 0;
   result["agentoutput_written"] = written;
+  result["ready_as_physics_matched"] = ready_as_physics ? ready_as_physics->matched() : 0;
+  result["ready_own_matched"] = ready_own ? ready_own->matched() : 0;
+  result["ready_own_written"] = ready_written;
   std::cout << result.dump() << std::endl;
   return 0;
 }

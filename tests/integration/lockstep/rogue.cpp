@@ -73,7 +73,11 @@ int main(int argc, char** argv) {
   dds::Writer<shoal_msg_ProcessExit> exits(participant, exit_topic, dds::Qos::exits());
   dds::Writer<shoal_msg_SensorFrame> sensors(participant, sensor_topic, lockstep,
                                              lockstep::receiver_partition(static_cast<lockstep::ProducerId>(target)));
-  dds::Writer<shoal_msg_Ready> ready(participant, ready_topic, dds::Qos::ready());
+  // In the partition its claim names: without DDS Security nothing stops that, and the roster
+  // refuses the claim because the vehicle is bound to another participant already.
+  const std::string claimed = "v" + std::to_string(target - 1);
+  dds::Writer<shoal_msg_Ready> ready(participant, ready_topic, dds::Qos::ready(),
+                                     lockstep::ready_partition("vehicle", static_cast<lockstep::ProducerId>(target), claimed));
 
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   while (outputs.matched() < 1 || sensors.matched() < 1) {
@@ -85,7 +89,7 @@ int main(int argc, char** argv) {
   }
 
   shoal_msg_Ready claim{};
-  dds::set_string(claim.process, "v" + std::to_string(target - 1));
+  dds::set_string(claim.process, claimed);
   dds::set_string(claim.role, "vehicle");
   claim.producer = static_cast<std::uint16_t>(target);
   ready.write(claim);

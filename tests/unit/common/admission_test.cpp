@@ -114,6 +114,40 @@ TEST_F(AdmissionTest, ALaterReadyForABoundProcessIsRefused) {
   EXPECT_EQ(roster_.by_producer(1)->participant, dds::participant_guid(vehicle_.get()));
 }
 
+// What DDS Security's permissions let v1's identity write (ready/vehicle/2/v1 only) cannot make a
+// roster bind it as physics, nor as the holder of v0's producer id, before the real ones say Ready.
+TEST_F(AdmissionTest, AReadyWhoseWriterIsNotInItsClaimsPartitionIsRefused) {
+  Roster roster(physics_);
+  dds::Topic<shoal_msg_Ready> ready_topic(stranger_);
+  dds::Writer<shoal_msg_Ready> v1s_own(stranger_, ready_topic, dds::Qos::ready(), ready_partition("vehicle", 2, "v1"));
+  for (int i = 0; i < 2000 && v1s_own.matched() < 2; ++i) std::this_thread::sleep_for(1ms);
+  ASSERT_GE(v1s_own.matched(), 2u);  // the fixture's roster and this one
+  shoal_msg_Ready as_physics{};
+  dds::set_string(as_physics.process, "physics");
+  dds::set_string(as_physics.role, "physics");
+  as_physics.producer = shoal_msg_NO_PRODUCER;
+  v1s_own.write(as_physics);
+  shoal_msg_Ready with_v0s_id{};
+  dds::set_string(with_v0s_id.process, "v1");
+  dds::set_string(with_v0s_id.role, "vehicle");
+  with_v0s_id.producer = 1;
+  v1s_own.write(with_v0s_id);
+  for (int i = 0; i < 2000 && roster.refused_claims() < 2; ++i) {
+    roster.poll();
+    std::this_thread::sleep_for(1ms);
+  }
+  EXPECT_EQ(roster.refused_claims(), 2u);
+  EXPECT_EQ(roster.by_role("physics"), nullptr);
+  EXPECT_EQ(roster.by_process("v1"), nullptr);
+  EXPECT_EQ(ready_partition("physics", shoal_msg_NO_PRODUCER, "physics"), "ready/physics/none/physics");
+
+  StartGate real(physics_, "physics", shoal_msg_NO_PRODUCER, "physics");
+  real.announce_ready(5s);
+  roster.wait_for_roles({"physics"}, 5s);
+  EXPECT_EQ(roster.by_role("physics")->participant, dds::participant_guid(physics_.get()));
+  EXPECT_EQ(roster.refused_claims(), 2u);
+}
+
 TEST_F(AdmissionTest, OnlyTheLaunchersProcessExitCounts) {
   Roster roster(physics_);
   DropLedger ledger;

@@ -64,6 +64,20 @@ class GrantsTest(unittest.TestCase):
                 self.assertEqual(allowed(f"v{i}", "subscribe", "shoal_ModemDeliveries", f"to-{p}"), p == i + 1)
         self.assertEqual(who("subscribe", "shoal_GroundTruth"), ["comms"])
 
+    def test_each_process_may_say_ready_as_itself_only(self):
+        claims = {"launcher": "ready/launcher/none/launcher", "physics": "ready/physics/none/physics",
+                  "comms": "ready/comms/none/comms", "rosv": "ready/rosv/0/rosv",
+                  **{f"v{i}": f"ready/vehicle/{i + 1}/v{i}" for i in range(VEHICLES)}}
+        for identity, claim in claims.items():
+            self.assertEqual(who("publish", "shoal_Ready", claim), [identity])
+        # no Ready in the default partition, nor the pattern as a writer's partition
+        self.assertEqual(who("publish", "shoal_Ready"), [])
+        self.assertEqual(who("publish", "shoal_Ready", "ready/*"), [])
+        # a vehicle's identity cannot claim another producer id under its own name
+        self.assertEqual(who("publish", "shoal_Ready", "ready/vehicle/1/v1"), [])
+        self.assertEqual(who("subscribe", "shoal_Ready", "ready/*"),
+                         sorted(["physics", "comms", "rosv"] + [f"v{i}" for i in range(VEHICLES)]))
+
     def test_the_monitor_may_only_read_the_monitoring_publication(self):
         grant = shoal_security.grants("monitor", VEHICLES)
         self.assertEqual(grant["publish"], [])

@@ -202,6 +202,9 @@ using Guid = std::array<std::uint8_t, 16>;
 // The participant of a writer matched with `reader`, by the writer's instance handle (a sample's
 // publication_handle); none once that writer is no longer matched.
 std::optional<Guid> writer_participant(dds_entity_t reader, dds_instance_handle_t writer);
+// The partitions a writer matched with `reader` publishes in, as discovery carries its QoS
+// (empty: the default partition); none once that writer is no longer matched.
+std::optional<std::vector<std::string>> writer_partitions(dds_entity_t reader, dds_instance_handle_t writer);
 // The instance handles of every writer matched with `reader` now.
 std::vector<dds_instance_handle_t> matched_writers(dds_entity_t reader);
 // The GUID of a local participant.

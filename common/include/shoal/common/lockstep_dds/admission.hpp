@@ -22,6 +22,7 @@
 #include "shoal/common/dds.hpp"
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/lockstep_dds/barrier.hpp"
+#include "shoal/common/lockstep_dds/start_gate.hpp"
 #include "shoal/common/sample_checks.hpp"
 
 namespace shoal::lockstep {

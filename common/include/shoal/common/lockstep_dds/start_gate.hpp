@@ -10,6 +10,20 @@
 
 namespace shoal::lockstep {
 
+// The DDS partition a Ready is written in: the whole claim it makes — role, producer id ("none"
+// for a process without one) and process name — as in "ready/vehicle/2/v1" or
+// "ready/physics/none/physics", and the one pattern its readers take every Ready with. DDS
+// Security's permissions are per topic and partition, so this is what lets them give each
+// identity its own claim and no other (docs/security.md): v1's identity may write Ready in
+// ready/vehicle/2/v1 only, and a roster ignores a Ready whose writer's partition is not the one
+// its claim names (Roster::poll), so no identity can say Ready as physics, or take a producer
+// id that is not its own, before the real process does.
+std::string ready_partition(const std::string& role, ProducerId producer, const std::string& process);
+inline constexpr const char* kEveryReadyPartition = "ready/*";
+// Why a Ready that `reader` took from `writer` is not to be believed ("" if it is): its writer
+// is gone (whose it was cannot be told) or writes in another partition than its claim's.
+std::string misplaced_ready(dds_entity_t reader, dds_instance_handle_t writer, const shoal_msg_Ready& ready);
+
 // Step 0: a process says Ready once its endpoints have matched what the scenario implies;
 // physics (the leader) starts tick 0 when every Ready is in.
 //
