@@ -229,6 +229,7 @@ void fields(V& v, RunConfig& c) {
   v.field("watchdog_s", c.watchdog_s, Range::left_open(0.0, kMaxWatchdogS));
   v.choice("on_vehicle_death", c.on_vehicle_death, kDeathPolicies);
   v.choice("on_rosv_death", c.on_rosv_death, kDeathPolicies);
+  v.field("secure", c.secure);
 }
 
 template <class V>

@@ -253,6 +253,11 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
   if (options.secure && scenario.run.mode == RunMode::kInprocess) {
     throw UsageError("--secure: an inprocess run has no DDS to secure; use --mode lockstep or realtime");
   }
+  // The scenario's default (run.secure) or the flag; an inprocess run has nothing to secure.
+  const bool secure = options.secure || (scenario.run.secure && scenario.run.mode != RunMode::kInprocess);
+  if (scenario.run.secure && scenario.run.mode == RunMode::kInprocess) {
+    std::cerr << "shoal: run.secure: an inprocess run has no DDS to secure; running without" << std::endl;
+  }
 
   std::optional<HostPlacement> placement;
   if (!options.hosts.empty()) {
@@ -300,7 +305,7 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     folder.save();
 
     UpOptions up;
-    if (options.secure) {
+    if (secure) {
       up.security_dir = make_identities(run_dir, lease.id(), scenario.vehicles.count);
       folder.manifest()["secure"] = true;
       folder.save();

@@ -68,6 +68,9 @@ struct RunConfig {
   // continue | end_run (DeathPolicy), for the vehicle agents and for the ROSV
   DeathPolicy on_vehicle_death = DeathPolicy::kContinue;
   DeathPolicy on_rosv_death = DeathPolicy::kContinue;
+  // DDS Security by default (`shoal run --secure`, docs/security.md): a CA and one identity per
+  // process, each allowed only its own topics. An inprocess run has no DDS and ignores it.
+  bool secure = false;
   bool operator==(const RunConfig&) const = default;
 };
 
