@@ -134,9 +134,10 @@ print(f"ok: records as without --secure; the stranger and the monitor got nothin
       f"and its Ready as physics was ignored")
 PY
 
-# `shoal fault` on a secured run joins as the run's `fault` identity and is heard.
+# `shoal fault` on a secured run joins as the run's `fault` identity and is heard. This run is
+# secured by the scenario's default (run.secure), not the flag.
 mkdir -p "$work/faulted"
-timeout -k 10 300 "$bin/shoal" run "${args[@]}" --secure --runs-dir "$work/faulted" >"$work/faulted.log" 2>&1 &
+timeout -k 10 300 "$bin/shoal" run "${args[@]}" --set run.secure=true --runs-dir "$work/faulted" >"$work/faulted.log" 2>&1 &
 launcher=$!
 domain_of "$work/faulted" >/dev/null || { show_log "$work/faulted.log"; fail "no domain id in the faulted run's launcher.json"; }
 faulted=$(find_run_dir "$work/faulted")
@@ -151,6 +152,8 @@ wait "$launcher" || faulted_rc=$?
 [ "$fault_rc" -eq 0 ] || { cat "$work/fault.out" >&2; fail "shoal fault on the secured run exited $fault_rc"; }
 [ "$faulted_rc" -eq 0 ] || { show_log "$work/faulted.log"; fail "the faulted secure run exited $faulted_rc"; }
 grep -q "cut_link" "$faulted/faults.csv" || fail "the secured run's faults.csv has no cut_link row"
+grep -q '"secure": *true' "$faulted/manifest.json" || fail "run.secure=true did not secure the run (manifest.json)"
+[ -f "$faulted/security/physics/identity.pem" ] || fail "run.secure=true made no identities"
 echo "ok: shoal fault on the secured run: $(cat "$work/fault.out")"
 
 # `shoal up --secure` of a mission's manifest (the reference's, on a 5 s scenario) makes the
