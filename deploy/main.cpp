@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       deploy::add_sweep_command(app),
       deploy::add_experiment_command(app),
       deploy::add_topics_command(app),
+      deploy::add_export_command(app),
   };
   return deploy::run_cli(app, subcommands, argc, argv);
 }

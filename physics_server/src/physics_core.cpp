@@ -23,7 +23,8 @@ using lockstep::TickIndex;
 std::vector<std::string> truth_columns() {
   return {"k", "t", "body", "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "wx", "wy", "wz",
           "weld_m", "weld_force_n", "weld_torque_nm", "q_err_rad", "live",
-          "q_margin_1", "q_margin_2", "q_margin_3", "q_margin_4", "q_margin_5", "q_margin_6", "q_margin_7"};
+          "q_margin_1", "q_margin_2", "q_margin_3", "q_margin_4", "q_margin_5", "q_margin_6", "q_margin_7",
+          "q_1", "q_2", "q_3", "q_4", "q_5", "q_6", "q_7"};
 }
 
 std::vector<std::string> command_columns(std::size_t thrusters) {
@@ -355,7 +356,7 @@ void PhysicsCore::record_truth(const TickSnapshot& snapshot) {
     switch (body.kind) {
       case BodyKind::kRosv: {
         CsvRow r = row(body, std::string(kRosvNode));
-        r.empty(4).add(snapshot.live.contains(0)).empty(World::kArmJoints);
+        r.empty(4).add(snapshot.live.contains(0)).empty(2 * World::kArmJoints);
         truth_->row_cells(r.cells());
         break;
       }
@@ -377,13 +378,14 @@ void PhysicsCore::record_truth(const TickSnapshot& snapshot) {
         r.add((world_->q_ref(i) - q).cwiseAbs().maxCoeff()).add(snapshot.live.contains(body.id));
         const Vector7d margin = joint_margins_rad(q);
         for (int j = 0; j < World::kArmJoints; ++j) r.add(margin[j]);
+        for (int j = 0; j < World::kArmJoints; ++j) r.add(q[j]);  // the arm's posture (shoal export draws it)
         record_limit_hits(snapshot.k, snapshot.t_s, i, margin);
         truth_->row_cells(r.cells());
         break;
       }
       case BodyKind::kObject: {
         CsvRow r = row(body, "object");
-        r.add(worst_weld_m).add(worst_force_n).add(worst_torque_nm).empty().add(true).empty(World::kArmJoints);
+        r.add(worst_weld_m).add(worst_force_n).add(worst_torque_nm).empty().add(true).empty(2 * World::kArmJoints);
         truth_->row_cells(r.cells());
         break;
       }

@@ -90,7 +90,7 @@ TEST(PhysicsCoreTest, TicksGiveSensorsTruthAndOneTruthRowPerBody) {
   ASSERT_EQ(truth.size(), 1u + 51u * 4u);
   EXPECT_EQ(truth[0].front(), "k");
   EXPECT_EQ(truth[0][19], "live");
-  EXPECT_EQ(truth[0].back(), "q_margin_7");
+  EXPECT_EQ(truth[0].back(), "q_7");
   EXPECT_EQ(truth[1][2], "rosv");
   EXPECT_EQ(truth[2][2], "v0");
   EXPECT_EQ(truth[4][2], "object");

@@ -24,6 +24,7 @@
 //               [--mode inprocess|lockstep] [--set KEY=VALUE]... [--duration S] [--jobs N]  (issue 14)
 //   shoal experiment CAMPAIGN.yaml [--id ID] [--experiments-dir DIR] [--jobs N] [--engine local|slurm]
 //                    [--keep-records]  (issue 14)
+//   shoal export RUN_DIR --mcap [--out FILE] [--pose-rate-hz HZ]  (issue 17, docs/interop.md)
 //
 // The run dir defaults to .shoal/ in the current directory.
 #include <CLI/CLI.hpp>
@@ -252,6 +253,7 @@ int domain_of_run_dir(const std::filesystem::path& run_dir);
 // `shoal topics [RUN_DIR] [--domain N] [--wait-s S] [--settle-s S] [--json]`: the topics, QoS
 // and processes of a running swarm, as discovery shows them (docs/topics.md).
 Subcommand add_topics_command(CLI::App& app);
+Subcommand add_export_command(CLI::App& app);
 // `shoal demo`: `shoal run <source>/deploy/scenarios/paper.yaml`.
 Subcommand add_demo_command(CLI::App& app, std::vector<ExitObserverFactory> observers = {});
 

@@ -1,0 +1,213 @@
+#!/usr/bin/env node
+// Reads a `shoal export --mcap` file back with the library that wrote it (@mcap/core's indexed
+// reader, the same wasm zstd) and prints a JSON summary on stdout for
+// tests/integration/mission_export.sh to check against the run's CSVs.
+//
+//   node readback.mjs FILE [--pose BODY --time T_S] [--validate]
+//
+// Summary: the channels (topic, schema name and encoding, message encoding, count), per topic
+// its count and first/last log time, the whole file's first/last log time (seconds and exact
+// nanoseconds), how many messages' own time (a record's `t`, a transform's timestamp) or
+// publish time differ from their log time, whether the chunks are in time order, the /scene
+// entities, the frames /tf holds; with --pose, BODY's transform in the /tf message nearest T_S;
+// with --validate, every message checked against its channel's JSON Schema.
+// Exit 0 when the file reads (the summary says what is in it), 2 on bad arguments, 1 when the
+// file does not read.
+import fsp from "node:fs/promises";
+
+import zstd from "@foxglove/wasm-zstd";
+import { McapIndexedReader } from "@mcap/core";
+import { FileHandleReadable } from "@mcap/nodejs";
+
+const usage = "usage: readback.mjs FILE [--pose BODY --time T_S] [--validate]";
+
+function parseArgs(argv) {
+  const args = { validate: false };
+  for (let i = 0; i < argv.length; i++) {
+    const value = () => {
+      if (i + 1 >= argv.length) throw new Error(`${argv[i]} needs a value; ${usage}`);
+      return argv[++i];
+    };
+    if (argv[i] === "--pose") args.pose = value();
+    else if (argv[i] === "--time") args.time_s = Number(value());
+    else if (argv[i] === "--validate") args.validate = true;
+    else if (!argv[i].startsWith("--") && args.file === undefined) args.file = argv[i];
+    else throw new Error(`unknown argument ${JSON.stringify(argv[i])}; ${usage}`);
+  }
+  if (args.file === undefined) throw new Error(usage);
+  if ((args.pose === undefined) !== (args.time_s === undefined) || (args.pose && !Number.isFinite(args.time_s))) {
+    throw new Error(`--pose BODY and --time T_S go together; ${usage}`);
+  }
+  return args;
+}
+
+// The part of JSON Schema that the Foxglove schemas and the exporter's own use (type,
+// properties, required, items, oneOf of consts, const, minimum, maximum); a list of what fails.
+function schemaErrors(schema, value, where = "$", errors = []) {
+  if (errors.length >= 5) return errors;
+  const typeOk = {
+    object: () => typeof value === "object" && value !== null && !Array.isArray(value),
+    array: () => Array.isArray(value),
+    number: () => typeof value === "number" && Number.isFinite(value),
+    integer: () => Number.isInteger(value),
+    string: () => typeof value === "string",
+    boolean: () => typeof value === "boolean",
+  };
+  if (schema.type && !typeOk[schema.type]?.()) {
+    errors.push(`${where}: ${JSON.stringify(value)?.slice(0, 40)} is not ${schema.type}`);
+    return errors;
+  }
+  if ("const" in schema && value !== schema.const) errors.push(`${where}: not ${schema.const}`);
+  if (schema.oneOf && schema.oneOf.filter((s) => schemaErrors(s, value, where).length === 0).length !== 1) {
+    errors.push(`${where}: ${JSON.stringify(value)} matches not exactly one of oneOf`);
+  }
+  if (schema.minimum !== undefined && value < schema.minimum) errors.push(`${where}: ${value} < ${schema.minimum}`);
+  if (schema.maximum !== undefined && value > schema.maximum) errors.push(`${where}: ${value} > ${schema.maximum}`);
+  if (schema.type === "object") {
+    for (const key of schema.required ?? []) if (!(key in value)) errors.push(`${where}: no ${key}`);
+    for (const [key, sub] of Object.entries(schema.properties ?? {})) {
+      if (key in value) schemaErrors(sub, value[key], `${where}.${key}`, errors);
+    }
+  }
+  if (schema.type === "array" && schema.items) {
+    value.forEach((item, i) => schemaErrors(schema.items, item, `${where}[${i}]`, errors));
+  }
+  return errors;
+}
+
+const seconds = (ns) => Number(ns) / 1e9;
+const stampNs = ({ sec, nsec }) => BigInt(sec) * 1_000_000_000n + BigInt(nsec);
+
+// A message's own idea of its time: a record's `t` (comms: `t_tx`), a transform's timestamp.
+function ownTimes(topic, message) {
+  if (topic === "/tf") return message.transforms.map((tf) => stampNs(tf.timestamp));
+  if (topic === "/scene") return message.entities.map((e) => stampNs(e.timestamp));
+  const t_s = topic === "/comms" ? message.t_tx : message.t;
+  return t_s === undefined ? [] : [BigInt(Math.round(t_s * 1e9))];
+}
+
+async function readBack(args) {
+  await zstd.isLoaded;
+  const handle = await fsp.open(args.file);
+  try {
+    const reader = await McapIndexedReader.Initialize({
+      readable: new FileHandleReadable(handle),
+      decompressHandlers: { zstd: (data, size) => zstd.decompress(data, Number(size)) },
+    });
+    const decoder = new TextDecoder();
+    const schemas = new Map([...reader.schemasById].map(([id, s]) => [id, { ...s, json: JSON.parse(decoder.decode(s.data)) }]));
+
+    const perTopic = new Map();
+    let first, last;
+    let total = 0;
+    let publishMismatches = 0;
+    let stampMismatches = 0;
+    let validated = 0;
+    const invalid = [];
+    const scene = [];
+    let tfFrames;
+    let pose;
+    const wanted_ns = args.pose ? BigInt(Math.round(args.time_s * 1e9)) : undefined;
+    const abs = (x) => (x < 0n ? -x : x);
+
+    for await (const record of reader.readMessages()) {
+      const channel = reader.channelsById.get(record.channelId);
+      const topic = channel.topic;
+      const time = record.logTime;
+      const entry = perTopic.get(topic) ?? { count: 0, first_ns: time, last_ns: time };
+      entry.count++;
+      if (time < entry.first_ns) entry.first_ns = time;
+      if (time > entry.last_ns) entry.last_ns = time;
+      perTopic.set(topic, entry);
+      total++;
+      if (first === undefined || time < first) first = time;
+      if (last === undefined || time > last) last = time;
+      if (record.publishTime !== time) publishMismatches++;
+
+      const message = JSON.parse(decoder.decode(record.data));
+      if (ownTimes(topic, message).some((own) => own !== time)) stampMismatches++;
+      if (args.validate) {
+        validated++;
+        const errors = schemaErrors(schemas.get(channel.schemaId).json, message);
+        if (errors.length > 0 && invalid.length < 10) invalid.push({ topic, log_time_s: seconds(time), errors });
+      }
+      if (topic === "/scene") {
+        for (const e of message.entities) {
+          const primitives = {};
+          for (const kind of ["arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models"]) {
+            if (e[kind].length > 0) primitives[kind] = e[kind].length;
+          }
+          scene.push({ id: e.id, frame_id: e.frame_id, frame_locked: e.frame_locked, primitives });
+        }
+      }
+      if (topic === "/tf") {
+        tfFrames ??= message.transforms.map((tf) => ({ parent: tf.parent_frame_id, child: tf.child_frame_id }));
+        if (wanted_ns !== undefined && (pose === undefined || abs(time - wanted_ns) < abs(pose.log_time_ns - wanted_ns))) {
+          const tf = message.transforms.find((x) => x.child_frame_id === args.pose);
+          if (tf) pose = { log_time_ns: time, tf };
+        }
+      }
+    }
+
+    const statsCounts = reader.statistics?.channelMessageCounts;
+    const channels = [...reader.channelsById.values()].map((c) => {
+      const schema = schemas.get(c.schemaId);
+      return {
+        topic: c.topic, schema: schema?.name, schema_encoding: schema?.encoding,
+        message_encoding: c.messageEncoding, count: perTopic.get(c.topic)?.count ?? 0,
+        statistics_count: statsCounts ? Number(statsCounts.get(c.id) ?? 0n) : null,
+      };
+    });
+    const chunks = [...reader.chunkIndexes].sort((a, b) => (a.chunkStartOffset < b.chunkStartOffset ? -1 : 1));
+    const summary = {
+      file: args.file,
+      bytes: (await handle.stat()).size,
+      header: { profile: reader.header.profile, library: reader.header.library },
+      chunks: chunks.length,
+      compression: [...new Set(chunks.map((c) => c.compression))],
+      chunks_in_time_order: chunks.every((c, i) => i === 0 || c.messageStartTime >= chunks[i - 1].messageEndTime),
+      metadata: reader.metadataIndexes.map((m) => m.name),
+      channels,
+      messages: Object.fromEntries([...perTopic].map(([topic, e]) => [topic, {
+        count: e.count, first_s: seconds(e.first_ns), last_s: seconds(e.last_ns),
+      }])),
+      total_messages: total,
+      statistics_message_count: reader.statistics ? Number(reader.statistics.messageCount) : null,
+      first_log_time_s: first === undefined ? null : seconds(first),
+      last_log_time_s: last === undefined ? null : seconds(last),
+      first_log_time_ns: first?.toString() ?? null,
+      last_log_time_ns: last?.toString() ?? null,
+      publish_time_mismatches: publishMismatches,
+      stamp_mismatches: stampMismatches,
+      scene,
+      tf_frames: tfFrames ?? [],
+    };
+    if (args.validate) Object.assign(summary, { validated, schema_errors: invalid });
+    if (args.pose) {
+      summary.pose = pose === undefined ? null : {
+        body: args.pose, time_s: args.time_s,
+        log_time_s: seconds(pose.log_time_ns), log_time_ns: pose.log_time_ns.toString(),
+        parent: pose.tf.parent_frame_id,
+        translation: [pose.tf.translation.x, pose.tf.translation.y, pose.tf.translation.z],
+        rotation: [pose.tf.rotation.x, pose.tf.rotation.y, pose.tf.rotation.z, pose.tf.rotation.w],
+      };
+    }
+    process.stdout.write(`${JSON.stringify(summary, null, 1)}\n`);
+  } finally {
+    await handle.close();
+  }
+}
+
+let args;
+try {
+  args = parseArgs(process.argv.slice(2));
+} catch (error) {
+  process.stderr.write(`readback: ${error.message}\n`);
+  process.exit(2);
+}
+try {
+  await readBack(args);
+} catch (error) {
+  process.stderr.write(`readback: ${args.file}: ${error.stack ?? error}\n`);
+  process.exit(1);
+}
