@@ -36,13 +36,15 @@ def resolved_scenario(path, overrides):
     return yaml.safe_load(result.stdout)
 
 
-def force(params, state):
-    request = json.dumps({"params": params, "state": state})
-    result = subprocess.run([str(BIN / "shoal-vehicle"), "eval-potentials"], input=request,
+def forces(params, states):
+    """Every state's forces, by one `shoal-vehicle eval-potentials --lines` (one process for the
+    grid: one per point took 57 s for 31 x 31)."""
+    request = "".join(json.dumps({"params": params, "state": state}) + "\n" for state in states)
+    result = subprocess.run([str(BIN / "shoal-vehicle"), "eval-potentials", "--lines"], input=request,
                             capture_output=True, text=True)
     if result.returncode != 0:
         raise RuntimeError(result.stderr.strip())
-    return json.loads(result.stdout)
+    return [json.loads(line) for line in result.stdout.splitlines()]
 
 
 def main():
@@ -81,6 +83,7 @@ def main():
     fx = np.zeros((len(ys), len(xs)))
     fy = np.zeros_like(fx)
     arm = np.array([0.0, 0.0, (ws_min + p["ws_max"]) / 2])
+    states, cells = [], []
     for j, y in enumerate(ys):
         for i, x in enumerate(xs):
             self_p = np.array([x, y, depth])
@@ -90,12 +93,11 @@ def main():
                 n = np.linalg.norm(d)
                 if n > r:
                     sensed.append((c + d / n * r).tolist())  # nearest surface point
-            state = {"self": self_p.tolist(), "goal": goal.tolist(), "peers": [],
-                     "arm_base": self_p.tolist(), "ee": (self_p + arm).tolist(), "obstacles": sensed}
-            total = force(params, state)["total"]
-            fx[j, i], fy[j, i] = total[0], total[1]
-        print(f"\rrow {j + 1}/{len(ys)}", end="", file=sys.stderr)
-    print(file=sys.stderr)
+            states.append({"self": self_p.tolist(), "goal": goal.tolist(), "peers": [],
+                           "arm_base": self_p.tolist(), "ee": (self_p + arm).tolist(), "obstacles": sensed})
+            cells.append((j, i))
+    for (j, i), answer in zip(cells, forces(params, states)):
+        fx[j, i], fy[j, i] = answer["total"][0], answer["total"][1]
 
     magnitude = np.hypot(fx, fy)
     fig, ax = plt.subplots(figsize=(7.5, 6.5))

@@ -2,6 +2,7 @@
 // shoal_vehicle_agent_lib. Each subcommand registers here and calls one library function.
 //
 //   shoal-vehicle eval-potentials < input.json   the potential field's forces (eval_potentials.hpp)
+//   shoal-vehicle eval-potentials --lines        the same for one input per line
 //   shoal-vehicle eval-fk < input.json           end-effector pose by Table 2's DH (eval_fk.hpp)
 //
 //   shoal-vehicle --id i --scenario FILE [--set KEY=VALUE ...] [--domain N --run-dir DIR
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   int id = 0;
   CLI::App* eval_potentials = nullptr;
   CLI::App* eval_fk = nullptr;
+  bool eval_lines = false;
   const shoal::ProcessMainSpec spec{
       .program = "shoal-vehicle",
       .description = "one I-AUV of a shoal swarm, and its diagnostics",
@@ -30,13 +32,18 @@ int main(int argc, char** argv) {
                 "eval-potentials",
                 "Forces of the potential field on one vehicle: JSON {params, state} on stdin, "
                 "JSON forces [N, world frame] on stdout; exit 2 on invalid input");
+            eval_potentials->add_flag("--lines", eval_lines,
+                                      "one input per line, one output line each (many points in one process)");
             eval_fk = app.add_subcommand(
                 "eval-fk",
                 "End-effector pose in the arm base frame by Table 2 (standard DH): JSON {q, lengths?} on "
                 "stdin, JSON {position, rotation} on stdout; exit 2 on invalid input");
           },
       .subcommand = [&]() -> std::optional<int> {
-        if (*eval_potentials) return shoal::vehicle::run_eval_potentials(std::cin, std::cout, std::cerr);
+        if (*eval_potentials) {
+          return eval_lines ? shoal::vehicle::run_eval_potentials_lines(std::cin, std::cout, std::cerr)
+                            : shoal::vehicle::run_eval_potentials(std::cin, std::cout, std::cerr);
+        }
         if (*eval_fk) return shoal::vehicle::run_eval_fk(std::cin, std::cout, std::cerr);
         return std::nullopt;
       },

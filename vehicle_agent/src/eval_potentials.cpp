@@ -116,4 +116,21 @@ int run_eval_potentials(std::istream& in, std::ostream& out, std::ostream& err) 
   }
 }
 
+int run_eval_potentials_lines(std::istream& in, std::ostream& out, std::ostream& err) {
+  std::string line;
+  for (std::size_t number = 1; std::getline(in, line); ++number) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    try {
+      const EvalPotentialsRequest request = parse_eval_potentials_request(line);
+      const PotentialField field(request.params, request.ws_min_m);
+      out << format_eval_potentials_response(field.forces(request.inputs())) << '\n';
+      out.flush();  // the caller may wait for each answer before it writes the next line
+    } catch (const EvalInputError& error) {
+      err << "shoal-vehicle eval-potentials: line " << number << ": " << error.what() << '\n';
+      return kExitInvalidInput;
+    }
+  }
+  return 0;
+}
+
 }  // namespace shoal::vehicle

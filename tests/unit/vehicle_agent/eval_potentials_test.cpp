@@ -136,6 +136,30 @@ TEST_F(EvalPotentialsTest, AcceptsEmptyListsZeroGainsAndIntegers) {
   expect_vector(json::parse(run.out), "total", {0.0, 0.0, 0.0});
 }
 
+// --lines: each line answered as a single input would be; the first bad line ends it, named.
+TEST_F(EvalPotentialsTest, LinesModeAnswersEachLineAsASingleInputWould) {
+  json near = valid_input();
+  json far = valid_input();
+  far["state"]["self"] = {30.0, -4.0, 10.0};
+  const EvalRun one = run_in_process(near.dump());
+  const EvalRun two = run_in_process(far.dump());
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  std::istringstream in(near.dump() + "\n\n" + far.dump() + "\n");
+  std::ostringstream out, err;
+  ASSERT_EQ(run_eval_potentials_lines(in, out, err), 0) << err.str();
+  EXPECT_EQ(out.str(), one.out + two.out);
+  EXPECT_EQ(err.str(), "");
+
+  json bad = valid_input();
+  bad["params"]["ks"] = -1;
+  std::istringstream bad_in(near.dump() + "\n" + bad.dump() + "\n" + far.dump() + "\n");
+  std::ostringstream bad_out, bad_err;
+  EXPECT_EQ(run_eval_potentials_lines(bad_in, bad_out, bad_err), kExitInvalidInput);
+  EXPECT_EQ(bad_out.str(), one.out);  // the first line was answered, the third never read
+  EXPECT_NE(bad_err.str().find("line 2: params.ks"), std::string::npos) << bad_err.str();
+}
+
 // One invalid input: what to do to a valid one (or the raw text), and the key it must name.
 struct InvalidCase {
   const char* what;

@@ -76,4 +76,11 @@ std::string format_eval_potentials_response(const PotentialForces& forces);
 // writes one line to `err` and returns kExitInvalidInput. Never writes to `out` on failure.
 int run_eval_potentials(std::istream& in, std::ostream& out, std::ostream& err);
 
+// `eval-potentials --lines`: many inputs, one JSON object per line of `in`, each answered by
+// its output line as soon as it is read (blank lines are skipped), so a plot of a whole grid is
+// one process rather than one per point (deploy/plot_potentials.py). The first invalid line
+// ends it: one line on `err` naming that line's number and the key, kExitInvalidInput; the
+// lines before it have been answered.
+int run_eval_potentials_lines(std::istream& in, std::ostream& out, std::ostream& err);
+
 }  // namespace shoal::vehicle
