@@ -86,7 +86,8 @@ void RunFolder::save() const { write_file_atomically(path_ / "manifest.json", ma
 void RunFolder::mark_finished(bool success) {
   manifest_["finished"] = true;
   manifest_["success"] = success;
-  manifest_["ended"] = utc_now_iso8601();
+  // A run that said when its processes ended keeps that time (the report showed it).
+  if (!manifest_.contains("ended")) manifest_["ended"] = utc_now_iso8601();
   save();
 }
 

@@ -751,6 +751,26 @@ class MetricsBuilder:
         rtf = float(rtf) if isinstance(rtf, (int, float)) else None
         return wall, rtf
 
+    def realtime(self):
+        """A realtime run's pacing, from the processes' own files: the control-period jitter (how
+        late each Tick went out against epoch + t_k), the channel's delivery error (how late each
+        delivery went out against epoch + t_rx) and the agent outputs physics reused or missed;
+        None for lockstep and inprocess runs, which have no wall-clock pacing."""
+        rt = self.run.realtime or {}
+        if not rt:
+            return None
+        def figures(j):
+            return {k: j.get(k) for k in ("count", "p50_ms", "p99_ms", "max_ms")}
+        out = {}
+        if "tick_jitter" in rt:
+            j = rt["tick_jitter"]
+            out["tick_jitter_ms"] = figures(j)
+            out["outputs_reused"] = j.get("outputs_reused")
+            out["outputs_missing"] = j.get("outputs_missing")
+        if "delivery_error" in rt:
+            out["delivery_error_ms"] = figures(rt["delivery_error"])
+        return out
+
     # ---- all ---------------------------------------------------------------------------------
 
     def records_status(self):
@@ -837,6 +857,7 @@ class MetricsBuilder:
             "delta": delta,
             "real_time_factor": rtf,
             "wall_time_s": wall,
+            "realtime": self.realtime(),
             "failure_reasons": reasons,
             "scenario": {"name": self.name, "seed": self.seed, "epsilon_m": self.epsilon_m,
                          "vehicles": self.vehicle_count},

@@ -173,6 +173,8 @@ class RunRecords:
     progress: dict
     tables: dict
     notes: list
+    # realtime runs only: physics' realtime_jitter.json and the channel's comms_realtime.json
+    realtime: dict = None
 
 
 class NotARunFolder(Exception):
@@ -225,7 +227,11 @@ def load_run(run_dir):
     launcher = os.path.join(run_dir, "launcher_faults.csv")
     tables["launcher_faults"] = (read_csv(launcher, "launcher_faults", notes, merge_tail=True)
                                  if os.path.isfile(launcher) else Table("launcher_faults", "missing"))
-    return RunRecords(run_dir, scenario, from_file, manifest or {}, progress or {}, tables, notes)
+    realtime = {}
+    for key, name in (("tick_jitter", "realtime_jitter.json"), ("delivery_error", "comms_realtime.json")):
+        if os.path.isfile(os.path.join(run_dir, name)):
+            realtime[key] = read_json(os.path.join(run_dir, name), name, notes) or {}
+    return RunRecords(run_dir, scenario, from_file, manifest or {}, progress or {}, tables, notes, realtime)
 
 
 def new_file_mode():

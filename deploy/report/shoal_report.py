@@ -9,6 +9,7 @@ report is written (whatever the run's outcome), 2 when RUN_DIR is not a run fold
 Records that are missing, empty or end in a half-written line are reported, not fatal.
 """
 import argparse
+import datetime
 import gc
 import json
 import os
@@ -131,6 +132,16 @@ def render_report(m, plot_errors, run):
         ("wall time", fmt(m["wall_time_s"], "s", 1)),
         ("real-time factor", fmt(m["real_time_factor"], "×", 1)),
     ]
+    rt = m.get("realtime") or {}
+    def ms(j):
+        return (f"{fmt(j.get('p50_ms'), 'ms', 3)} / {fmt(j.get('p99_ms'), 'ms', 3)} / "
+                f"{fmt(j.get('max_ms'), 'ms', 3)} over {j.get('count')}")
+    if rt.get("tick_jitter_ms"):
+        rows.append(("realtime: control-period jitter p50 / p99 / max (Tick lateness)", ms(rt["tick_jitter_ms"])))
+        rows.append(("realtime: agent outputs reused / missing",
+                     f"{rt.get('outputs_reused')} / {rt.get('outputs_missing')}"))
+    if rt.get("delivery_error_ms"):
+        rows.append(("realtime: delivery error p50 / p99 / max", ms(rt["delivery_error_ms"])))
     lines += ["## Key metrics", "", "| metric | value |", "|---|---|"]
     lines += [f"| {cell(a)} | {cell(b)} |" for a, b in rows]
     lines.append("")
@@ -163,13 +174,18 @@ def render_report(m, plot_errors, run):
 
     procs = man.get("processes") if isinstance(man.get("processes"), list) else []
     if procs:
-        lines += ["## Processes", "", "| process | status | exit code | signal | ended |",
-                  "|---|---|---|---|---|"]
+        lines += ["## Processes", "", "| process | status | exit code | signal | ended (UTC) | ran [s] |",
+                  "|---|---|---|---|---|---|"]
         for p in procs:
             if isinstance(p, dict):
+                ended, started = p.get("ended_at"), p.get("started_at")
+                number = (int, float)
+                ended_text = (datetime.datetime.fromtimestamp(ended, datetime.timezone.utc).strftime("%Y-%m-%d %H:%M:%S.%f")[:-4]
+                              if isinstance(ended, number) and not isinstance(ended, bool) else "")
+                ran = (f"{ended - started:.2f}" if isinstance(ended, number) and isinstance(started, number) else "")
                 lines.append("| " + " | ".join(cell("" if p.get(c) is None else p.get(c)) for c in
-                                               ("name", "status", "exit_code", "signal",
-                                                "ended_at")) + " |")
+                                               ("name", "status", "exit_code", "signal"))
+                             + f" | {ended_text} | {ran} |")
         lines.append("")
 
     checks = (m.get("fault_checks") or {}).get("faults") or []

@@ -1,5 +1,8 @@
 // The command-line plumbing shared by the subcommands: running the parsed one with the
 // launcher's exit codes, and the options of the commands that expand a manifest.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <charconv>
 #include <csignal>
@@ -55,6 +58,9 @@ int run_cli(CLI::App& app, const std::vector<Subcommand>& subcommands, int argc,
   // mid-run by SIGPIPE: writes to it fail quietly instead (a failed iostream ignores further
   // output). Children get the default back (posix_spawn's SETSIGDEF; Python ignores it anyway).
   std::signal(SIGPIPE, SIG_IGN);
+  // The launcher's own log lines (the in-process engine's, the tuner's) go to stderr: stdout is
+  // for what a script reads (a report's path, a run folder's, `shoal validate`'s YAML).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("shoal"));
   app.require_subcommand(1);
   try {
     app.parse(argc, argv);

@@ -39,8 +39,16 @@ std::string progress_line(const nlohmann::json& p, double duration_s) {
   std::ostringstream line;
   line.setf(std::ios::fixed);
   line.precision(1);
-  line << "t " << p.value("t", 0.0) << " / " << duration_s << " s   " << p.value("real_time_factor", 0.0)
-       << "x real time";
+  const double t_s = p.value("t", 0.0);
+  const double rtf = p.value("real_time_factor", 0.0);
+  line << "t " << t_s << " / " << duration_s << " s   " << rtf << "x real time";
+  // What is left at the pace so far (the real-time factor is the run's mean since tick 0).
+  if (rtf > 0.0 && t_s < duration_s) {
+    const long eta_s = std::lround((duration_s - t_s) / rtf);
+    line << "   ETA ";
+    if (eta_s >= 60) line << eta_s / 60 << " min ";
+    line << eta_s % 60 << " s";
+  }
   line.precision(2);
   if (p.contains("min_clearance_m") && p["min_clearance_m"].is_number()) {
     line << "   object clearance so far " << p["min_clearance_m"].get<double>() << " m";
@@ -241,10 +249,12 @@ struct RunCommandOptions {
   bool plots = true;  // --no-plots: metrics and report only (campaigns, issue 12)
   bool secure = false;  // --secure: DDS Security, one identity per process (docs/security.md)
   std::filesystem::path hosts;  // --hosts: a placement file (manifest.hpp, HostPlacement)
+  std::optional<std::uint32_t> domain;  // --domain: the run's DDS domain, known before it starts
   std::vector<std::string> argv;
 };
 
 int run_mission(const RunCommandOptions& options, const std::vector<ExitObserverFactory>& observers) {
+  const auto launched = std::chrono::steady_clock::now();
   std::vector<std::string> overrides = options.sets;
   if (!options.mode.empty()) overrides.push_back("run.mode=" + options.mode);
   if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));
@@ -257,6 +267,20 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
   const bool secure = options.secure || (scenario.run.secure && scenario.run.mode != RunMode::kInprocess);
   if (scenario.run.secure && scenario.run.mode == RunMode::kInprocess) {
     std::cerr << "shoal: run.secure: an inprocess run has no DDS to secure; running without" << std::endl;
+  }
+
+  // --domain N: taken like an allocated id (the same lock), before anything is made, so an
+  // observer can join the domain before tick 0 and no other run gets it meanwhile.
+  std::optional<DomainLease> lease;
+  if (options.domain) {
+    if (scenario.run.mode == RunMode::kInprocess) {
+      throw UsageError("--domain: an inprocess run has no DDS domain; use --mode lockstep or realtime");
+    }
+    try {
+      lease.emplace(lease_domain(*options.domain));
+    } catch (const std::runtime_error& e) {
+      throw UsageError(std::string("--domain: ") + e.what());
+    }
   }
 
   std::optional<HostPlacement> placement;
@@ -298,21 +322,21 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     }
   } else {
     // The run's domain, held until the end (so a second run beside it takes another).
-    DomainLease lease = allocate_domain();
-    folder.manifest()["domain_id"] = lease.id();
+    if (!lease) lease.emplace(allocate_domain());
+    folder.manifest()["domain_id"] = lease->id();
     const std::filesystem::path manifest_file = run_dir / "mission.yaml";
     write_file_atomically(manifest_file, mission_manifest(scenario, scenario_file, placement));
     folder.save();
 
     UpOptions up;
     if (secure) {
-      up.security_dir = make_identities(run_dir, lease.id(), scenario.vehicles.count);
+      up.security_dir = make_identities(run_dir, lease->id(), scenario.vehicles.count);
       folder.manifest()["secure"] = true;
       folder.save();
     }
     up.manifest.manifest = manifest_file;
     up.manifest.run_dir = run_dir;
-    up.manifest.domain_id = static_cast<int>(lease.id());
+    up.manifest.domain_id = static_cast<int>(lease->id());
     up.manifest.seed = scenario.seed;
     ProgressPrinter printer(run_dir, scenario.run.duration_s);
     ProcessFaultInjector process_faults(scenario, run_dir);
@@ -322,9 +346,9 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
       return std::make_unique<DeathPolicyObserver>(scenario, ended_by);
     });
     // Every child holds the domain's lock too: it stays taken until the last of them has gone.
-    lease.share_with_children(true);
+    lease->share_with_children(true);
     const int up_code = run_up(up, with_policy);
-    lease.share_with_children(false);
+    lease->share_with_children(false);
     process_faults.stop();
     printer.stop();
     const LauncherState state = read_launcher_state(launcher_state_path(run_dir));
@@ -334,6 +358,7 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
                            {"status", status_text(instance)},
                            {"exit_code", instance.exit_code ? nlohmann::json(*instance.exit_code) : nlohmann::json()},
                            {"signal", instance.signal ? nlohmann::json(*instance.signal) : nlohmann::json()},
+                           {"started_at", instance.started_at ? nlohmann::json(*instance.started_at) : nlohmann::json()},
                            {"ended_at", instance.ended_at ? nlohmann::json(*instance.ended_at) : nlohmann::json()}});
       if (instance.name == "physics") completed = instance.exit_code && *instance.exit_code == 0;
     }
@@ -346,17 +371,32 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     }
     if (!completed) std::cerr << "shoal: physics did not reach the last tick; see " << (run_dir / "logs").string() << std::endl;
   }
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const auto ended = std::chrono::steady_clock::now();
+  const double wall_s = std::chrono::duration<double>(ended - started).count();
   const nlohmann::json progress = read_json(run_dir / "progress.json");
+  // wall_time_s is the swarm's (processes or engine, start to end); set-up before it (the
+  // scenario, the run folder, the identities) and the report after it are timed apart.
   folder.manifest()["wall_time_s"] = wall_s;
+  folder.manifest()["setup_wall_s"] = std::chrono::duration<double>(started - launched).count();
   folder.manifest()["simulated_s"] = progress.value("t", 0.0);
   folder.manifest()["real_time_factor"] = progress.value("t", 0.0) / std::max(wall_s, 1e-9);
   folder.manifest()["completed"] = completed;
+  // The swarm is done: the report written now and a later `shoal report` read the same manifest
+  // (its end time included); only success waits for the report.
+  folder.manifest()["finished"] = true;
+  folder.manifest()["ended"] = utc_now_iso8601();
   folder.save();
 
   bool success = false;
+  int report_code = 0;
   if (options.report) {
+    std::cerr << "shoal: writing the report (metrics.json, report.md" << (options.plots ? ", plots" : "")
+              << "; about 6 s for a 420 s run)" << std::endl;
+    const auto report_started = std::chrono::steady_clock::now();
     const int code = run_report_tool(default_source_dir(), run_dir, options.plots);
+    report_code = code;
+    folder.manifest()["report_wall_s"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - report_started).count();
     const nlohmann::json metrics = read_json(run_dir / "metrics.json");
     success = code == 0 && completed && metrics.value("success", false);
     if (!metrics.empty()) {
@@ -382,8 +422,11 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
   } else {
     success = completed;
   }
+  folder.manifest()["total_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - launched).count();
   folder.mark_finished(success);
-  std::cout << "report: " << (run_dir / "report.md").string() << std::endl;
+  // stdout: the report tool has printed report.md's path; without a report, the run folder's.
+  if (!options.report) std::cout << run_dir.string() << std::endl;
+  if (options.report && report_code != 0) std::cerr << "shoal: the report failed (exit " << report_code << ")" << std::endl;
   return completed ? 0 : 1;
 }
 
@@ -409,6 +452,10 @@ Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> obser
                       "place the processes on hosts (a file with hosts, launcher_host and place: instance: host; "
                       "docs/deploy.md)")
       ->check(CLI::ExistingFile);
+  command->add_option("--domain", options->domain,
+                      "the run's DDS domain id (1-232; default: the lowest free one), taken before anything "
+                      "starts, so an observer can join before tick 0 (docs/topics.md)")
+      ->check(CLI::Range(1, 232));
   return {command, [options, observers = std::move(observers), command] {
             options->argv = {"shoal", "run"};
             for (const auto& arg : command->remaining()) options->argv.push_back(arg);
@@ -418,6 +465,7 @@ Subcommand add_run_command(CLI::App& app, std::vector<ExitObserverFactory> obser
             if (options->seed) options->argv.insert(options->argv.end(), {"--seed", std::to_string(*options->seed)});
             if (options->secure) options->argv.push_back("--secure");
             if (!options->hosts.empty()) options->argv.insert(options->argv.end(), {"--hosts", options->hosts.string()});
+            if (options->domain) options->argv.insert(options->argv.end(), {"--domain", std::to_string(*options->domain)});
             return run_mission(*options, observers);
           }};
 }

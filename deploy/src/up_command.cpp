@@ -15,6 +15,7 @@
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/python_script.hpp"
 #include "shoal/common/run_folder.hpp"
+#include "shoal/common/scenario.hpp"
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/launcher_state.hpp"
 
@@ -172,6 +173,27 @@ std::filesystem::path make_identities(const std::filesystem::path& run_dir, std:
   return run_dir / "security";
 }
 
+// A mission's manifest (its physics instance reads `--scenario FILE [--set K=V]...`) makes its
+// run dir a run folder like `shoal run`'s: the resolved scenario as <run-dir>/scenario.yaml,
+// so `shoal report` and `shoal fault` (which checks nodes against it) need nothing more. A run
+// dir that has one already (`shoal run`'s own) keeps it.
+static void write_mission_scenario(const std::vector<Instance>& instances, const std::filesystem::path& run_dir) {
+  const std::filesystem::path target = run_dir / "scenario.yaml";
+  if (std::filesystem::exists(target)) return;
+  for (const Instance& instance : instances) {
+    if (instance.name != "physics") continue;
+    std::filesystem::path scenario;
+    std::vector<std::string> sets;
+    for (std::size_t i = 0; i + 1 < instance.args.size(); ++i) {
+      if (instance.args[i] == "--scenario") scenario = instance.args[i + 1];
+      if (instance.args[i] == "--set") sets.push_back(instance.args[i + 1]);
+    }
+    if (scenario.empty()) return;
+    write_file_atomically(target, dump_scenario(load_scenario(scenario, sets)));  // ConfigError → exit 2
+    return;
+  }
+}
+
 int run_up(const UpOptions& options, const std::vector<ExitObserverFactory>& observers) {
   // A parse first, so a bad manifest is refused before a domain is taken or anything starts.
   load_manifest(options.manifest.manifest);
@@ -196,6 +218,7 @@ int run_up(const UpOptions& options, const std::vector<ExitObserverFactory>& obs
   }
   if (!security_dir.empty()) secure_instances(security_dir, expanded.instances);
   std::filesystem::create_directories(expanded.context.run_dir / "logs");
+  write_mission_scenario(expanded.instances, expanded.context.run_dir);
   write_host_configs(expanded);
   std::cerr << "shoal: up: " << expanded.instances.size() << " instance(s) from "
             << options.manifest.manifest.string() << ", domain " << domain_id << ", run dir "

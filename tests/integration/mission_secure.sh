@@ -165,6 +165,10 @@ timeout -k 10 120 "$bin/shoal" up -f "$work/short-mission.yaml" --run-dir "$work
 [ "$up_rc" -eq 0 ] || { show_log "$work/up.log"; fail "shoal up --secure exited $up_rc"; }
 [ -f "$work/up-secure/security/v0/identity.pem" ] || fail "shoal up --secure made no identity for v0"
 [ "$(sed -n '$=' "$work/up-secure/truth.csv")" -eq $((251 * 6 + 1)) ] || fail "shoal up --secure did not run 5 s"
+# A mission's manifest makes its run dir a run folder: scenario.yaml, so `shoal report` works.
+[ -f "$work/up-secure/scenario.yaml" ] || fail "shoal up of a mission's manifest wrote no scenario.yaml"
+"$bin/shoal" report "$work/up-secure" >"$work/up-report.log" 2>&1 ||
+  { cat "$work/up-report.log" >&2; fail "shoal report of shoal up's run dir failed"; }
 printf 'services:\n  - {name: recorder, binary: /bin/true}\n' >"$work/other.yaml"
 other_rc=0
 "$bin/shoal" up -f "$work/other.yaml" --run-dir "$work/up-other" --secure >"$work/other.log" 2>&1 || other_rc=$?

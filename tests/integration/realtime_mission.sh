@@ -72,6 +72,18 @@ if os.path.exists(metrics_file):
     metrics = json.load(open(metrics_file))
     print(f"metrics.json (reported, not asserted for 20 s): success {metrics.get('success')}, "
           f"real_time_factor {metrics.get('real_time_factor')}, reasons {metrics.get('failure_reasons')}")
+    # The pacing is in the metrics and the report too (issue 17), the same figures as the files.
+    rt = metrics.get("realtime") or {}
+    if jitter:
+        check((rt.get("tick_jitter_ms") or {}).get("p99_ms") == jitter["p99_ms"],
+              f"metrics.json realtime.tick_jitter_ms {rt.get('tick_jitter_ms')} is not realtime_jitter.json's")
+    if comms:
+        check((rt.get("delivery_error_ms") or {}).get("p99_ms") == comms["p99_ms"],
+              f"metrics.json realtime.delivery_error_ms {rt.get('delivery_error_ms')} is not comms_realtime.json's")
+    report = open(f"{run}/report.md").read() if os.path.exists(f"{run}/report.md") else ""
+    check("realtime: control-period jitter" in report, "report.md has no realtime jitter row")
+else:
+    check(False, "no metrics.json")
 
 for e in errors:
     print("FAIL:", e, file=sys.stderr)
