@@ -124,6 +124,9 @@ def build_run(folder, duration=266.6, contact=False, truncate=False, within_s=60
         manifest["l_opt_m"] = list(l_opt_m)
     if manifest_timing:
         manifest.update(wall_time_s=12.5, real_time_factor=21.3)
+        # the launcher's process table: Unix times, shown as UTC and a duration (issue 17)
+        manifest["processes"] = [{"name": "physics", "status": "exited 0", "exit_code": 0, "signal": None,
+                                  "started_at": 1797900000.25, "ended_at": 1797900012.75}]
     with open(os.path.join(folder, "manifest.json"), "w") as f:
         json.dump(manifest, f)
     if progress is not None:
@@ -298,6 +301,8 @@ class ReportTest(unittest.TestCase):
         self.assertIn("(trajectories.png)", report)
         self.assertIn("`v3` at t = 200 s", report)
         self.assertIn("cut_link", report)
+        self.assertIn("| physics | exited 0 | 0 |  | 2026-12-22 00:40:12.75 | 12.50 |", report)
+        self.assertNotIn("1797900012", report)  # no raw epoch seconds
 
     def test_top_level(self):
         m = self.m
