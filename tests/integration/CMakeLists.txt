@@ -95,6 +95,8 @@ shoal_integration_test(mission_process_faults 300 bash ${CMAKE_CURRENT_SOURCE_DI
 shoal_integration_test(mission_forgery 180 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_forgery.sh ${mission_args})
 # DDS Security (issue 16): --secure gives the same records, and intruders get nothing done.
 shoal_integration_test(mission_secure 300 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_secure.sh ${mission_args})
+# deploy/shoal's output (issue 17): progress on a first build, silence when nothing changed.
+shoal_integration_test(setup_output 120 bash ${CMAKE_CURRENT_SOURCE_DIR}/setup_output.sh ${CMAKE_SOURCE_DIR})
 # shoal run --domain N (issue 17): a client joined first sees tick 0; the domain is held.
 shoal_integration_test(mission_domain 120 bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_domain.sh ${mission_args})
 # shoal export --mcap (issue 17): a 30 s run as MCAP, read back with the same library.

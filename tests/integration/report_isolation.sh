@@ -45,6 +45,9 @@ echo "ok: shoal run survives a closed pipe (exit 0) and its report runs in a hos
 "${hostile[@]}" "$src/deploy/plot_potentials.py" "$scenario" --grid 5 --bin "$bin" --out "$work/field.png" >"$work/field.log" 2>&1 ||
   { show_log "$work/field.log"; fail "deploy/plot_potentials.py failed"; }
 [ -s "$work/field.png" ] || fail "deploy/plot_potentials.py drew nothing"
+# Its output reads in a pipe or a log: no carriage returns (issue 17), and the path it drew.
+! grep -q $'\r' "$work/field.log" || fail "deploy/plot_potentials.py writes carriage returns into piped output"
+[ "$(tail -n1 "$work/field.log")" = "$work/field.png" ] || { show_log "$work/field.log"; fail "deploy/plot_potentials.py did not print its PNG's path last"; }
 echo "ok: shoal report (with plots) and deploy/plot_potentials.py run in a hostile Python environment"
 
 # 3. No scenario.yaml: refused, nothing rewritten.
