@@ -12,7 +12,8 @@
 #      here has no sch_netem to delay v2's veth), still succeeds.
 #   3. Realtime, v2's veth cut at t ~ 5 s: physics loses v2's writers once its participant's
 #      lease (10 s) runs out, and handles it as a dead agent (agent_exit, vehicle held); the run
-#      goes on to its end.
+#      goes on to its end. In a second set of namespaces of its own, while 2 runs (both are
+#      paced by the wall clock and use little CPU; together they save CI ~35 s).
 # Needs root and ip netns; exits 77 (skipped) without them. Usage: mission_hosts.sh BUILD/bin SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -32,7 +33,11 @@ trap 'mission_cleanup || true; netns_remove' EXIT
 netns_remove_stale sh
 netns_make "sh$$" "$vehicles" "$hosts"
 base_ns=$netns_base
-rx_packets() { netns_rx_packets "$1"; }
+rx_packets() { netns_rx_packets "$1" "$base_ns"; }
+# The second set, for the cut (3): its own base, bridge and veths.
+hosts_cut=$work/hosts-cut.yaml
+netns_make "sh$$c" "$vehicles" "$hosts_cut"
+cut_ns=$netns_base
 
 # in_base LABEL LIMIT ARGS...: run_mission, the launcher inside the base namespace.
 in_base() {
@@ -46,6 +51,9 @@ bin_real=$bin
 mkdir -p "$work/wrap"
 printf '#!/bin/sh\nexec ip netns exec %s %s/shoal "$@"\n' "$base_ns" "$bin_real" >"$work/wrap/shoal"
 chmod +x "$work/wrap/shoal"
+mkdir -p "$work/wrap-cut"
+printf '#!/bin/sh\nexec ip netns exec %s %s/shoal "$@"\n' "$cut_ns" "$bin_real" >"$work/wrap-cut/shoal"
+chmod +x "$work/wrap-cut/shoal"
 bin=$work/wrap
 
 # 1. Lockstep: the paper scenario, across the namespaces and inprocess.
@@ -75,28 +83,12 @@ PY
 grep -q "198.51.100.12" "$hosts_dir/dds/v2.xml" || fail "v2's Cyclone config does not name its address"
 echo "ok: the paper scenario across namespaces succeeds with the records of inprocess"
 
-# 2. The realtime scene, 20 ms more on v2's links.
-bin=$work/wrap
-latency="faults=["
-for peer in rosv v0 v1 v3; do latency+="{kind: set_latency, src: v2, dst: $peer, both_ways: true, extra_latency_s: 0.02, at_s: 0}, "; done
-latency="${latency%, }]"
-in_base realtime 300 "$src/deploy/scenarios/paper.yaml" --mode realtime --no-plots \
-  --set "obstacles.0.center_m=[8,1.5,11.0]" --set run.duration_s=150 --set "$latency"
-[ "$run_rc" -eq 0 ] || { show_log "$work/realtime.log"; fail "the realtime run across namespaces exited $run_rc"; }
-/usr/bin/python3 - "$run_dir" <<'PY'
-import json, sys
-m = json.load(open(f"{sys.argv[1]}/metrics.json"))
-jitter = json.load(open(f"{sys.argv[1]}/realtime_jitter.json"))
-print(f"realtime across namespaces, v2 +20 ms: success {m['success']}, l = {m['l']} m, "
-      f"jitter p99 {jitter['p99_ms']:.3f} ms, outputs reused {jitter.get('outputs_reused')}")
-assert m["success"] is True, f"the realtime scene across namespaces did not succeed: {m['failure_reasons']}"
-PY
-echo "ok: the realtime scene across namespaces with 20 ms more on v2's links succeeds"
-
-# 3. Realtime, v2's namespace cut off mid-run.
+# 3. Realtime, v2's namespace cut off mid-run: in the second set of namespaces, in the
+# background while 2 runs; its output goes to cut.out, its verdict is its exit status.
+cut_off() {
 mkdir -p "$work/cut"
-timeout -k 10 120 "$bin/shoal" run "$src/deploy/scenarios/paper.yaml" --mode realtime --no-report --seed 1 \
-  --set run.duration_s=25 --hosts "$hosts" --runs-dir "$work/cut" >"$work/cut.log" 2>&1 &
+timeout -k 10 120 "$work/wrap-cut/shoal" run "$src/deploy/scenarios/paper.yaml" --mode realtime --no-report --seed 1 \
+  --set run.duration_s=25 --hosts "$hosts_cut" --runs-dir "$work/cut" >"$work/cut.log" 2>&1 &
 launcher=$!
 # simulated_t RUNS_DIR: the t physics' progress.json last gave, or nothing yet.
 simulated_t() {
@@ -112,7 +104,7 @@ for _ in $(seq 1 600); do
   sleep 0.1
 done
 [ -n "$cut_at" ] && [ "${cut_at%%.*}" -ge 5 ] || { show_log "$work/cut.log"; fail "the run to cut never reached t = 5 s"; }
-ip -n "$base_ns" link set vb2 down
+ip -n "$cut_ns" link set vb2 down
 cut_dir=$(find_run_dir "$work/cut")
 echo "v2's veth cut at t = $cut_at s"
 cut_rc=0
@@ -136,3 +128,29 @@ assert progress["k"] == progress["last_k"], f"the run stopped at tick {progress[
 assert rc == 0, f"shoal run exited {rc} (run.on_vehicle_death is continue: the run must end as usual)"
 PY
 echo "ok: a namespace cut off mid-run is lost after the lease and handled as a dead agent"
+}
+cut_off >"$work/cut.out" 2>&1 &
+cut_pid=$!
+
+# 2. The realtime scene, 20 ms more on v2's links.
+bin=$work/wrap
+latency="faults=["
+for peer in rosv v0 v1 v3; do latency+="{kind: set_latency, src: v2, dst: $peer, both_ways: true, extra_latency_s: 0.02, at_s: 0}, "; done
+latency="${latency%, }]"
+in_base realtime 300 "$src/deploy/scenarios/paper.yaml" --mode realtime --no-plots \
+  --set "obstacles.0.center_m=[8,1.5,11.0]" --set run.duration_s=150 --set "$latency"
+[ "$run_rc" -eq 0 ] || { show_log "$work/realtime.log"; fail "the realtime run across namespaces exited $run_rc"; }
+/usr/bin/python3 - "$run_dir" <<'PY'
+import json, sys
+m = json.load(open(f"{sys.argv[1]}/metrics.json"))
+jitter = json.load(open(f"{sys.argv[1]}/realtime_jitter.json"))
+print(f"realtime across namespaces, v2 +20 ms: success {m['success']}, l = {m['l']} m, "
+      f"jitter p99 {jitter['p99_ms']:.3f} ms, outputs reused {jitter.get('outputs_reused')}")
+assert m["success"] is True, f"the realtime scene across namespaces did not succeed: {m['failure_reasons']}"
+PY
+echo "ok: the realtime scene across namespaces with 20 ms more on v2's links succeeds"
+
+cut_status=0
+wait "$cut_pid" || cut_status=$?
+cat "$work/cut.out"
+[ "$cut_status" -eq 0 ] || fail "the cut-off check failed (above)"

@@ -7,11 +7,12 @@
 
 netns_namespaces=()
 
-# netns_make TAG VEHICLES HOSTS_FILE: sets netns_base (the base namespace's name).
+# netns_make TAG VEHICLES HOSTS_FILE: sets netns_base (the base namespace's name). Each call
+# makes a set of its own (another TAG); netns_remove removes every set.
 netns_make() {
   local tag=$1 vehicles=$2 hosts=$3 i ns place
   netns_base=$tag-base
-  netns_namespaces=("$netns_base")
+  netns_namespaces+=("$netns_base")
   ip netns add "$netns_base"
   ip -n "$netns_base" link set lo up
   ip -n "$netns_base" link add br0 type bridge
@@ -61,8 +62,9 @@ netns_remove_stale() {
   done
 }
 
-# netns_rx_packets I: packets that came in from vehicle I's namespace on its veth's base end.
+# netns_rx_packets I [BASE]: packets that came in from vehicle I's namespace on its veth's base
+# end (in BASE, default the last set's).
 netns_rx_packets() {
-  ip -n "$netns_base" -s -j link show "vb$1" |
+  ip -n "${2:-$netns_base}" -s -j link show "vb$1" |
     /usr/bin/python3 -c "import json,sys; print(json.load(sys.stdin)[0]['stats64']['rx']['packets'])"
 }
