@@ -309,7 +309,7 @@ def main(argv=None):
         return 1
     for note in m["notes"]:
         say(f"shoal_report: {note}", sys.stderr)
-    say(path, sys.stdout)
+    say(f"report: {path}", sys.stdout)  # the one stdout line, as `shoal run` and `shoal tune` give it
     return 0
 
 

@@ -393,12 +393,11 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
     std::cerr << "shoal: writing the report (metrics.json, report.md" << (options.plots ? ", plots" : "")
               << "; about 6 s for a 420 s run)" << std::endl;
     const auto report_started = std::chrono::steady_clock::now();
-    const int code = run_report_tool(default_source_dir(), run_dir, options.plots);
-    report_code = code;
+    report_code = run_report_tool(default_source_dir(), run_dir, options.plots);
     folder.manifest()["report_wall_s"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - report_started).count();
     const nlohmann::json metrics = read_json(run_dir / "metrics.json");
-    success = code == 0 && completed && metrics.value("success", false);
+    success = report_code == 0 && completed && metrics.value("success", false);
     if (!metrics.empty()) {
       std::cerr << "shoal: success: " << (success ? "true" : "false");
       // a number, or n/a where the report could not give one (null)
@@ -424,8 +423,9 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
   }
   folder.manifest()["total_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - launched).count();
   folder.mark_finished(success);
-  // stdout: the report tool has printed report.md's path; without a report, the run folder's.
-  if (!options.report) std::cout << run_dir.string() << std::endl;
+  // stdout, one line for scripts: "report: <report.md>" (the report tool's), or without a report
+  // "run: <run folder>".
+  if (!options.report) std::cout << "run: " << run_dir.string() << std::endl;
   if (options.report && report_code != 0) std::cerr << "shoal: the report failed (exit " << report_code << ")" << std::endl;
   return completed ? 0 : 1;
 }

@@ -82,7 +82,7 @@ run_mission() {
     tail -n 20 "$work/$mode.err" >&2
     exit 1
   fi
-  dirname "$(sed -n 's/^report: //p' "$work/$mode.out")"
+  sed -n 's/^run: //p' "$work/$mode.out"  # --no-report: stdout names the run folder
 }
 
 inprocess_dir=$(run_mission inprocess taskset -c 0)

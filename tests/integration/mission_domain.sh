@@ -46,7 +46,7 @@ first_rc=0
 wait "$first" || first_rc=$?
 [ "$first_rc" -eq 0 ] || { show_log "$work/first.log"; fail "the run on domain $domain exited $first_rc"; }
 grep -q "\"domain_id\": *$domain" "$first_dir/manifest.json" || fail "manifest.json does not give domain $domain"
-[ "$(cat "$work/first.out")" = "$first_dir" ] || fail "--no-report: stdout is '$(cat "$work/first.out")', not the run folder"
+[ "$(cat "$work/first.out")" = "run: $first_dir" ] || fail "--no-report: stdout is '$(cat "$work/first.out")', not 'run: <the run folder>'"
 # The monitoring publication is best-effort keep-last-1 (docs/topics.md): a sample can be
 # replaced before a busy reader takes it, the last one included, so the client may still be
 # waiting for it: it gets 5 s, then is stopped.
@@ -71,7 +71,7 @@ mkdir -p "$work/reported"
   --runs-dir "$work/reported" >"$work/reported.out" 2>"$work/reported.log" ||
   { show_log "$work/reported.log"; fail "the reported run failed"; }
 reported=$(find_run_dir "$work/reported")
-[ "$(cat "$work/reported.out")" = "$reported/report.md" ] ||
+[ "$(cat "$work/reported.out")" = "report: $reported/report.md" ] ||
   fail "stdout of a run with its report is '$(cat "$work/reported.out")', not report.md's path once"
 grep -q "ETA [0-9]" "$work/reported.log" || { cat "$work/reported.log" >&2; fail "no progress line gives an ETA"; }
 grep -q "shoal: writing the report" "$work/reported.log" || fail "the report step is not announced"

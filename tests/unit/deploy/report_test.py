@@ -281,7 +281,7 @@ class ReportTest(unittest.TestCase):
 
     def test_entry_point(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
-        self.assertEqual(self.proc.stdout.strip(), os.path.join(self.folder, "report.md"))
+        self.assertEqual(self.proc.stdout.strip(), "report: " + os.path.join(self.folder, "report.md"))
         for name in ("trajectories.png", "lateral_error.png", "localisation_error.png",
                      "comms_timeline.png"):
             path = os.path.join(self.folder, name)
