@@ -362,12 +362,15 @@ nlohmann::json run_tuning(const TuningOptions& o, RunEngine& engine) {
     nlohmann::ordered_json runs = nlohmann::ordered_json::array();
     for (std::size_t s = 0; s < o.verification_seeds; ++s) {
       const RunResult& r = verification_rows[v * o.verification_seeds + s];
-      const std::optional<double> delta = r.l_m ? std::optional<double>(std::abs(*r.l_m - o.l_opt_m)) : std::nullopt;
+      // A plain double and a flag, not std::optional<double>: GCC 12 warns that the optional's
+      // value "may be used uninitialized" here (a false -Wmaybe-uninitialized).
+      const bool has_delta = r.l_m.has_value();
+      const double delta = has_delta ? std::abs(*r.l_m - o.l_opt_m) : 0.0;
       runs.push_back({{"seed", r.request.seed}, {"status", to_string(r.status)},
                       {"l_m", r.l_m ? nlohmann::json(*r.l_m) : nlohmann::json()},
-                      {"delta_m", delta ? nlohmann::json(*delta) : nlohmann::json()}});
-      if (delta && r.status == RunStatus::kOk) {
-        sum += *delta;
+                      {"delta_m", has_delta ? nlohmann::json(delta) : nlohmann::json()}});
+      if (has_delta && r.status == RunStatus::kOk) {
+        sum += delta;
         ++measured;
       }
     }

@@ -22,10 +22,11 @@
 #include <iostream>
 #include <map>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "shoal/ann_tuner/dataset.hpp"
+#include "shoal/ann_tuner/input_error.hpp"
 #include "shoal/common/frames.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/deploy/commands.hpp"
@@ -105,13 +106,13 @@ nlohmann::json scene_json(const Scenario& scenario) {
           {"tick_s", scenario.run.tick_s}, {"vehicles", scenario.vehicles.count}};
 }
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
+// One CSV line's cells (the tuner's RFC 4180 reader); bad quoting is bad input (exit 2).
+std::vector<std::string> split(const std::string& line, const std::filesystem::path& file) {
+  try {
+    return ann_tuner::split_csv_line(line, file.string());
+  } catch (const ann_tuner::InputError& e) {
+    throw UsageError(std::string("shoal export: ") + e.what());
+  }
 }
 
 double number(const std::string& cell, const std::string& what) {
@@ -133,7 +134,7 @@ class TruthReader {
     if (!in_) throw UsageError("shoal export: cannot read " + file.string());
     std::string header;
     if (!std::getline(in_, header)) throw UsageError("shoal export: " + file.string() + " is empty");
-    const std::vector<std::string> names = split(header);
+    const std::vector<std::string> names = split(header, file_);
     for (std::size_t c = 0; c < names.size(); ++c) columns_[names[c]] = c;
     for (const char* needed : {"k", "t", "body", "x", "y", "z", "roll", "pitch", "yaw", "q_1", "q_7"}) {
       if (!columns_.contains(needed)) {
@@ -166,7 +167,7 @@ class TruthReader {
     std::string line;
     while (std::getline(in_, line)) {
       if (line.empty()) continue;
-      cells = split(line);
+      cells = split(line, file_);
       if (cells.size() < columns_.size()) cells.resize(columns_.size());
       return true;
     }

@@ -94,17 +94,8 @@ std::string qos_text(const dds_qos_t* qos) {
 }
 
 std::string partition_of(const dds_qos_t* qos) {
-  uint32_t n = 0;
-  char** names = nullptr;
   std::string out;
-  if (dds_qget_partition(qos, &n, &names)) {
-    for (uint32_t i = 0; i < n; ++i) {
-      if (!out.empty()) out += ",";
-      out += names[i];
-      dds_free(names[i]);
-    }
-    dds_free(names);
-  }
+  for (const std::string& name : dds::qos_partitions(qos)) out += (out.empty() ? "" : ",") + name;
   return out;
 }
 

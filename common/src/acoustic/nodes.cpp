@@ -2,7 +2,13 @@
 
 namespace shoal {
 
-std::string vehicle_node(int index) { return "v" + std::to_string(index); }
+std::string vehicle_node(int index) {
+  // Appended rather than "v" + std::to_string(index): that form draws GCC 12's false
+  // -Wrestrict warning (GCC bug 105329) on every fresh build.
+  std::string name("v");
+  name.append(std::to_string(index));
+  return name;
+}
 
 std::optional<int> vehicle_index(std::string_view node) {
   if (node.size() < 2 || node[0] != 'v') return std::nullopt;

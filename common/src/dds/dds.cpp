@@ -204,19 +204,24 @@ std::optional<Guid> writer_participant(dds_entity_t reader, dds_instance_handle_
   return guid;
 }
 
-std::optional<std::vector<std::string>> writer_partitions(dds_entity_t reader, dds_instance_handle_t writer) {
-  dds_builtintopic_endpoint_t* endpoint = dds_get_matched_publication_data(reader, writer);
-  if (endpoint == nullptr) return std::nullopt;
+std::vector<std::string> qos_partitions(const dds_qos_t* qos) {
   std::vector<std::string> partitions;
   uint32_t n = 0;
   char** names = nullptr;
-  if (endpoint->qos != nullptr && dds_qget_partition(endpoint->qos, &n, &names)) {
+  if (qos != nullptr && dds_qget_partition(qos, &n, &names)) {
     for (uint32_t i = 0; i < n; ++i) {
       partitions.emplace_back(names[i]);
       dds_free(names[i]);
     }
     dds_free(names);
   }
+  return partitions;
+}
+
+std::optional<std::vector<std::string>> writer_partitions(dds_entity_t reader, dds_instance_handle_t writer) {
+  dds_builtintopic_endpoint_t* endpoint = dds_get_matched_publication_data(reader, writer);
+  if (endpoint == nullptr) return std::nullopt;
+  std::vector<std::string> partitions = qos_partitions(endpoint->qos);
   dds_builtintopic_free_endpoint(endpoint);
   return partitions;
 }

@@ -202,6 +202,8 @@ using Guid = std::array<std::uint8_t, 16>;
 // The participant of a writer matched with `reader`, by the writer's instance handle (a sample's
 // publication_handle); none once that writer is no longer matched.
 std::optional<Guid> writer_participant(dds_entity_t reader, dds_instance_handle_t writer);
+// The partitions a QoS names (empty: the default partition, or no partition policy at all).
+std::vector<std::string> qos_partitions(const dds_qos_t* qos);
 // The partitions a writer matched with `reader` publishes in, as discovery carries its QoS
 // (empty: the default partition); none once that writer is no longer matched.
 std::optional<std::vector<std::string>> writer_partitions(dds_entity_t reader, dds_instance_handle_t writer);
