@@ -36,7 +36,7 @@ static double now_s(void) {
 int main(int argc, char** argv) {
   long domain = -1, samples = 0;
   double timeout_s = 60.0;
-  for (int i = 1; i < argc; ++i) {
+  for (int i = 1; i < argc; i += 2) { /* every option is a name and its value */
     char* end = NULL;
     if (i + 1 >= argc) return usage("every option takes a value");
     const char* value = argv[i + 1];
@@ -52,7 +52,6 @@ int main(int argc, char** argv) {
     } else {
       return usage("unknown option");
     }
-    ++i;
   }
   if (domain < 0) return usage("--domain is required");
 
