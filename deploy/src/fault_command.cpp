@@ -290,6 +290,16 @@ int domain_of_run_dir(const std::filesystem::path& run_dir) {
                    "or a lockstep or realtime `shoal run` folder?); give --domain N");
 }
 
+bool join_run_dds(const std::filesystem::path& run_dir, const std::string& identity) {
+  const auto identity_dir = run_dir / "security" / identity;
+  const bool secured = std::filesystem::is_directory(identity_dir);
+  if (secured) ::setenv(dds::kIdentityVariable, identity_dir.c_str(), 1);
+  // A run placed on hosts is reached as its launcher reaches it, from the launcher's host.
+  const auto hosts_config = run_dir / "dds" / "launcher.xml";
+  if (std::filesystem::exists(hosts_config)) ::setenv("CYCLONEDDS_URI", ("file://" + hosts_config.string()).c_str(), 1);
+  return secured;
+}
+
 // A run that has ended hears no more faults, and its domain may by now be another run's:
 // refused (exit 2), unless the user names the domain (--domain) as well.
 void refuse_finished_run(const FaultOptions& options) {
@@ -331,12 +341,7 @@ int run_fault(const FaultOptions& options, std::ostream& out) {
 
   // A run of `shoal run --secure` hears only its own identities: `shoal fault` joins as the
   // run's `fault` identity, which may write FaultCommand and read FaultEvent (docs/security.md).
-  const auto identity = options.run_dir / "security" / "fault";
-  const bool secured = std::filesystem::is_directory(identity);
-  if (secured) ::setenv(dds::kIdentityVariable, identity.c_str(), 1);
-  // A run placed on hosts is reached as its launcher reaches it, from the launcher's host.
-  const auto hosts_config = options.run_dir / "dds" / "launcher.xml";
-  if (std::filesystem::exists(hosts_config)) ::setenv("CYCLONEDDS_URI", ("file://" + hosts_config.string()).c_str(), 1);
+  const bool secured = join_run_dds(options.run_dir, "fault");
   dds::Participant participant(static_cast<dds_domainid_t>(domain_id), "shoal-fault");
   dds::Topic<shoal_msg_FaultCommand> command_topic(participant);
   dds::Topic<shoal_msg_FaultEvent> event_topic(participant);

@@ -222,10 +222,13 @@ int run_topics(const TopicsOptions& options) {
     throw UsageError("shoal topics: give either RUN_DIR or --domain");
   }
   const int domain_id = options.domain_id ? *options.domain_id : domain_of_run_dir(options.run_dir);
+  // A secured run is seen through its `monitor` identity: authenticated, it discovers every
+  // participant and endpoint, though its grant lets it read only the monitoring publication.
+  const bool secured = !options.run_dir.empty() && join_run_dds(options.run_dir, "monitor");
   const std::vector<Endpoint> endpoints = discover(domain_id, options);
   if (endpoints.empty()) {
     std::cerr << "shoal topics: no swarm on domain " << domain_id << " (nothing discovered in " << options.wait_s
-              << " s)" << std::endl;
+              << " s" << (secured ? ", joined as the run's monitor identity" : "") << ")" << std::endl;
     return 1;
   }
   const auto rows = summarise(endpoints);

@@ -145,6 +145,21 @@ for _ in $(seq 1 1200); do
   [ -n "$(sed -n 's/.*"k":\([0-9]*\).*/\1/p' "$faulted/progress.json" 2>/dev/null || true)" ] && break
   sleep 0.05
 done
+# `shoal topics` on the secured run joins as its `monitor` identity and sees the whole swarm
+# (without an identity it would discover nothing: the run hears only its own identities).
+topics_rc=0
+"$bin/shoal" topics "$faulted" --json >"$work/topics.json" 2>"$work/topics.err" || topics_rc=$?
+[ "$topics_rc" -eq 0 ] || { cat "$work/topics.err" >&2; fail "shoal topics on the secured run exited $topics_rc"; }
+/usr/bin/python3 - "$work/topics.json" <<'PY' || fail "shoal topics on the secured run did not see the swarm"
+import json, sys
+rows = json.load(open(sys.argv[1]))
+writers = {r["topic"]: r["writers"] for r in rows if r["writers"] != "-"}
+want = {"shoal_Tick": "physics", "shoal_AgentOutput": "rosv, v<i>", "shoal_ModemDeliveries": "comms"}
+wrong = {t: writers.get(t) for t, w in want.items() if writers.get(t) != w}
+if wrong:
+    sys.exit(f"writers seen: {wrong}, expected {want}")
+print(f"ok: shoal topics on the secured run: {len(rows)} rows, writers {want}")
+PY
 fault_rc=0
 "$bin/shoal" fault "$faulted" cut --from v0 --to v1 --for 5 >"$work/fault.out" 2>&1 || fault_rc=$?
 faulted_rc=0

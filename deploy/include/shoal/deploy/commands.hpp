@@ -250,6 +250,12 @@ Subcommand add_report_command(CLI::App& app);
 // domain_id (`shoal run` in lockstep or realtime). @throws UsageError when neither has one.
 int domain_of_run_dir(const std::filesystem::path& run_dir);
 
+// Sets this process up to join a running swarm's DDS domain as the run's own tools do: as the
+// run's `identity` when the run is secured (RUN_DIR/security/<identity>, docs/security.md), and
+// through the launcher's Cyclone config when the run is placed on hosts (RUN_DIR/dds/launcher.xml,
+// docs/deploy.md). Call before the participant is made. Returns whether the run is secured.
+bool join_run_dds(const std::filesystem::path& run_dir, const std::string& identity);
+
 // `shoal topics [RUN_DIR] [--domain N] [--wait-s S] [--settle-s S] [--json]`: the topics, QoS
 // and processes of a running swarm, as discovery shows them (docs/topics.md).
 Subcommand add_topics_command(CLI::App& app);
