@@ -212,9 +212,9 @@ int run_up(const UpOptions& options, const std::vector<ExitObserverFactory>& obs
   auto expanded = load_and_expand(options.manifest, domain_id, /*require_binaries=*/true);
   std::filesystem::path security_dir = options.security_dir;
   if (options.secure && security_dir.empty()) {
+    const int vehicles = mission_vehicles(expanded.instances);  // refuses before anything is made
     std::filesystem::create_directories(expanded.context.run_dir);
-    security_dir = make_identities(expanded.context.run_dir, static_cast<std::uint32_t>(domain_id),
-                                   mission_vehicles(expanded.instances));
+    security_dir = make_identities(expanded.context.run_dir, static_cast<std::uint32_t>(domain_id), vehicles);
   }
   if (!security_dir.empty()) secure_instances(security_dir, expanded.instances);
   std::filesystem::create_directories(expanded.context.run_dir / "logs");

@@ -189,6 +189,7 @@ other_rc=0
 "$bin/shoal" up -f "$work/other.yaml" --run-dir "$work/up-other" --secure >"$work/other.log" 2>&1 || other_rc=$?
 [ "$other_rc" -eq 2 ] && grep -q "instance recorder is not one of a mission's" "$work/other.log" ||
   { cat "$work/other.log" >&2; fail "shoal up --secure of a non-mission manifest exited $other_rc"; }
+[ ! -e "$work/up-other" ] || fail "shoal up --secure made the run dir of a manifest it refused"
 echo "ok: shoal up --secure ran a mission's manifest under its own identities, and refused another manifest"
 
 # An identity folder that lacks a file is refused when the participant is made, naming it.
