@@ -754,7 +754,8 @@ class MetricsBuilder:
     def realtime(self):
         """A realtime run's pacing, from the processes' own files: the control-period jitter (how
         late each Tick went out against epoch + t_k), the channel's delivery error (how late each
-        delivery went out against epoch + t_rx) and the agent outputs physics reused or missed;
+        delivery went out against epoch + t_rx) and the agent outputs physics applied late (a newer
+        output of an earlier tick), reused (the same again) or went without;
         None for lockstep and inprocess runs, which have no wall-clock pacing."""
         rt = self.run.realtime or {}
         if not rt:
@@ -765,6 +766,8 @@ class MetricsBuilder:
         if "tick_jitter" in rt:
             j = rt["tick_jitter"]
             out["tick_jitter_ms"] = figures(j)
+            out["outputs_late"] = j.get("outputs_late")
+            out["outputs_max_lag_ticks"] = j.get("outputs_max_lag_ticks")
             out["outputs_reused"] = j.get("outputs_reused")
             out["outputs_missing"] = j.get("outputs_missing")
         if "delivery_error" in rt:

@@ -138,8 +138,9 @@ def render_report(m, plot_errors, run):
                 f"{fmt(j.get('max_ms'), 'ms', 3)} over {j.get('count')}")
     if rt.get("tick_jitter_ms"):
         rows.append(("realtime: control-period jitter p50 / p99 / max (Tick lateness)", ms(rt["tick_jitter_ms"])))
-        rows.append(("realtime: agent outputs reused / missing",
-                     f"{rt.get('outputs_reused')} / {rt.get('outputs_missing')}"))
+        rows.append(("realtime: agent outputs late (at most N ticks) / reused / missing",
+                     f"{rt.get('outputs_late')} ({rt.get('outputs_max_lag_ticks')}) / {rt.get('outputs_reused')} / "
+                     f"{rt.get('outputs_missing')}"))
     if rt.get("delivery_error_ms"):
         rows.append(("realtime: delivery error p50 / p99 / max", ms(rt["delivery_error_ms"])))
     lines += ["## Key metrics", "", "| metric | value |", "|---|---|"]

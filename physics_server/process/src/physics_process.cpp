@@ -17,6 +17,7 @@
 #include "shoal/common/lockstep_dds.hpp"
 #include "shoal/common/runner.hpp"
 #include "shoal/common/sensor_messages.hpp"
+#include "shoal/physics_server/newest_outputs.hpp"
 #include "shoal/physics_server/physics_step.hpp"
 
 namespace shoal::physics {
@@ -371,75 +372,6 @@ class LockstepPort final : public PhysicsPort {
 
 // ---- realtime ------------------------------------------------------------------------------
 
-// Realtime: the newest AgentOutput of each producer, applied again in every tick until a newer
-// one comes (an agent that skipped a tick, or answered late, keeps its last command).
-class NewestOutputs {
- public:
-  // Keeps the sample when it is the newest of its producer so far.
-  void add(const shoal_msg_AgentOutput& sample) {
-    const auto it = newest_.find(sample.id);
-    if (it != newest_.end() && it->second.first >= sample.k) return;
-    newest_.insert_or_assign(sample.id, std::pair{static_cast<TickIndex>(sample.k), to_frame(sample)});
-  }
-  // Every live producer has an output of tick k (or later).
-  bool complete(TickIndex k, const LiveSet& live) const {
-    return std::all_of(live.ids().begin(), live.ids().end(), [&](ProducerId id) {
-      const auto it = newest_.find(id);
-      return it != newest_.end() && it->second.first >= k;
-    });
-  }
-  // The newest output of every live producer that has sent one, sorted by producer id (a live
-  // producer without one is held by the core); counts fresh, reused and missing outputs. A run of
-  // at least kStaleEventTicks reused outputs of one producer becomes one event when it ends (a
-  // fresh output, or the last tick): an agent that stalled, e.g. under SIGSTOP.
-  std::vector<AgentOutputFrame> for_tick(TickIndex k, const LiveSet& live, double tick_s, bool last,
-                                         std::vector<PhysicsEvent>& events) {
-    std::vector<AgentOutputFrame> out;
-    for (ProducerId id : live.ids()) {
-      const auto it = newest_.find(id);
-      if (it == newest_.end()) {
-        ++missing_;
-        continue;
-      }
-      const bool fresh = it->second.first >= k;
-      ++(fresh ? fresh_ : reused_);
-      StaleRun& run = stale_[id];
-      if (!fresh && run.ticks++ == 0) run.first_k = k;
-      if ((fresh || last) && run.ticks > 0) {
-        if (run.ticks >= kStaleEventTicks) {
-          const std::string name = comms::node_name(static_cast<comms::NodeId>(id));
-          std::ostringstream text;
-          text << name << "'s last output (tick " << run.first_k - 1 << ") was applied again for " << run.ticks
-               << " ticks from t = " << static_cast<double>(run.first_k) * tick_s << " s"
-               << (fresh ? "" : " until the end of the run");
-          events.push_back({.k = k, .t_s = static_cast<double>(k) * tick_s, .kind = "stale_outputs", .subject = name,
-                            .description = text.str()});
-        }
-        run = {};
-      }
-      out.push_back(it->second.second);
-    }
-    return out;
-  }
-  static constexpr std::uint64_t kStaleEventTicks = 25;
-  void forget(ProducerId id) { newest_.erase(id); }
-
-  std::uint64_t fresh() const { return fresh_; }
-  std::uint64_t reused() const { return reused_; }
-  std::uint64_t missing() const { return missing_; }
-
- private:
-  struct StaleRun {
-    TickIndex first_k = 0;
-    std::uint64_t ticks = 0;
-  };
-  std::map<ProducerId, std::pair<TickIndex, AgentOutputFrame>> newest_;
-  std::map<ProducerId, StaleRun> stale_;
-  std::uint64_t fresh_ = 0;
-  std::uint64_t reused_ = 0;
-  std::uint64_t missing_ = 0;
-};
-
 // How long the step from tick k's outputs to tick k+1's samples takes (finish_tick, then
 // begin_tick): a peak that decays slowly, so one slow tick raises the reserve for a while.
 class StepCost {
@@ -491,9 +423,9 @@ class RealtimePort final : public PhysicsPort {
   void finish() override {
     const lockstep::LatenessSummary jitter = lateness_.summary();
     spdlog::info("{}: last tick {} done; control-period jitter (Tick lateness): {}; agent outputs fresh {}, "
-                 "reused {}, missing {}; dropped: {}",
-                 options_.name, last_step_ - 1, lockstep::to_string(jitter), outputs_.fresh(), outputs_.reused(),
-                 outputs_.missing(), links_.ledger.summary());
+                 "late {} (at most {} ticks), reused {}, missing {}; dropped: {}",
+                 options_.name, last_step_ - 1, lockstep::to_string(jitter), outputs_.fresh(), outputs_.late(),
+                 outputs_.max_lag_ticks(), outputs_.reused(), outputs_.missing(), links_.ledger.summary());
     if (options_.run_dir.empty()) return;
     lockstep::write_lateness_json(options_.run_dir / "realtime_jitter.json",
                                   "control-period jitter: wall time at which Tick{k} went out minus epoch + t_k",
@@ -501,6 +433,8 @@ class RealtimePort final : public PhysicsPort {
                                   {{"tick_s", tick_s_},
                                    {"ticks", static_cast<double>(last_step_)},
                                    {"outputs_fresh", static_cast<double>(outputs_.fresh())},
+                                   {"outputs_late", static_cast<double>(outputs_.late())},
+                                   {"outputs_max_lag_ticks", static_cast<double>(outputs_.max_lag_ticks())},
                                    {"outputs_reused", static_cast<double>(outputs_.reused())},
                                    {"outputs_missing", static_cast<double>(outputs_.missing())}});
   }
@@ -509,7 +443,7 @@ class RealtimePort final : public PhysicsPort {
   void collect(TickIndex k, PhysicsInputs& inputs) override {
     const std::int64_t integrate_by_ns = due_ns(k) + tick_ns_ - cost_.reserve_ns(tick_ns_);
     for (;;) {
-      for (const auto& sample : links_.outputs.take()) outputs_.add(*sample);
+      for (const auto& sample : links_.outputs.take()) outputs_.add(static_cast<TickIndex>(sample->k), to_frame(*sample));
       for (ProducerId dead : links_.exits.poll()) {
         if (!live_.contains(dead)) continue;
         outputs_.forget(dead);
