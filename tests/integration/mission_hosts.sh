@@ -7,9 +7,10 @@
 #   1. The paper scenario in lockstep across the namespaces succeeds with the records of the
 #      same run inprocess (lockstep = inprocess bit for bit, integration.mission_determinism),
 #      and its DDS traffic crossed every vehicle's veth.
-#   2. The 150 s realtime scene of integration.realtime_success across the namespaces, with
-#      20 ms more latency on every acoustic link of v2 (the channel's set_latency: the kernel
-#      here has no sch_netem to delay v2's veth), still succeeds.
+#   2. The 150 s realtime scene of integration.realtime_success across a third set of
+#      namespaces in which v2's link is 20 ms slower each way (tests/support/tap_delay.py: the
+#      kernel here has no sch_netem to delay a veth) still succeeds; physics applies v2's outputs
+#      a tick or two late, and counts them late, not reused.
 #   3. Realtime, v2's veth cut at t ~ 5 s: physics loses v2's writers once its participant's
 #      lease (10 s) runs out, and handles it as a dead agent (agent_exit, vehicle held); the run
 #      goes on to its end. In a second set of namespaces of its own, while 2 runs (both are
@@ -38,6 +39,10 @@ rx_packets() { netns_rx_packets "$1" "$base_ns"; }
 hosts_cut=$work/hosts-cut.yaml
 netns_make "sh$$c" "$vehicles" "$hosts_cut"
 cut_ns=$netns_base
+# The third set, for the slow link (2): v2 behind a relay that delays each frame 20 ms.
+hosts_slow=$work/hosts-slow.yaml
+netns_make "sh$$d" "$vehicles" "$hosts_slow" 2 20
+slow_ns=$netns_base
 
 # in_base LABEL LIMIT ARGS...: run_mission, the launcher inside the base namespace.
 in_base() {
@@ -51,6 +56,9 @@ bin_real=$bin
 mkdir -p "$work/wrap"
 printf '#!/bin/sh\nexec ip netns exec %s %s/shoal "$@"\n' "$base_ns" "$bin_real" >"$work/wrap/shoal"
 chmod +x "$work/wrap/shoal"
+mkdir -p "$work/wrap-slow"
+printf '#!/bin/sh\nexec ip netns exec %s %s/shoal "$@"\n' "$slow_ns" "$bin_real" >"$work/wrap-slow/shoal"
+chmod +x "$work/wrap-slow/shoal"
 mkdir -p "$work/wrap-cut"
 printf '#!/bin/sh\nexec ip netns exec %s %s/shoal "$@"\n' "$cut_ns" "$bin_real" >"$work/wrap-cut/shoal"
 chmod +x "$work/wrap-cut/shoal"
@@ -132,23 +140,28 @@ echo "ok: a namespace cut off mid-run is lost after the lease and handled as a d
 cut_off >"$work/cut.out" 2>&1 &
 cut_pid=$!
 
-# 2. The realtime scene, 20 ms more on v2's links.
-bin=$work/wrap
-latency="faults=["
-for peer in rosv v0 v1 v3; do latency+="{kind: set_latency, src: v2, dst: $peer, both_ways: true, extra_latency_s: 0.02, at_s: 0}, "; done
-latency="${latency%, }]"
-in_base realtime 300 "$src/deploy/scenarios/paper.yaml" --mode realtime --no-plots \
-  --set "obstacles.0.center_m=[8,1.5,11.0]" --set run.duration_s=150 --set "$latency"
+# 2. The realtime scene, v2's link 20 ms slower each way (the third set).
+bin=$work/wrap-slow
+run_mission realtime 300 "$src/deploy/scenarios/paper.yaml" --mode realtime --no-plots \
+  --set "obstacles.0.center_m=[8,1.5,11.0]" --set run.duration_s=150 --hosts "$hosts_slow"
 [ "$run_rc" -eq 0 ] || { show_log "$work/realtime.log"; fail "the realtime run across namespaces exited $run_rc"; }
 /usr/bin/python3 - "$run_dir" <<'PY'
 import json, sys
 m = json.load(open(f"{sys.argv[1]}/metrics.json"))
-jitter = json.load(open(f"{sys.argv[1]}/realtime_jitter.json"))
-print(f"realtime across namespaces, v2 +20 ms: success {m['success']}, l = {m['l']} m, "
-      f"jitter p99 {jitter['p99_ms']:.3f} ms, outputs reused {jitter.get('outputs_reused')}")
-assert m["success"] is True, f"the realtime scene across namespaces did not succeed: {m['failure_reasons']}"
+j = json.load(open(f"{sys.argv[1]}/realtime_jitter.json"))
+ticks = int(j["ticks"])
+print(f"realtime across namespaces, v2's link +20 ms each way: success {m['success']}, l = {m['l']} m, "
+      f"jitter p99 {j['p99_ms']:.3f} ms; outputs of {ticks} ticks: fresh {j['outputs_fresh']:.0f}, "
+      f"late {j['outputs_late']:.0f} (at most {j['outputs_max_lag_ticks']:.0f} ticks), "
+      f"reused {j['outputs_reused']:.0f}, missing {j['outputs_missing']:.0f}")
+assert m["success"] is True, f"the realtime scene with a slow link did not succeed: {m['failure_reasons']}"
+# v2's answer to Tick k comes back 40 ms (two ticks) after physics sent it: it is applied late
+# nearly every tick, and it is a new output each time, not the last one again.
+assert j["outputs_late"] >= 0.8 * ticks, f"only {j['outputs_late']:.0f} late outputs in {ticks} ticks: was v2's link slow?"
+assert 1 <= j["outputs_max_lag_ticks"] <= 5, f"outputs lagged up to {j['outputs_max_lag_ticks']:.0f} ticks"
+assert j["outputs_reused"] <= 0.1 * ticks, f"{j['outputs_reused']:.0f} outputs reused: late ones counted as reused?"
 PY
-echo "ok: the realtime scene across namespaces with 20 ms more on v2's links succeeds"
+echo "ok: the realtime scene across namespaces with v2's link 20 ms slower each way succeeds"
 
 cut_status=0
 wait "$cut_pid" || cut_status=$?
