@@ -44,7 +44,8 @@ netns_make() {
   echo "launcher_host: base" >>"$hosts"
   echo "${place%, }}" >>"$hosts"
   for i in $(seq 0 $((vehicles - 1))); do
-    for _ in $(seq 100); do ip -n "$tag-v$i" link show "va$i" | grep -q "state UP" && break; sleep 0.05; done
+    # Carrier on: a veth says "state UP", a tap (the slow link) "state UNKNOWN"; both LOWER_UP.
+    for _ in $(seq 100); do ip -n "$tag-v$i" link show "va$i" | grep -q "LOWER_UP" && break; sleep 0.05; done
   done
 }
 
