@@ -111,9 +111,7 @@ def main():
             while True:
                 try:
                     frame = os.read(fd, MAX_FRAME)
-                except BlockingIOError:
-                    break
-                except OSError:
+                except OSError:  # BlockingIOError: nothing more for now; else the device is gone
                     break
                 carried[fd][0] += 1
                 carried[fd][1] += len(frame)
