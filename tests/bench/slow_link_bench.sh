@@ -60,7 +60,7 @@ set_delay() {
   echo "slow link bench: the relay did not take $1 ms" >&2
   exit 1
 }
-# run LABEL BASE HOSTS: one lockstep run with the launcher in BASE.
+# run LABEL BASE HOSTS: one run (lockstep, or realtime with --realtime) with the launcher in BASE.
 run() {
   mkdir -p "$work/$1"
   ip netns exec "$2" "$bin/shoal" run "$root/deploy/scenarios/paper.yaml" --mode "$mode" --no-plots --seed 1 \
