@@ -66,6 +66,8 @@ constexpr Table<ArmTask, 4> kArmTasks{{{"compliant", ArmTask::kCompliant},
                                         {"zero", ArmTask::kZero}}};
 constexpr Table<ControlMode, 2> kControlModes{
     {{"force", ControlMode::kForce}, {"guidance", ControlMode::kGuidance}}};
+constexpr Table<PassingSide, 2> kPassingSides{
+    {{"starboard", PassingSide::kStarboard}, {"port", PassingSide::kPort}}};
 
 const Range kProbability = Range::closed(0.0, 1.0);
 
@@ -518,9 +520,29 @@ void fields(V& v, GuidanceConfig& c) {
 }
 
 template <class V>
+void fields(V& v, TransportConfig& c) {
+  v.field("enabled", c.enabled);
+  v.field("object_avoidance", c.object_avoidance);
+  v.field("envelope_margin_m", c.envelope_margin_m, Range::non_negative());
+  v.choice("head_on_side", c.head_on_side, kPassingSides);
+  v.field("head_on_band_m", c.head_on_band_m, Range::non_negative());
+  v.field("circulation", c.circulation, Range::non_negative());
+  v.field("cross_track_gain_per_s", c.cross_track_gain_per_s, Range::non_negative());
+  v.field("along_track_gain_per_s", c.along_track_gain_per_s, Range::non_negative());
+  v.field("integral_gain_per_s2", c.integral_gain_per_s2, Range::non_negative());
+  v.field("integral_zone_m", c.integral_zone_m, Range::positive());
+  v.field("integral_limit_m_s", c.integral_limit_m_s, Range::positive());
+  v.field("lookahead_m", c.lookahead_m, Range::positive());
+  v.field("follow_track_heading", c.follow_track_heading);
+  v.field("heading_gain_per_s", c.heading_gain_per_s, Range::positive());
+  v.field("max_yaw_rate_radps", c.max_yaw_rate_radps, Range::positive());
+}
+
+template <class V>
 void fields(V& v, ControlConfig& c) {
   v.choice("mode", c.mode, kControlModes);
   v.section("guidance", c.guidance);
+  v.section("transport", c.transport);
 }
 
 template <class V>
@@ -735,6 +757,9 @@ std::string_view to_string(ModemProfile profile) {
 std::string_view to_string(ArmTask task) { return choice_name(task, Choices<ArmTask>(kArmTasks)); }
 std::string_view to_string(ControlMode mode) {
   return choice_name(mode, Choices<ControlMode>(kControlModes));
+}
+std::string_view to_string(PassingSide side) {
+  return choice_name(side, Choices<PassingSide>(kPassingSides));
 }
 std::string_view to_string(LossModel model) {
   return choice_name(model, Choices<LossModel>(kLossModels));

@@ -31,6 +31,11 @@ class Checks {
           .fail("does not lie beyond the hold threshold",
                 "abort_after_missed_cycles > hold_after_missed_cycles (" + format_number(s_.failsafe.hold_after_missed_cycles) + ")");
     }
+    if (s_.control.transport.enabled && s_.control.mode != ControlMode::kGuidance) {
+      either("control.transport.enabled", "control.mode")
+          .fail("needs guidance: the transport controller sets the guidance reference",
+                "control.mode: guidance, or control.transport.enabled: false");
+    }
     if (s_.rosv.max_speed_mps < s_.track.speed_mps) {
       at("rosv.max_speed_mps")
           .fail("is below track.speed_mps",

@@ -23,11 +23,18 @@ Eigen::Vector3d GuidanceController::reference_velocity(const Eigen::Vector3d& f_
 GuidanceCommand GuidanceController::step(const GuidanceInputs& in, bool previous_saturated) {
   GuidanceCommand out;
   out.v_ref_W = reference_velocity(in.f_W, in.v_W_Gd, in.depth_ref_m - in.depth_m, &out.speed_limited);
+  if (in.v_ref_horizontal_W) {
+    // Limited by the transport controller already (the object's translation; the formation's
+    // turn adds to it): a second cut here would break the rigid body's velocity field.
+    out.v_ref_W.head<2>() = in.v_ref_horizontal_W->head<2>();
+    out.speed_limited = false;
+  }
   const Eigen::Vector3d error = out.v_ref_W - in.v_W;
   if (previous_saturated) {
     out.integral_held = true;
   } else {
-    const Eigen::Vector3d next = integral_m_ + error * in.dt_s;
+    Eigen::Vector3d next = integral_m_ + error * in.dt_s;
+    if (in.v_ref_horizontal_W) next.head<2>().setZero();
     integral_m_ = next.cwiseMax(-config_.integral_limit_m).cwiseMin(config_.integral_limit_m);
     out.integral_held = integral_m_ != next;
   }

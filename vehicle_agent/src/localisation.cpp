@@ -179,6 +179,7 @@ void DistanceEstimator::apply_pending_fix() {
   anchor_ = Anchor{EstimateSource::kMessage, fix.t_fix_s, fix.p_W_ref - d_ref_i_W,
                    at_fix->odometry_W, offset_age_s};
   held_fix_t_s_ = fix.t_fix_s;
+  object_fix_ = ObjectFix{fix.p_W_ref - at_fix->q_W_obj * p_obj_ref, fix.t_fix_s};
 }
 
 LocalisationEstimate DistanceEstimator::update(const OwnSensors& sensors) {
@@ -224,6 +225,7 @@ LocalisationEstimate DistanceEstimator::update(const OwnSensors& sensors) {
   out.p_W_V = {anchor_.p_W_V + (history_.back().odometry_W - anchor_.odometry_W), t - anchor_.t_s};
   out.fix_offset_age_s = anchor_.offset_age_s;
   out.dvl_age_s = t - sensors.dvl_t_s;
+  out.object_fix = object_fix_;
 
   // eq. 14: G_d extrapolated linearly from the latest broadcast.
   out.G_d_source = G_d_.source;

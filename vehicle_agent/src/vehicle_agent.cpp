@@ -38,7 +38,9 @@ VehicleAgent::VehicleAgent(const Scenario& scenario, int index, VehicleAgentOpti
       field_(scenario.potentials, scenario.vehicles.ws_min_m),
       estimator_(scenario, index),
       guidance_(scenario.control.guidance),
-      failsafe_(scenario, index) {}
+      failsafe_(scenario, index) {
+  if (scenario.control.mode == ControlMode::kGuidance && scenario.control.transport.enabled) transport_.emplace(scenario);
+}
 
 VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& inputs) {
   if (last_k_ && k <= *last_k_) throw std::logic_error("vehicle agent: tick " + std::to_string(k) + " after " + std::to_string(*last_k_));
@@ -87,12 +89,17 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
   field_inputs.p_W_peers = p_W_peers;
   field_inputs.p_W_B = p_W_B;
   field_inputs.p_W_EE = p_W_B - estimate.d_B_EE_W.value;  // eq. 15: d = p_B − p_EE
-  field_inputs.p_W_obstacles = p_W_obstacles;
+  const bool object_avoidance = transport_ && transport_->config().object_avoidance;
+  if (!object_avoidance) field_inputs.p_W_obstacles = p_W_obstacles;  // eq. 9 on the vehicle
   out.diag.forces = field_.forces(field_inputs);
+  if (transport_) {
+    out.diag.transport = transport_step(t_s, dt_s, steer, out.diag.failsafe.stage != FailsafeStage::kNone,
+                                        p_W_obstacles, out.diag.forces);
+  }
 
   // 4. The wrench in V, allocated to the thrusters (τ = H·S).
   out.diag.wrench_V << own.R_W_V.transpose() * translation_force_W(steer, own.R_W_V, dt_s, out.diag),
-      attitude_moment(dt_s);
+      attitude_moment(dt_s, out.diag.transport);
   const ThrustAllocation thrust = allocator_.allocate(out.diag.wrench_V);
   out.thrusts_n = thrust.thrusts_n;
   out.diag.thrust_scale = thrust.scale;
@@ -169,9 +176,36 @@ void VehicleAgent::hold(double t_s, const VehicleSensorFrame& sensors) {
   }
 }
 
-// PID on roll, pitch, yaw towards (0, 0, initial heading); the rate term uses the gyro.
-Eigen::Vector3d VehicleAgent::attitude_moment(double dt_s) {
-  const Eigen::Vector3d error(-held_.rpy_W_V.x(), -held_.rpy_W_V.y(), wrap_pi(yaw_ref_rad_ - held_.rpy_W_V.z()));
+TransportCommand VehicleAgent::transport_step(double t_s, double dt_s, const LocalisationEstimate& steer, bool holding,
+                                              std::span<const Eigen::Vector3d> p_W_obstacles, PotentialForces& forces) {
+  TransportInputs in;
+  in.t_s = t_s;
+  in.dt_s = dt_s;
+  in.R_W_obj = steer.R_W_obj.value;
+  const Eigen::Vector3d p_obj_V = steer.X_obj_V.value.translation();
+  in.p_W_obj = steer.p_W_V.value - in.R_W_obj * p_obj_V;  // eq. 10 back to the object's origin
+  std::vector<Eigen::Vector3d> p_obj_vehicles{p_obj_V};
+  for (const auto& peer : steer.peers) p_obj_vehicles.push_back(peer.p_obj_V.value);
+  in.p_obj_vehicles = p_obj_vehicles;
+  in.p_W_Gd = steer.p_W_Gd.value;
+  in.v_W_Gd = steer.v_W_Gd;
+  in.p_W_obstacles = p_W_obstacles;
+  in.object_fix = steer.object_fix;
+  in.holding = holding;
+  TransportCommand command = transport_->step(in);
+  if (transport_->config().object_avoidance) {
+    forces.obstacle = command.f_obstacle_W;
+    forces.total += command.f_obstacle_W;
+  }
+  command.p_W_obj = in.p_W_obj;
+  return command;
+}
+
+// PID on roll, pitch, yaw towards (0, 0, heading reference); the rate term uses the gyro. The
+// heading reference is the initial one, or the formation's under control.transport.
+Eigen::Vector3d VehicleAgent::attitude_moment(double dt_s, const std::optional<TransportCommand>& transport) {
+  const double yaw_ref = transport ? transport->yaw_ref_rad : yaw_ref_rad_;
+  const Eigen::Vector3d error(-held_.rpy_W_V.x(), -held_.rpy_W_V.y(), wrap_pi(yaw_ref - held_.rpy_W_V.z()));
   const double limit = options_.attitude_integral_limit_rad_s;
   attitude_integral_ = (attitude_integral_ + error * dt_s).cwiseMax(-limit).cwiseMin(limit);
   // Small angles: the Euler-angle errors act as moments about the body axes.
@@ -191,9 +225,17 @@ Eigen::Vector3d VehicleAgent::translation_force_W(const LocalisationEstimate& es
   in.depth_m = depth_seen_ ? held_.depth_m : estimate.p_W_V.value.z();
   in.depth_ref_m = estimate.p_W_Gd.value.z() + *depth_offset_m_;
   in.dt_s = dt_s;
+  if (diag.transport) {
+    // The object's reference at this vehicle's place on the rigid swarm, plus c·f of its own
+    // terms (eqs. 3–8; the envelope's eq. 9 is already in the object's reference).
+    const Eigen::Vector3d f_own_W = transport_->config().object_avoidance ? Eigen::Vector3d(diag.forces.total - diag.forces.obstacle)
+                                                                          : diag.forces.total;
+    in.v_ref_horizontal_W = diag.transport->velocity_at(estimate.p_W_V.value, diag.transport->p_W_obj) +
+                            guidance_.config().speed_per_force_mps_per_n * f_own_W;
+  }
   const GuidanceCommand command = guidance_.step(in, last_saturated_);
   diag.v_ref_W = command.v_ref_W;
-  diag.speed_limited = command.speed_limited;
+  diag.speed_limited = diag.transport ? diag.transport->speed_limited : command.speed_limited;
   return command.f_cmd_W;
 }
 

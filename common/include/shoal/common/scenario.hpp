@@ -547,10 +547,65 @@ struct GuidanceConfig {
   bool operator==(const GuidanceConfig&) const = default;
 };
 
+// The passing side of a head-on obstacle (TransportConfig).
+enum class PassingSide { kStarboard, kPort };
+
+// The transport controller (issue 28; control.mode guidance only; every part a documented
+// departure from the paper, docs/scenario.md): the swarm is one carried body, and every vehicle
+// computes the same object-level reference from its own estimates (vehicle_agent/transport.hpp).
+//   object_avoidance: eq. 9, with the paper's k_O and d_O, evaluated on the swarm's envelope (the
+//     object's box and the vehicles' hulls and arms, from eq. 10's object-frame positions) from the
+//     own sonar and estimate, instead of on the vehicle alone: all four push the same way;
+//   a passing side latched per obstacle at first sight, and a rotational part that turns eq. 9's
+//     braking into a side step towards it (a head-on obstacle is no saddle of the field);
+//   track keeping inside R: the object's cross-track error and its along-track place relative to
+//     G_d, with an integral shared by construction (it only sums the object's error at the USBL
+//     fixes, which every vehicle hears alike), for a current;
+//   the formation's heading following the track;
+//   no per-vehicle horizontal integrator: the welded vehicles cannot wind up against each other.
+struct TransportConfig {
+  // false: each vehicle is a particle of the paper's field with its own PI loop (issue 11)
+  bool enabled = false;
+  // eq. 9 on the swarm's envelope (true) or on the vehicle itself (false, the paper)
+  bool object_avoidance = true;
+  // [m] added around each vehicle's hull sphere (half its diagonal) in the envelope; >= 0
+  double envelope_margin_m = 0.0;
+  // the side a head-on obstacle is passed on (COLREGs rule 14: starboard)
+  PassingSide head_on_side = PassingSide::kStarboard;
+  // [m] an obstacle whose first sensed point lies within this of the object's centre line is
+  // head-on; farther out it is passed on the side away from it; >= 0. Rule: half the lateral
+  // margin the object itself needs, (w_obj/2 + ε)/2 = 0.8 m.
+  double head_on_band_m = 0.8;
+  // [1] the share of eq. 9's braking (its part against the track direction) turned into a side
+  // step towards the passing side; >= 0 (0: the field alone, with its saddle)
+  double circulation = 1.0;
+  // [1/s] cross-track error → lateral speed; >= 0 (0: no track keeping)
+  double cross_track_gain_per_s = 0.05;
+  // [1/s] along-track place relative to G_d → speed; >= 0
+  double along_track_gain_per_s = 0.05;
+  // [1/s²] the integral of the object's error at the fixes → speed; >= 0 (0: no integral)
+  double integral_gain_per_s2 = 0.0012;
+  // [m] the integral sums only errors smaller than this (near the track: not while avoiding or
+  // catching up); > 0
+  double integral_zone_m = 1.0;
+  // [m·s] bound of the integral per axis; > 0
+  double integral_limit_m_s = 100.0;
+  // [m] the track direction is the chord from the object's along-track place this far ahead; > 0
+  double lookahead_m = 3.0;
+  // follow the track's heading (false: the initial heading, the paper's attitude reference)
+  bool follow_track_heading = true;
+  // [1/s] heading error of the formation → its yaw rate; > 0
+  double heading_gain_per_s = 0.2;
+  // [rad/s] limit of the formation's yaw rate; > 0
+  double max_yaw_rate_radps = 0.03;
+  bool operator==(const TransportConfig&) const = default;
+};
+
 struct ControlConfig {
   // force | guidance (see ControlMode)
   ControlMode mode = ControlMode::kForce;
   GuidanceConfig guidance;
+  TransportConfig transport;
   bool operator==(const ControlConfig&) const = default;
 };
 
@@ -736,6 +791,7 @@ bool is_channel_fault(FaultKind kind);
 bool is_process_fault(FaultKind kind);
 std::string_view to_string(ArmTask task);
 std::string_view to_string(ControlMode mode);
+std::string_view to_string(PassingSide side);
 
 // ---- values derived from the scenario -----------------------------------------------------
 

@@ -31,6 +31,8 @@
 // integration), which step() reports.
 #include <Eigen/Core>
 
+#include <optional>
+
 #include "shoal/common/scenario.hpp"
 
 namespace shoal::vehicle {
@@ -47,6 +49,12 @@ struct GuidanceInputs {
   double depth_ref_m = 0.0;
   // [s] since the previous step; >= 0 (0 at the first)
   double dt_s = 0.0;
+  // [m/s] transport (control.transport): the horizontal reference, given whole (the object-level
+  // reference at this vehicle plus c·f of its own terms; the transport controller limits its
+  // speed), tracked with no horizontal integral:
+  // the transport controller's integral is shared, and a per-vehicle one would wind up against
+  // the welded neighbours. z is ignored.
+  std::optional<Eigen::Vector3d> v_ref_horizontal_W;
 };
 
 struct GuidanceCommand {
@@ -70,6 +78,7 @@ class GuidanceController {
   // One control step. `previous_saturated`: the allocator scaled the previous step's wrench.
   GuidanceCommand step(const GuidanceInputs& in, bool previous_saturated);
   const Eigen::Vector3d& integral_m() const { return integral_m_; }
+  const GuidanceConfig& config() const { return config_; }
 
  private:
   GuidanceConfig config_;

@@ -97,6 +97,14 @@ struct PeerEstimate {
   Aged<Eigen::Vector3d> p_W_V;
 };
 
+// The object's position in W at a fix: p_W_ref − R_W_obj(t_fix)·p_obj_ref (eq. 13 with the
+// reference vehicle as i, and eq. 10 back to the object's origin). Every vehicle that heard the
+// broadcast and the reference's VehicleState computes the same point, up to its own R_W_obj.
+struct ObjectFix {
+  Eigen::Vector3d p_W_obj = Eigen::Vector3d::Zero();  // [m]
+  double t_fix_s = 0.0;                                // [s]
+};
+
 // Everything one update estimates; positions in m, velocities in m/s.
 struct LocalisationEstimate {
   // [s] the update time
@@ -115,6 +123,8 @@ struct LocalisationEstimate {
   double fix_offset_age_s = 0.0;
   // [s] age of the DVL sample the last dead-reckoning step used
   double dvl_age_s = 0.0;
+  // the object at the newest fix applied; nullopt before the first
+  std::optional<ObjectFix> object_fix;
   // G_d(t) (eq. 14) and its velocity, extrapolated from the latest broadcast; age t − t_s
   EstimateSource G_d_source = EstimateSource::kScenario;
   Aged<Eigen::Vector3d> p_W_Gd;
@@ -237,6 +247,7 @@ class DistanceEstimator {
   Anchor anchor_;
   std::optional<Fix> pending_fix_;
   std::optional<double> held_fix_t_s_;
+  std::optional<ObjectFix> object_fix_;
   GdMessage G_d_;
   std::vector<std::optional<PeerMessage>> peers_;  // by index; nullopt for self
   LocalisationCounters counters_;

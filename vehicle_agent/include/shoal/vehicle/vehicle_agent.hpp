@@ -41,6 +41,7 @@
 #include "shoal/vehicle/guidance.hpp"
 #include "shoal/vehicle/localisation.hpp"
 #include "shoal/vehicle/potentials.hpp"
+#include "shoal/vehicle/transport.hpp"
 
 namespace shoal::vehicle {
 
@@ -67,6 +68,7 @@ struct VehicleDiagnostics {
   bool thrust_saturated = false;
   Eigen::Vector3d v_ref_W = Eigen::Vector3d::Zero();  // [m/s] guidance reference (0 in force mode)
   bool speed_limited = false;             // guidance: the reference was cut to its speed limit
+  std::optional<TransportCommand> transport;  // control.transport: the object-level reference
   Vector6d v_e_B = Vector6d::Zero();      // [m/s, rad/s] the arm's task twist in B
   bool joints_limited = false;          // a joint limit scaled q̇ down
   bool arm_near_singular = false;       // J⁺ was damped: J·q̇ = v_e only approximately
@@ -100,11 +102,15 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
  private:
   void hear(const std::vector<comms::Delivery>& deliveries);
   void hold(double t_s, const VehicleSensorFrame& sensors);
-  Eigen::Vector3d attitude_moment(double dt_s);
+  Eigen::Vector3d attitude_moment(double dt_s, const std::optional<TransportCommand>& transport);
   // The force asked of the thrusters in W, by control.mode.
   Eigen::Vector3d translation_force_W(const LocalisationEstimate& estimate, const Eigen::Matrix3d& R_W_V,
                                       double dt_s, VehicleDiagnostics& diag);
   Vector6d arm_task_twist(const LocalisationEstimate& estimate) const;
+  // control.transport: the object-level reference from the estimate (transport.hpp); the
+  // envelope's eq. 9 replaces the vehicle's own in `forces` (and in the records).
+  TransportCommand transport_step(double t_s, double dt_s, const LocalisationEstimate& steer, bool holding,
+                                  std::span<const Eigen::Vector3d> p_W_obstacles, PotentialForces& forces);
   void send_state(double t_s, const LocalisationEstimate& estimate, VehicleOutputs& out);
 
   int index_;
@@ -125,6 +131,7 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
   DistanceEstimator estimator_;
   GuidanceController guidance_;
   Failsafe failsafe_;
+  std::optional<TransportGuidance> transport_;  // control.transport.enabled (guidance only)
 
   std::optional<lockstep::TickIndex> last_k_;
   // held sensor samples and their times

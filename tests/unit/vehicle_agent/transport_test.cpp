@@ -1,0 +1,189 @@
+// The transport controller (control.transport, issue 28): eq. 9 on the swarm's envelope, the
+// passing side latched per obstacle, the rotational part that turns a head-on saddle into a side
+// step, track keeping with the shared fix-based integral, and the formation's heading.
+#include "shoal/vehicle/transport.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace shoal::vehicle {
+namespace {
+
+using Eigen::Vector3d;
+
+class TransportTest : public test::ShoalTest {
+ protected:
+  // paper.yaml's geometry: a 3 m × 2 m × 0.3 m object, four vehicles 0.95 m above its corners,
+  // eq. 24's k_O = 10, d_O = 16, the track due north at 0.15 m/s.
+  Scenario scenario_ = load_scenario_from_string(
+      "name: transport-test\n"
+      "control: {mode: guidance, transport: {enabled: true}}\n",
+      "inline");
+  std::vector<Vector3d> vehicles_{{1.5, 1.0, -1.1}, {1.5, -1.0, -1.1}, {-1.5, -1.0, -1.1}, {-1.5, 1.0, -1.1}};
+
+  TransportInputs inputs(const Vector3d& p_W_obj, std::span<const Vector3d> obstacles = {}) const {
+    TransportInputs in;
+    in.t_s = 100.0;
+    in.dt_s = 0.02;
+    in.p_W_obj = p_W_obj;
+    in.p_obj_vehicles = vehicles_;
+    in.p_W_Gd = Vector3d(p_W_obj.x(), 0.0, 10.0);
+    in.v_W_Gd = Vector3d(0.15, 0.0, 0.0);
+    in.p_W_obstacles = obstacles;
+    return in;
+  }
+};
+
+TEST_F(TransportTest, TheEnvelopeHoldsTheObjectAndEveryHull) {
+  const TransportGuidance g(scenario_);
+  const auto box = g.envelope(vehicles_);
+  const double r = scenario_.vehicles.hull.size_m.norm() / 2.0;  // 0.539 m
+  EXPECT_NEAR(box.hi.x(), 1.5 + r, 1e-12);
+  EXPECT_NEAR(box.lo.y(), -1.0 - r, 1e-12);
+  EXPECT_NEAR(box.lo.z(), -1.1 - r, 1e-12);
+  EXPECT_NEAR(box.hi.z(), 0.15, 1e-12);  // the object's bottom face
+}
+
+TEST_F(TransportTest, Eq9IsTakenFromTheSensedPointToTheEnvelopesNearestPoint) {
+  const TransportGuidance g(scenario_);
+  const auto box = g.envelope(vehicles_);
+  // A point 2 m ahead of the envelope's front face, on the centre line at the object's depth.
+  const Vector3d p_obs(box.hi.x() + 2.0, 0.0, 0.0);
+  const Vector3d f = g.envelope_force(box, Vector3d::Zero(), Eigen::Matrix3d::Identity(), p_obs);
+  const double expected = 10.0 * (1.0 / 4.0 - 1.0 / 256.0);  // k_O (1/d² − 1/d_O²)
+  EXPECT_NEAR(f.x(), -expected, 1e-12);  // pushes the swarm back, away from the point
+  EXPECT_NEAR(f.y(), 0.0, 1e-15);
+  // Beyond d_O nothing.
+  EXPECT_EQ(g.envelope_force(box, Vector3d::Zero(), Eigen::Matrix3d::Identity(), Vector3d(box.hi.x() + 16.5, 0, 0)),
+            Vector3d::Zero());
+}
+
+TEST_F(TransportTest, AHeadOnObstacleIsASaddleWithoutTheRotationalPartAndASideStepWithIt) {
+  const Vector3d p_obs(8.0, 0.0, 11.0);  // dead ahead of the object at (0, 0, 11)
+  const std::vector<Vector3d> seen{p_obs};
+  Scenario no_rotation = scenario_;
+  no_rotation.control.transport.circulation = 0.0;
+  TransportGuidance plain(no_rotation);
+  const TransportCommand saddle = plain.step(inputs(Vector3d(0.0, 0.0, 11.0), seen));
+  EXPECT_LT(saddle.f_obstacle_W.x(), 0.0);
+  EXPECT_NEAR(saddle.f_obstacle_W.y(), 0.0, 1e-12);  // nothing to choose a side by
+
+  TransportGuidance rotated(scenario_);
+  const TransportCommand step = rotated.step(inputs(Vector3d(0.0, 0.0, 11.0), seen));
+  EXPECT_NEAR(step.f_obstacle_W.x(), saddle.f_obstacle_W.x(), 1e-12);
+  EXPECT_NEAR(step.f_obstacle_W.y(), -saddle.f_obstacle_W.x(), 1e-12);  // all the braking, to starboard
+  ASSERT_EQ(rotated.latched().size(), 1u);
+  EXPECT_EQ(rotated.latched()[0].side, PassingSide::kStarboard);  // rule 14
+}
+
+TEST_F(TransportTest, TheSideIsLatchedAtFirstSightAndKept) {
+  const Vector3d object(0.0, 0.0, 11.0);
+  // Within the head-on band (0.8 m) to starboard: still the convention's side.
+  TransportGuidance near(scenario_);
+  const std::vector<Vector3d> inside{Vector3d(10.0, 0.7, 11.0)};
+  near.step(inputs(object, inside));
+  EXPECT_EQ(near.latched().at(0).side, PassingSide::kStarboard);
+  // Beyond it: passed on the side away from it, and kept when later points cross the centre line.
+  TransportGuidance far(scenario_);
+  const std::vector<Vector3d> outside{Vector3d(10.0, 0.9, 11.0)};
+  far.step(inputs(object, outside));
+  EXPECT_EQ(far.latched().at(0).side, PassingSide::kPort);
+  const std::vector<Vector3d> moved{Vector3d(9.0, -0.5, 11.0)};  // the same sphere, seen again
+  const TransportCommand later = far.step(inputs(object, moved));
+  ASSERT_EQ(far.latched().size(), 1u);
+  EXPECT_EQ(far.latched()[0].side, PassingSide::kPort);
+  EXPECT_LT(later.f_obstacle_W.y(), 0.0);
+  // A second obstacle far from the first is latched on its own.
+  const std::vector<Vector3d> two{Vector3d(9.0, -0.5, 11.0), Vector3d(25.0, -3.0, 11.0)};
+  far.step(inputs(object, two));
+  ASSERT_EQ(far.latched().size(), 2u);
+  EXPECT_EQ(far.latched()[1].side, PassingSide::kStarboard);
+}
+
+TEST_F(TransportTest, EveryVehiclePushesTheSameWayFromItsOwnSonar) {
+  // A sphere of 1 m radius on the track, 6 m ahead of the object's centre; each vehicle's sonar
+  // reports the sphere's point nearest to itself, and each vehicle evaluates eq. 9 on the
+  // envelope from that point alone.
+  const Vector3d object(0.0, 0.0, 11.0);
+  const Vector3d centre(6.0, 0.0, 11.0);
+  for (const Vector3d& p_obj_V : vehicles_) {
+    const Vector3d p_W_V = object + p_obj_V;
+    const Vector3d nearest = centre + (p_W_V - centre).normalized();
+    TransportGuidance g(scenario_);
+    const std::vector<Vector3d> seen{nearest};
+    const TransportCommand c = g.step(inputs(object, seen));
+    EXPECT_LT(c.f_obstacle_W.x(), 0.0);
+    EXPECT_GT(c.f_obstacle_W.y(), 0.0) << "vehicle at " << p_obj_V.transpose();
+    EXPECT_EQ(g.latched().at(0).side, PassingSide::kStarboard);
+  }
+}
+
+TEST_F(TransportTest, TrackKeepingPullsTheObjectBackAndKeepsItsPlaceToGd) {
+  TransportGuidance g(scenario_);
+  const TransportConfig& c = scenario_.control.transport;
+  g.step(inputs(Vector3d(0.0, 0.0, 11.0)));  // the start: no error
+  // 1 m to starboard and 2 m behind G_d.
+  TransportInputs in = inputs(Vector3d(10.0, 1.0, 11.0));
+  in.p_W_Gd.x() = 12.0;
+  const TransportCommand cmd = g.step(in);
+  EXPECT_DOUBLE_EQ(cmd.track.e_m, 1.0);
+  EXPECT_DOUBLE_EQ(cmd.along_error_m, 2.0);
+  EXPECT_NEAR(cmd.v_W_obj.x(), 0.15 + c.along_track_gain_per_s * 2.0, 1e-12);
+  EXPECT_NEAR(cmd.v_W_obj.y(), -c.cross_track_gain_per_s * 1.0, 1e-12);
+  EXPECT_FALSE(cmd.speed_limited);
+  // Far behind: cut to the speed limit.
+  in.p_W_Gd.x() = 40.0;
+  EXPECT_TRUE(g.step(in).speed_limited);
+}
+
+TEST_F(TransportTest, TheIntegralSumsTheObjectsErrorAtNewFixesOnlyNearTheTrackAndNotInAHold) {
+  TransportGuidance g(scenario_);
+  TransportInputs in = inputs(Vector3d(0.0, 0.5, 11.0));
+  in.object_fix = ObjectFix{Vector3d(0.0, 0.5, 11.0), 95.0};
+  g.step(in);  // the first fix only starts the count
+  EXPECT_EQ(g.integral_m_s(), Eigen::Vector2d::Zero());
+  in.object_fix = ObjectFix{Vector3d(0.0, 0.5, 11.0), 100.0};
+  g.step(in);
+  // G_d at t_fix: 0.15 m/s × 0 s back (t_s = t_fix) → along error 0; cross-track −0.5 m for 5 s.
+  EXPECT_NEAR(g.integral_m_s().x(), 0.0, 1e-12);
+  EXPECT_NEAR(g.integral_m_s().y(), -2.5, 1e-12);
+  g.step(in);  // the same fix again: nothing more
+  EXPECT_NEAR(g.integral_m_s().y(), -2.5, 1e-12);
+  in.holding = true;
+  in.object_fix = ObjectFix{Vector3d(0.0, 0.5, 11.0), 105.0};
+  g.step(in);
+  EXPECT_NEAR(g.integral_m_s().y(), -2.5, 1e-12);
+  in.holding = false;
+  in.object_fix = ObjectFix{Vector3d(0.0, 1.5, 11.0), 110.0};  // outside the 1 m zone
+  g.step(in);
+  EXPECT_NEAR(g.integral_m_s().y(), -2.5, 1e-12);
+  // Its speed enters the reference with the integral gain.
+  const TransportCommand cmd = g.step(inputs(Vector3d(0.0, 0.0, 11.0)));
+  EXPECT_NEAR(cmd.v_W_obj.y(), scenario_.control.transport.integral_gain_per_s2 * -2.5, 1e-12);
+}
+
+TEST_F(TransportTest, TheFormationTurnsWithTheTrackAtItsRateLimitAndCarriesEveryVehicleRigidly) {
+  Scenario turned = scenario_;
+  turned.track.waypoints_m = {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(40.0, 0.0), Eigen::Vector2d(40.0, 40.0)};
+  TransportGuidance g(turned);
+  const double max_rate = turned.control.transport.max_yaw_rate_radps;
+  TransportInputs in = inputs(Vector3d(45.0, 5.0, 11.0));  // on the second, eastbound leg
+  in.p_W_Gd = Vector3d(40.0, 5.0, 10.0);
+  in.dt_s = 1.0;
+  const TransportCommand first = g.step(in);
+  EXPECT_NEAR(first.yaw_ref_rad, max_rate * 1.0, 1e-12);  // towards +90°, at the limit
+  EXPECT_GT(first.yaw_rate_radps, 0.0);
+  for (int i = 0; i < 300; ++i) g.step(in);  // 52 s at the limit, then k_ψ = 0.2 /s
+  EXPECT_NEAR(g.step(in).yaw_ref_rad, M_PI / 2.0, 1e-9);
+  // A rigid swarm's velocity at a point 1 m to starboard of the object turning at ω: v + ω ẑ × r.
+  const Vector3d v = first.velocity_at(Vector3d(45.0, 6.0, 11.0), Vector3d(45.0, 5.0, 11.0));
+  EXPECT_NEAR(v.x(), first.v_W_obj.x() - first.yaw_rate_radps, 1e-12);
+  EXPECT_NEAR(v.y(), first.v_W_obj.y(), 1e-12);
+}
+
+}  // namespace
+}  // namespace shoal::vehicle
