@@ -275,3 +275,73 @@ class Track:
             if s <= s0 + length:
                 return d
         return self.legs[-1][1] if self.legs else (1.0, 0.0)
+
+
+# ---- vectorised distances of the arm's links (metrics.clearances; shapes as Bullet's) ----------
+
+GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+def points_box_signed_distances(P, C, R, h):
+    """point_box_signed_distance of each row: points P (n, 3) against boxes centred at C (n, 3),
+    turned by R (n, 3, 3), half extents h (3 values)."""
+    excess = np.abs(transpose_apply_each(R, P - C)) - np.asarray(h, dtype=float)
+    outside = norms(np.maximum(excess, 0.0))
+    deepest = excess.max(axis=1)
+    return np.where(deepest > 0.0, outside, deepest)
+
+
+def segments_box_signed_distances(A, B, C, R, h, iterations=64):
+    """The smallest points_box_signed_distances over each segment AB (rows of A, B) against its
+    box. A convex body's signed distance is convex along a line, so a golden-section search on
+    the segment's parameter finds the minimum (to GOLDEN**iterations of the segment's length,
+    below 1e-13 of it at 64); both ends are checked too."""
+    D = B - A
+
+    def at(t):
+        return points_box_signed_distances(A + D * t[:, None], C, R, h)
+
+    lo, hi = np.zeros(len(A)), np.ones(len(A))
+    x1, x2 = hi - GOLDEN, lo + GOLDEN
+    f1, f2 = at(x1), at(x2)
+    for _ in range(iterations):
+        left = f1 < f2  # the minimum lies in [lo, x2]: x1 becomes the new x2
+        hi = np.where(left, x2, hi)
+        lo = np.where(left, lo, x1)
+        x_new = np.where(left, hi - GOLDEN * (hi - lo), lo + GOLDEN * (hi - lo))
+        f_new = at(x_new)
+        x1, x2 = np.where(left, x_new, x2), np.where(left, x1, x_new)
+        f1, f2 = np.where(left, f_new, f2), np.where(left, f1, f_new)
+    ends = np.minimum(at(np.zeros(len(A))), at(np.ones(len(A))))
+    return np.minimum(np.minimum(f1, f2), ends)
+
+
+def segments_box_lower_bounds(A, B, C, R, h):
+    """A cheap lower bound of segments_box_signed_distances, from the signed distance f at the
+    ends and the middle: f is convex along the segment (so beyond the middle it stays above the
+    line through the other half's ends) and changes by at most the segment's length L (f is
+    1-Lipschitz), so each half stays above f(middle) + min(0, max(f(middle) − f(far end), −L/2)).
+    Exact for a segment of length 0 (a point)."""
+    f0 = points_box_signed_distances(A, C, R, h)
+    f1 = points_box_signed_distances(B, C, R, h)
+    fm = points_box_signed_distances((A + B) / 2.0, C, R, h)
+    half = norms(B - A) / 2.0
+    drop = np.minimum(np.maximum(fm - np.maximum(f0, f1), -half), 0.0)
+    return fm + drop
+
+
+def points_cylinder_signed_distances(P, A, B, radius, margin=0.0):
+    """Distance from each point P (n, 3) to the solid cylinder of `radius` on the axis AB (rows),
+    flat-ended with its rims rounded by `margin` as Bullet's btCylinderShapeZ (the cylinder shrunk
+    by margin on every side, swept by a sphere of radius margin); inside, minus the distance to
+    the nearest face."""
+    D = B - A
+    length = norms(D)
+    U = D / length[:, None]
+    W = P - (A + B) / 2.0
+    h = W[:, 0] * U[:, 0] + W[:, 1] * U[:, 1] + W[:, 2] * U[:, 2]
+    axial = np.abs(h) - (length / 2.0 - margin)
+    radial = norms(W - h[:, None] * U) - (radius - margin)
+    outside = np.sqrt(np.maximum(axial, 0.0) ** 2 + np.maximum(radial, 0.0) ** 2)
+    deepest = np.maximum(axial, radial)
+    return np.where(deepest > 0.0, outside, deepest) - margin

@@ -12,9 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geometry import (Box, Track, box_box_distance, centre_line_gaps, norms, rotations_zyx,
-                      separating_gap, sphere_box_clearance, transpose_apply_each)
-from records import finite, parse_float
+from arm import GRIPPER_LINK, ArmModel, bullet_margin_m
+from geometry import (Box, Track, box_box_distance, centre_line_gaps, norms,
+                      points_box_signed_distances, points_cylinder_signed_distances, rotations_zyx,
+                      segments_box_lower_bounds, segments_box_signed_distances, separating_gap,
+                      sphere_box_clearance, transpose_apply_each)
+from records import DEFAULT_SCENARIO, finite, parse_float
 
 # [m] two vehicle-vehicle distances closer than this are the same minimum
 TIE_M = 1e-9
@@ -77,6 +80,7 @@ class BodySeries:
     K: np.ndarray
     T: np.ndarray
     P: np.ndarray
+    Q: np.ndarray = None  # (n, 7) joint angles q_1..q_7 (NaN where empty); None without the columns
 
 
 def vec(value, n, default):
@@ -141,13 +145,19 @@ def read_truth(table, notes):
     if None in iang:
         notes.append("truth.csv lacks roll/pitch/yaw: bodies are taken as level and north-facing")
     iw, iwf, il = table.index("weld_m"), table.index("weld_force_n"), table.index("live")
+    iq = [table.index(f"q_{j}") for j in range(1, 8)]
+    if None in iq:
+        notes.append("truth.csv lacks the joint angles q_1..q_7: the arms are not posed")
+        iq = []
     bad = 0
-    for name, cells in group_columns(table, ib, [ik, it, ix, iy, iz] + iang + [iw, iwf, il]).items():
+    for name, cells in group_columns(table, ib, [ik, it, ix, iy, iz] + iang + [iw, iwf, il] + iq).items():
         n = len(cells[0])
         if not name:
             bad += n
             continue
-        k, t, x, y, z, roll, pitch, yaw, weld, weld_force, live = (number_column(c, n) for c in cells)
+        arm = bool(iq) and name.startswith("v")  # joint angles: vehicles only (others are empty)
+        columns = [number_column(c, n) for c in (cells if arm else cells[:11])]
+        k, t, x, y, z, roll, pitch, yaw, weld, weld_force, live = columns[:11]
         P = np.stack([x, y, z], axis=1)
         ok = np.isfinite(k) & np.isfinite(t) & np.isfinite(P).all(axis=1)
         bad += int(np.count_nonzero(~ok))
@@ -160,7 +170,8 @@ def read_truth(table, notes):
             k=K, t=t.tolist(), p=[tuple(q) for q in P.tolist()], R=Rotations(rotations_zyx(*ang)),
             weld_m=_optional(weld[ok]), weld_force_n=_optional(weld_force[ok]),
             live=[None if q != q else q != 0.0 for q in live[ok].tolist()],
-            at_k=dict(zip(K, range(len(K)))), K=k, T=t, P=P)
+            at_k=dict(zip(K, range(len(K)))), K=k, T=t, P=P,
+            Q=np.stack(columns[11:], axis=1)[ok] if arm else None)
     if bad:
         notes.append(f"truth.csv: {bad} row(s) with unreadable numbers skipped")
     return bodies
@@ -239,6 +250,7 @@ class MetricsBuilder:
         self.bot_within_s = float(met.get("back_on_track_within_s", 60.0))
         self.bot_per_m_s = float(met.get("back_on_track_per_deflection_s_per_m", 60.0))
         self.swarm_radius_m = float((sc.get("potentials") or {}).get("R", 5.0))
+        self.arm = self.read_arm(veh.get("arm") or {})
         self.scheduled_faults = [f for f in (sc.get("faults") or []) if isinstance(f, dict)]
         self.node_names = ["rosv"] + [f"v{i}" for i in range(self.vehicle_count)]
 
@@ -253,6 +265,24 @@ class MetricsBuilder:
                               f"{self.vehicle_count}")
         self.vehicles = {n: self.bodies[n] for n in names}
         self.series = {}
+
+    def read_arm(self, arm):
+        """The ArmModel of vehicles.arm (mount, dh, link_diameter_m), scenario.hpp's defaults for
+        what it lacks (a DH table without 7 rows of four numbers: Table 2)."""
+        default = DEFAULT_SCENARIO["vehicles"]["arm"]
+        keys = ("theta_offset_deg", "d_m", "a_m", "alpha_deg")
+        rows = arm.get("dh")
+        try:
+            dh = [[float((r or {}).get(key, 0.0)) for key in keys] for r in rows]
+        except (TypeError, ValueError, AttributeError):
+            dh = []
+        if len(dh) != 7 or not all(math.isfinite(x) for r in dh for x in r):
+            self.notes.append("vehicles.arm.dh is not 7 rows of numbers: Table 2 is used")
+            dh = [[r[key] for key in keys] for r in default["dh"]]
+        mount = arm.get("mount") or {}
+        return ArmModel(vec(mount.get("position_m"), 3, default["mount"]["position_m"]),
+                        vec(mount.get("rpy_deg"), 3, default["mount"]["rpy_deg"]), dh,
+                        float(arm.get("link_diameter_m", default["link_diameter_m"])))
 
     def l_opt(self, obstacle):
         """eq. 22's l_opt = (d_obs + w_obj)/2 + ε, as the launcher computed it (manifest.json's
@@ -366,10 +396,112 @@ class MetricsBuilder:
         if best[1] is not None:
             res["vehicle_vehicle_m"] = best[0]
             where["vehicle_vehicle"] = {"t_s": best[1], "pair": list(best[2])}
+        self.arm_clearances(res, where)
         res["where"] = where
-        res["model"] = ("object: its box object.size_m; vehicles: their hull box "
-                        "vehicles.hull.size_m (arms not included); obstacles: spheres")
+        res["model"] = (
+            "object: its box object.size_m; vehicles: their hull box vehicles.hull.size_m; "
+            "obstacles: spheres; arms (arm_obstacle_m, arm_object_m): posed from truth.csv's q_1..q_7 "
+            "and the hull pose by the DH of vehicles.arm (mount X_V_B), each link as the physics "
+            "builds it: links with a DH offset flat-ended cylinders of vehicles.arm.link_diameter_m "
+            "between consecutive DH origins, the others (joint housings) spheres of that diameter "
+            "on their DH origin, with Bullet's collision margin rounding the cylinders' rims and "
+            "the object box's edges (0.1 x the smallest half extent, at most 0.04 m); against the "
+            "object box a cylinder is taken as its capsule, which reaches a radius past a flat end "
+            "where no housing fills it (link 1 at the mount); arm_object_m leaves out link 7 of "
+            "every vehicle, the gripper welded to the object (the physics filters those pairs from "
+            "contacts, as it does an arm with its own hull)")
         return res
+
+    def arm_poses(self):
+        """Per vehicle with joint angles: (its row indices, ArmModel.links of those rows)."""
+        out = {}
+        for n, b in self.vehicles.items():
+            if b.Q is None:
+                continue
+            rows = np.flatnonzero(np.isfinite(b.Q).all(axis=1))
+            if len(rows) < len(b.Q):
+                self.notes.append(f"truth.csv: {len(b.Q) - len(rows)} row(s) of {n} without joint "
+                                  "angles: its arm is left out there")
+            if len(rows):
+                origins = self.arm.origins_W(b.P[rows], b.R.array[rows], b.Q[rows])
+                out[n] = (rows, self.arm.links(origins))
+        return out
+
+    def arm_clearances(self, res, where):
+        """clearance.arm_obstacle_m and arm_object_m (docs/report.md), with where they happened."""
+        res["arm_obstacle_m"] = res["arm_object_m"] = None
+        poses = self.arm_poses()
+        r = self.arm.radius_m
+        best = None  # (c, t, vehicle, link, obstacle)
+        for n, (rows, links) in poses.items():
+            T = self.vehicles[n].T[rows]
+            for j, cylinder, A, B, margin in links:
+                for o in self.obstacles:
+                    C = np.broadcast_to(np.asarray(o["center_m"], dtype=float), A.shape)
+                    d = (points_cylinder_signed_distances(C, A, B, r, margin) if cylinder
+                         else norms(C - A) - r) - o["diameter_m"] / 2.0
+                    i = int(np.argmin(d))
+                    if best is None or d[i] < best[0]:
+                        best = (float(d[i]), float(T[i]), n, j, o["index"])
+        if best is not None:
+            res["arm_obstacle_m"] = best[0]
+            where["arm_obstacle"] = {"t_s": best[1], "vehicle": best[2], "link": best[3],
+                                     "obstacle": best[4]}
+        found = self.arm_object_minimum(poses)
+        if found is not None:
+            res["arm_object_m"] = found[0]
+            where["arm_object"] = {"t_s": found[1], "vehicle": found[2], "link": found[3]}
+
+    def arm_object_minimum(self, poses, chunk=4096):
+        """The smallest distance between a link (the grippers left out) and the object's box, as
+        (c, t, vehicle, link), or None. Candidates go in the order of a lower bound
+        (geometry.segments_box_lower_bounds, exact for a housing), in chunks, and the search
+        stops once the bound cannot beat the best."""
+        obj = self.object
+        if obj is None or not poses:
+            return None
+        # Bullet's rounded box: its core, swept by a sphere of the margin (taken with the radius)
+        margin = bullet_margin_m([x / 2.0 for x in self.object_size])
+        h = tuple(x / 2.0 - margin for x in self.object_size)
+        r = self.arm.radius_m + margin
+        shapes, bounds, owners = [], [], []  # per (vehicle, link): A, B, object rows, cylinder
+        for n, (rows, links) in poses.items():
+            b = self.vehicles[n]
+            iv, io = _common_indices(b, obj)
+            at = np.full(len(b.k), -1, dtype=np.int64)
+            at[rows] = np.arange(len(rows))
+            keep = at[iv] >= 0
+            pos, io = at[iv[keep]], io[keep]
+            for j, cylinder, A, B, _ in links:
+                if j == GRIPPER_LINK:
+                    continue
+                A_, B_ = A[pos], B[pos]
+                bounds.append(segments_box_lower_bounds(A_, B_, obj.P[io], obj.R.array[io], h) - r)
+                shapes.append((A_, B_, io, cylinder))
+                owners.append((n, j))
+        sizes = [len(x) for x in bounds]
+        flat_bounds = np.concatenate(bounds) if bounds else np.zeros(0)
+        which = np.repeat(np.arange(len(sizes)), sizes)
+        offset = np.repeat(np.cumsum([0] + sizes[:-1]), sizes)
+        order = np.argsort(flat_bounds, kind="stable")
+        best = (math.inf, None)
+        for start in range(0, len(order), chunk):
+            part = order[start:start + chunk]
+            if flat_bounds[part[0]] >= best[0] + TIE_M:
+                break
+            for s in np.unique(which[part]).tolist():
+                A, B, io, cylinder = shapes[s]
+                i = part[which[part] == s] - offset[part[which[part] == s]]
+                C, R = obj.P[io[i]], obj.R.array[io[i]]
+                d = (segments_box_signed_distances(A[i], B[i], C, R, h) if cylinder
+                     else points_box_signed_distances(A[i], C, R, h)) - r
+                m = int(np.argmin(d))
+                if d[m] < best[0]:
+                    best = (float(d[m]), (obj.T[io[i[m]]], owners[s]))
+        if best[1] is None:
+            return None
+        t, (n, j) = best[1]
+        return best[0], float(t), n, j
 
     # ---- contacts ----------------------------------------------------------------------------
 
@@ -856,6 +988,7 @@ class MetricsBuilder:
             "climb_m": avoidance["climb_m"],
             # reported, not a calibration target (at eq. 24 the paper itself is 0.23 m from l_opt)
             "safe": None if clear is None else clear >= self.epsilon_m,
+            "safe_all": self.safe_all(clearance),
             "l_opt": l_opt,
             "delta": delta,
             "real_time_factor": rtf,
@@ -885,6 +1018,17 @@ class MetricsBuilder:
         for p in metrics["passages"]:
             p.pop("index", None)  # a tick index, for the plots only
         return metrics, self.series
+
+    def safe_all(self, clearance):
+        """`safe` and every other clearance > 0 (docs/report.md); None when one of them is
+        unknown (vehicle–vehicle needs two vehicles: with one it holds)."""
+        clear = clearance["object_obstacle_m"]
+        others = [clearance[key] for key in ("vehicle_obstacle_m", "arm_obstacle_m", "arm_object_m")]
+        if len(self.vehicles) > 1:
+            others.append(clearance["vehicle_vehicle_m"])
+        if clear is None or None in others:
+            return None
+        return clear >= self.epsilon_m and all(c > 0.0 for c in others)
 
     # ---- the avoidance ------------------------------------------------------------------------
 

@@ -19,7 +19,16 @@ DEFAULT_SCENARIO = {
     "name": "scenario",
     "seed": 1,
     "run": {"tick_s": 0.02, "duration_s": 500.0, "mode": "lockstep"},
-    "vehicles": {"count": 4, "hull": {"size_m": [0.8, 0.6, 0.4]}},
+    "vehicles": {
+        "count": 4, "hull": {"size_m": [0.8, 0.6, 0.4]},
+        # the mount X_V_B and table2_dh() (Table 2, d1 = d3 = d5 = d7 = 0.3 m)
+        "arm": {"mount": {"position_m": [0.4, 0.0, 0.2], "rpy_deg": [0.0, 0.0, 0.0]},
+                "dh": [{"theta_offset_deg": th, "d_m": d, "a_m": 0.0, "alpha_deg": al}
+                       for th, d, al in ((0.0, 0.3, 90.0), (90.0, 0.0, 90.0), (0.0, 0.3, -90.0),
+                                         (90.0, 0.0, 90.0), (0.0, 0.3, -90.0), (0.0, 0.0, 90.0),
+                                         (0.0, 0.3, 0.0))],
+                "link_diameter_m": 0.2},
+    },
     "object": {"size_m": [3.0, 2.0, 0.3], "initial_position_m": [0.0, 0.0, 11.0]},
     "obstacles": [{"center_m": [40.0, 1.0, 11.0], "diameter_m": 2.0}],
     "track": {"waypoints_m": [[0.0, 0.0], [80.0, 0.0]], "speed_mps": 0.15},

@@ -115,6 +115,9 @@ def render_report(m, plot_errors, run):
         ("min clearance object–obstacle", fmt(cl["object_obstacle_m"], "m")),
         ("min clearance vehicle–obstacle (hull boxes)", fmt(cl["vehicle_obstacle_m"], "m")),
         ("min clearance vehicle–vehicle (hull boxes)", fmt(cl["vehicle_vehicle_m"], "m")),
+        ("min clearance arm–obstacle (arm links)", fmt(cl.get("arm_obstacle_m"), "m")),
+        ("min clearance arm–object (arm links, grippers left out)", fmt(cl.get("arm_object_m"), "m")),
+        ("safe_all: safe, and every other clearance above zero", fmt(m.get("safe_all"))),
         ("contacts (pair·tick rows)", "unknown" if ct["count"] is None else str(ct["count"])),
         ("lateral tracking error RMS / max", f"{fmt(tr['rms_lateral_m'], 'm')} / {fmt(tr['max_lateral_m'], 'm')}"),
         ("held within the swarm sphere after passing (|e| <= R)", fmt(tr.get("held_within_R"))

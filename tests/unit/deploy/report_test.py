@@ -205,6 +205,40 @@ def compute(folder):
     return metrics.compute(records.load_run(folder))[0]
 
 
+# ---- small runs for the arms --------------------------------------------------
+Q_COLS = [f"q_{j}" for j in range(1, 8)]
+def small_run(folder, duration, bodies_at, thrusts_at=None, tick=TICK, obstacles=(), d_o=16.0,
+              waypoints=((0.0, 0.0), (100.0, 0.0)), vehicles=2):
+    """A run folder of `vehicles` vehicles from bodies_at(k) -> [(body, p, (roll, pitch, yaw),
+    q or None)] (rosv, v<i>, object) and thrusts_at(k) -> {agent: thrusts}; the scenario leaves
+    the thrusters and the arm to their defaults."""
+    os.makedirs(folder, exist_ok=True)
+    scenario = {"name": "small", "seed": 1,
+                "run": {"tick_s": tick, "duration_s": duration, "mode": "inprocess"},
+                "vehicles": {"count": vehicles, "hull": {"size_m": list(HULL)}},
+                "object": {"size_m": list(OBJECT_SIZE)},
+                "obstacles": [{"center_m": list(c), "diameter_m": d} for c, d in obstacles],
+                "track": {"waypoints_m": [list(w) for w in waypoints], "speed_mps": 1.0},
+                "potentials": {"R": 5.0, "d_o": d_o}, "faults": [], "metrics": {"epsilon_m": 0.6}}
+    with open(os.path.join(folder, "scenario.yaml"), "w") as f:
+        yaml.safe_dump(scenario, f, sort_keys=False)
+    with open(os.path.join(folder, "manifest.json"), "w") as f:
+        json.dump({"scenario": "small", "finished": True, "l_opt_m": [2.6] * len(obstacles)}, f)
+    truth, commands = [], []
+    for k in range(ticks(duration)):
+        t = k * tick
+        for name, p, rpy, q in bodies_at(k):
+            truth.append([k, t, name, *p, *rpy] + [0.0] * 6 + ["", "", "", 1]
+                         + (list(q) if q is not None else [""] * 7))
+        for agent, thrusts in sorted((thrusts_at(k) if thrusts_at else {}).items()):
+            commands.append([k, t, agent] + list(thrusts))
+    write_csv(os.path.join(folder, "truth.csv"), TRUTH_COLS + Q_COLS, truth)
+    write_csv(os.path.join(folder, "commands.csv"),
+              ["k", "t", "agent"] + [f"thrust_{j}" for j in range(1, 9)], commands)
+    write_csv(os.path.join(folder, "contacts.csv"), ["k", "t", "body_a", "body_b", "depth_m"], [])
+    return folder
+
+
 class GeometryTest(unittest.TestCase):
     def test_box_distances(self):
         R0 = geometry.rotation_zyx(0, 0, 0)
@@ -265,19 +299,26 @@ class GeometryTest(unittest.TestCase):
         self.assertIsNone(metrics.percentile([], 0.5))
 
 
-class ReportTest(unittest.TestCase):
+class FolderTest(unittest.TestCase):
+    """Test cases whose runs live in one temporary folder, removed at the end."""
     @classmethod
     def setUpClass(cls):
-        cls.tmp = tempfile.mkdtemp(prefix="shoal_report_test.")
+        cls.tmp = tempfile.mkdtemp(prefix=f"shoal_{cls.__name__}.")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+
+class ReportTest(FolderTest):
+    @classmethod
+    def setUpClass(cls):
+        super().setUpClass()
         cls.folder = build_run(os.path.join(cls.tmp, "ok"))
         cls.proc = subprocess.run([sys.executable, ENTRY, cls.folder], capture_output=True,
                                   text=True, timeout=120)
         with open(os.path.join(cls.folder, "metrics.json")) as f:
             cls.m = json.load(f)
-
-    @classmethod
-    def tearDownClass(cls):
-        shutil.rmtree(cls.tmp, ignore_errors=True)
 
     def test_entry_point(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
@@ -513,6 +554,99 @@ class ReportTest(unittest.TestCase):
             self.assertIn("not", proc.stderr)
             self.assertEqual(proc.stdout, "")
         self.assertEqual(os.listdir(empty), [])
+
+
+class ArmClearanceTest(FolderTest):
+    """clearance.arm_obstacle_m and arm_object_m on postures worked out by hand."""
+    # Table 2 at q = 0 with the mount at (0.4, 0, 0.2) in V, z_B down: link 1 goes 0.3 m down from
+    # B, link 3 0.3 m forward, links 5 and 7 0.3 m down each, so in V (housings at L2, L4, L6):
+    ORIGINS_V = [(0.4, 0.0, 0.2), (0.4, 0.0, 0.5), (0.4, 0.0, 0.5), (0.7, 0.0, 0.5), (0.7, 0.0, 0.5),
+                 (0.7, 0.0, 0.8), (0.7, 0.0, 0.8), (0.7, 0.0, 1.1)]
+
+    def test_forward_kinematics(self):
+        import numpy as np
+        defaults = records.DEFAULT_SCENARIO["vehicles"]["arm"]
+        arm = metrics.ArmModel(defaults["mount"]["position_m"], defaults["mount"]["rpy_deg"],
+                               [[r[k] for k in ("theta_offset_deg", "d_m", "a_m", "alpha_deg")]
+                                for r in defaults["dh"]], defaults["link_diameter_m"])
+        q = np.zeros((2, 7))
+        q[1, 0] = math.pi / 2  # joint 1 turns the rest of the arm 90° about z_B
+        o = arm.origins_W(np.zeros((2, 3)), np.stack([np.eye(3)] * 2), q)
+        for got, want in zip(o[0].tolist(), self.ORIGINS_V):
+            self.assertEqual(len(got), 3)
+            for a, b in zip(got, want):
+                self.assertAlmostEqual(a, b, places=12)
+        # turned: B-frame (x, y) → (−y, x), so link 3 points along y_V and EE is at (0.4, 0.3, 1.1)
+        for a, b in zip(o[1][7].tolist(), (0.4, 0.3, 1.1)):
+            self.assertAlmostEqual(a, b, places=12)
+        self.assertEqual(arm.cylinder, [True, False, True, False, True, False, True])
+
+    def arm_run(self, name, bodies, obstacles):
+        def at(k):
+            return [("rosv", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), None)] + bodies
+        return compute(small_run(os.path.join(self.tmp, name), 1.0, at, obstacles=obstacles,
+                                 vehicles=sum(1 for b in bodies if b[0].startswith("v"))))
+
+    def test_arm_to_obstacles(self):
+        # v0 at p, yawed 90° (x_V east, y_V north... y_V = −north): a 0.4 m sphere 0.5 m from
+        # link 5's axis at mid-height, and a 0.3 m sphere 0.3 m diagonally out from the sharp rim
+        # of link 7's flat end, where a capsule would reach 0.023 m closer and Bullet's rim,
+        # rounded by its 10 mm margin, reaches (√2 − 1)·10 mm less far.
+        p = (10.0, 0.0, 5.0)
+        R = geometry.rotation_zyx(0.0, 0.0, math.pi / 2)
+        def in_W(v):
+            return tuple(a + b for a, b in zip(p, geometry.apply(R, v)))
+        s = 0.3 * math.sqrt(0.5)
+        obstacles = [(in_W((0.7, 0.5, 0.65)), 0.4), (in_W((0.8 + s, 0.0, 1.1 + s)), 0.3)]
+        bodies = [("v0", p, (0.0, 0.0, math.pi / 2), [0.0] * 7),
+                  ("object", (30.0, 0.0, 5.0), (0.0, 0.0, 0.0), None)]
+        m = self.arm_run("arm_obstacle", bodies, obstacles)
+        cl = m["clearance"]
+        rim = 0.01 * (math.sqrt(2.0) - 1.0)
+        self.assertAlmostEqual(cl["arm_obstacle_m"], 0.3 + rim - 0.15, places=9)  # link 7's rim
+        self.assertEqual(cl["where"]["arm_obstacle"], {"t_s": 0.0, "vehicle": "v0", "link": 7, "obstacle": 1})
+        m = self.arm_run("arm_obstacle_5", bodies, obstacles[:1])
+        self.assertAlmostEqual(m["clearance"]["arm_obstacle_m"], 0.2, places=9)  # 0.5 − 0.1 − 0.2
+        self.assertEqual(m["clearance"]["where"]["arm_obstacle"]["link"], 5)
+
+    def object_bodies(self, v1_drop):
+        # v0 level with its EE on the object's (+x, −y) top corner: link 7 sits on the top face;
+        # housing 6 is 0.3 m above the corner. v1 hangs over the top's middle with housing 6
+        # 0.25 m − v1_drop above it, link 7 then 0.05 m + v1_drop into the box.
+        c = (20.0, 0.0, 11.0)
+        top = c[2] - OBJECT_SIZE[2] / 2
+        ee = (c[0] + 1.5, c[1] - 1.0, top)
+        v0 = tuple(a - b for a, b in zip(ee, self.ORIGINS_V[7]))
+        v1 = (c[0] - 0.7, c[1], top - 0.25 + v1_drop - 0.8)
+        return [("v0", v0, (0.0, 0.0, 0.0), [0.0] * 7), ("v1", v1, (0.0, 0.0, 0.0), [0.0] * 7),
+                ("object", c, (0.0, 0.0, 0.0), None)]
+
+    def test_arm_to_object_leaves_out_the_grippers_only(self):
+        far = [((60.0, 0.0, 11.0), 2.0)]
+        m = self.arm_run("arm_object", self.object_bodies(0.0), far)
+        cl = m["clearance"]
+        # v1's housing 6 (and link 5's end) 0.25 m above the top: 0.25 − 0.1; v0's 0.3 − 0.1
+        self.assertAlmostEqual(cl["arm_object_m"], 0.15, places=9)
+        self.assertEqual(cl["where"]["arm_object"]["vehicle"], "v1")
+        self.assertIn(cl["where"]["arm_object"]["link"], (5, 6))
+        self.assertTrue(m["safe"])
+        self.assertTrue(m["safe_all"])
+        # Lowered 0.3 m, v1's housing 6 is 0.05 m into the box: only link 7 is left out.
+        m = self.arm_run("arm_object_into", self.object_bodies(0.3), far)
+        self.assertAlmostEqual(m["clearance"]["arm_object_m"], -0.15, places=9)
+        self.assertTrue(m["safe"])  # safe is the object's alone
+        self.assertFalse(m["safe_all"])
+
+    def test_segment_box_distance(self):
+        import numpy as np
+        # A segment crossing over a unit cube's edge, and one through it.
+        A = np.array([[2.5, -0.5, 0.0], [-2.0, 0.1, 0.0]])
+        B = np.array([[-0.5, 2.5, 0.0], [2.0, 0.1, 0.0]])
+        C = np.zeros((2, 3))
+        R = np.stack([np.eye(3)] * 2)
+        d = geometry.segments_box_signed_distances(A, B, C, R, (0.5, 0.5, 0.5))
+        self.assertAlmostEqual(d[0], math.sqrt(0.5), places=9)  # the line x + y = 2 from (0.5, 0.5)
+        self.assertAlmostEqual(d[1], -0.4, places=9)  # deepest at y = 0.1: 0.5 − 0.1 inside
 
 
 if __name__ == "__main__":
