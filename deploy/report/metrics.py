@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import internal_force as internal
 from arm import GRIPPER_LINK, ArmModel, bullet_margin_m
 from geometry import (Box, Track, box_box_distance, centre_line_gaps, norms,
                       points_box_signed_distances, points_cylinder_signed_distances, rotations_zyx,
@@ -250,6 +251,8 @@ class MetricsBuilder:
         self.bot_within_s = float(met.get("back_on_track_within_s", 60.0))
         self.bot_per_m_s = float(met.get("back_on_track_per_deflection_s_per_m", 60.0))
         self.swarm_radius_m = float((sc.get("potentials") or {}).get("R", 5.0))
+        self.d_o_m = float((sc.get("potentials") or {}).get("d_o", 16.0))
+        self.thruster_layout = self.read_layout((veh.get("thrusters") or {}).get("layout"))
         self.arm = self.read_arm(veh.get("arm") or {})
         self.scheduled_faults = [f for f in (sc.get("faults") or []) if isinstance(f, dict)]
         self.node_names = ["rosv"] + [f"v{i}" for i in range(self.vehicle_count)]
@@ -265,6 +268,19 @@ class MetricsBuilder:
                               f"{self.vehicle_count}")
         self.vehicles = {n: self.bodies[n] for n in names}
         self.series = {}
+
+    def read_layout(self, layout):
+        """The thrusters' directions, [{direction}] in the scenario's order (a force needs no
+        position); None, with a note, when one is not three numbers, not all zero."""
+        try:
+            out = [{"direction": [float(x) for x in t["direction"]]} for t in layout]
+            if out and all(len(t["direction"]) == 3 and any(t["direction"]) for t in out):
+                return out
+        except (TypeError, ValueError, KeyError):
+            pass
+        self.notes.append("vehicles.thrusters.layout is not a list of thrusters with a direction: "
+                          "no internal force")
+        return None
 
     def read_arm(self, arm):
         """The ArmModel of vehicles.arm (mount, dh, link_diameter_m), scenario.hpp's defaults for
@@ -502,6 +518,86 @@ class MetricsBuilder:
             return None
         t, (n, j) = best[1]
         return best[0], float(t), n, j
+
+    # ---- internal force -----------------------------------------------------------------------
+
+    def internal_force(self):
+        """internal_force_n (docs/report.md): the commanded forces of the vehicles that cancel in
+        the welded object, along and across the track, over the cruise."""
+        res = {"cross_track": {"mean": None, "max": None}, "along_track": {"mean": None, "max": None},
+               "cruise_s": None, "d_o_entered_t_s": None, "smoothing_s": internal.SMOOTHING_S}
+        grid = self.commanded_forces()
+        if grid is None:
+            return res
+        T, along, cross = grid
+        entered = [internal.first_entry(b.T, b.P, self.obstacles, self.d_o_m) for b in self.vehicles.values()]
+        entered = min((t for t in entered if t is not None), default=None)
+        window = internal.cruise_window(float(self.object.T[-1]), entered)
+        res["cruise_s"], res["d_o_entered_t_s"] = list(window), entered
+        if window[1] <= window[0]:
+            self.notes.append(f"internal force: the cruise window [{window[0]:g}, {window[1]:g}] s is "
+                              "empty (the run is too short or enters d_O too early)")
+            return res
+        half = max(0, round(internal.SMOOTHING_S / 2.0 / self.tick_s))
+        for key, F in (("along_track", along), ("cross_track", cross)):
+            res[key] = internal.statistics(T, internal.internal_force(internal.moving_mean(F, half)), window)
+        if res["cross_track"]["mean"] is None:
+            self.notes.append("internal force: no tick of the cruise has every vehicle's force")
+        return res
+
+    def commanded_forces(self):
+        """(T, along, cross): every vehicle's commanded force in W split along and across the track
+        at the object's along-track position, one column per tick of the object's trajectory within
+        the commanded ticks (a vehicle without a row there, out of the live set, commands nothing:
+        0; NaN where its thrusts or attitude are unknown); None, with a note, without the records."""
+        table = self.run.tables["commands"]
+        layout = self.thruster_layout
+        if layout is None:
+            return None
+        if not table.usable or self.object is None or not self.vehicles:
+            self.notes.append("internal force unknown: it needs commands.csv, the object's and the "
+                              "vehicles' rows of truth.csv")
+            return None
+        m = len(layout)
+        ik, iagent = table.index("k"), table.index("agent")
+        cols = [table.index(f"thrust_{j}") for j in range(1, m + 1)]
+        if None in cols or ik is None or iagent is None or table.index(f"thrust_{m + 1}") is not None:
+            self.notes.append(f"commands.csv lacks k, agent or thrust_1..thrust_{m} (one per thruster "
+                              "of vehicles.thrusters.layout): no internal force")
+            return None
+        U = internal.force_directions(layout)
+        obj = self.object
+        tangent = np.array([self.track.direction_at(s) for s in self.s_obj]).reshape(-1, 2)
+        groups = group_columns(table, iagent, [ik] + cols)
+        along = np.zeros((len(self.vehicles), len(obj.k)))
+        cross = np.zeros_like(along)
+        first, last = math.inf, -math.inf
+        for v, (name, b) in enumerate(self.vehicles.items()):
+            cells = groups.get(name)
+            if cells is None:
+                continue
+            n = len(cells[0])
+            k = number_column(cells[0], n)
+            S = np.stack([number_column(c, n) for c in cells[1:]], axis=1)
+            ok = np.isfinite(k)
+            k, S = k[ok].astype(np.int64), S[ok]
+            if len(k):
+                first, last = min(first, int(k.min())), max(last, int(k.max()))
+            io = np.array([obj.at_k.get(x, -1) for x in k.tolist()], dtype=np.int64)
+            ib = np.array([b.at_k.get(x, -1) for x in k.tolist()], dtype=np.int64)
+            seen = io >= 0
+            io, ib, S = io[seen], ib[seen], S[seen]
+            F_W = np.einsum("nij,nj->ni", b.R.array[ib], S @ U.T)
+            F_W[ib < 0] = np.nan  # no attitude of that tick
+            t = tangent[io]
+            along[v, io] = F_W[:, 0] * t[:, 0] + F_W[:, 1] * t[:, 1]
+            cross[v, io] = -F_W[:, 0] * t[:, 1] + F_W[:, 1] * t[:, 0]  # + to starboard
+        inside = (obj.K >= first) & (obj.K <= last)
+        if not inside.any():
+            self.notes.append("commands.csv holds no vehicle's row at a tick of the object's "
+                              "trajectory: no internal force")
+            return None
+        return obj.T[inside], along[:, inside], cross[:, inside]
 
     # ---- contacts ----------------------------------------------------------------------------
 
@@ -926,6 +1022,7 @@ class MetricsBuilder:
         self.lateral()
         passages = self.passages()
         clearance = self.clearances()
+        internal_force_n = self.internal_force()
         contacts = self.contacts()
         tracking = self.tracking()
         formation = self.formation()
@@ -989,6 +1086,7 @@ class MetricsBuilder:
             # reported, not a calibration target (at eq. 24 the paper itself is 0.23 m from l_opt)
             "safe": None if clear is None else clear >= self.epsilon_m,
             "safe_all": self.safe_all(clearance),
+            "internal_force_n": internal_force_n,
             "l_opt": l_opt,
             "delta": delta,
             "real_time_factor": rtf,

@@ -21,6 +21,15 @@ DEFAULT_SCENARIO = {
     "run": {"tick_s": 0.02, "duration_s": 500.0, "mode": "lockstep"},
     "vehicles": {
         "count": 4, "hull": {"size_m": [0.8, 0.6, 0.4]},
+        # default_thruster_layout(): four horizontal at ±45°, four vertical
+        "thrusters": {"layout": [
+            {"position_m": p, "direction": u} for p, u in (
+                ([0.3, -0.2, 0.0], [0.5 ** 0.5, 0.5 ** 0.5, 0.0]),
+                ([0.3, 0.2, 0.0], [0.5 ** 0.5, -(0.5 ** 0.5), 0.0]),
+                ([-0.3, -0.2, 0.0], [0.5 ** 0.5, -(0.5 ** 0.5), 0.0]),
+                ([-0.3, 0.2, 0.0], [0.5 ** 0.5, 0.5 ** 0.5, 0.0]),
+                ([0.3, -0.25, 0.0], [0.0, 0.0, 1.0]), ([0.3, 0.25, 0.0], [0.0, 0.0, 1.0]),
+                ([-0.3, -0.25, 0.0], [0.0, 0.0, 1.0]), ([-0.3, 0.25, 0.0], [0.0, 0.0, 1.0]))]},
         # the mount X_V_B and table2_dh() (Table 2, d1 = d3 = d5 = d7 = 0.3 m)
         "arm": {"mount": {"position_m": [0.4, 0.0, 0.2], "rpy_deg": [0.0, 0.0, 0.0]},
                 "dh": [{"theta_offset_deg": th, "d_m": d, "a_m": 0.0, "alpha_deg": al}
@@ -40,8 +49,8 @@ DEFAULT_SCENARIO = {
                 "back_on_track_per_deflection_s_per_m": 60.0},
 }
 
-# The tables the metrics and plots read (commands.csv, 30 MB in a paper run, is used by neither).
-CSV_FILES = ("truth", "estimates", "contacts", "faults", "comms")
+# The tables the metrics and plots read (commands.csv, 30 MB in a paper run: the internal force).
+CSV_FILES = ("truth", "estimates", "contacts", "faults", "comms", "commands")
 
 
 def _merge_defaults(defaults, given):

@@ -69,6 +69,19 @@ def fmt(x, unit="", digits=3):
     return f"{x:.{digits}f}{(' ' + unit) if unit else ''}"
 
 
+def cruise_text(m):
+    window = (m.get("internal_force_n") or {}).get("cruise_s")
+    return f" {window[0]:g}–{window[1]:g} s" if window else ""
+
+
+def internal_text(m):
+    f = m.get("internal_force_n") or {}
+    def one(key):
+        c = f.get(key) or {}
+        return f"{fmt(c.get('mean'), 'N', 2)} ({fmt(c.get('max'), 'N', 2)})"
+    return f"{one('cross_track')} / {one('along_track')}"
+
+
 def render_report(m, plot_errors, run):
     sc = m["scenario"]
     man = run.manifest
@@ -118,6 +131,8 @@ def render_report(m, plot_errors, run):
         ("min clearance arm–obstacle (arm links)", fmt(cl.get("arm_obstacle_m"), "m")),
         ("min clearance arm–object (arm links, grippers left out)", fmt(cl.get("arm_object_m"), "m")),
         ("safe_all: safe, and every other clearance above zero", fmt(m.get("safe_all"))),
+        ("internal force across / along the track, mean (max) over the cruise" + cruise_text(m),
+         internal_text(m)),
         ("contacts (pair·tick rows)", "unknown" if ct["count"] is None else str(ct["count"])),
         ("lateral tracking error RMS / max", f"{fmt(tr['rms_lateral_m'], 'm')} / {fmt(tr['max_lateral_m'], 'm')}"),
         ("held within the swarm sphere after passing (|e| <= R)", fmt(tr.get("held_within_R"))

@@ -205,8 +205,23 @@ def compute(folder):
     return metrics.compute(records.load_run(folder))[0]
 
 
-# ---- small runs for the arms --------------------------------------------------
+# ---- small runs for the arms and the internal force -------------------------------------
 Q_COLS = [f"q_{j}" for j in range(1, 8)]
+C45 = math.sqrt(0.5)  # the default layout's horizontal thrusters point at ±45°
+
+
+def surge(f):
+    """Thrusts of the default layout (records.DEFAULT_SCENARIO) giving f along x_V."""
+    a = f / (4 * C45)
+    return [a, a, a, a, 0.0, 0.0, 0.0, 0.0]
+
+
+def sway(f):
+    """... and f along y_V."""
+    a = f / (4 * C45)
+    return [a, -a, -a, a, 0.0, 0.0, 0.0, 0.0]
+
+
 def small_run(folder, duration, bodies_at, thrusts_at=None, tick=TICK, obstacles=(), d_o=16.0,
               waypoints=((0.0, 0.0), (100.0, 0.0)), vehicles=2):
     """A run folder of `vehicles` vehicles from bodies_at(k) -> [(body, p, (roll, pitch, yaw),
@@ -554,6 +569,98 @@ class ReportTest(FolderTest):
             self.assertIn("not", proc.stderr)
             self.assertEqual(proc.stdout, "")
         self.assertEqual(os.listdir(empty), [])
+
+
+class InternalForceTest(FolderTest):
+    """internal_force_n: Σ|F_i| − |Σ F_i| per track component of the smoothed commanded forces."""
+    F = 30.0
+
+    def run_of(self, name, thrusts_at, yaw=(0.0, 0.0), duration=100.0, obstacles=(), d_o=16.0,
+               waypoints=((0.0, 0.0), (100.0, 0.0))):
+        """Two vehicles 2 m apart across a northward object moving north at 1 m/s."""
+        def bodies(k):
+            x = k * TICK
+            return [("rosv", (x, 0.0, 0.0), (0.0, 0.0, 0.0), None),
+                    ("v0", (x, -1.0, 10.0), (0.0, 0.0, yaw[0]), [0.0] * 7),
+                    ("v1", (x, 1.0, 10.0), (0.0, 0.0, yaw[1]), [0.0] * 7),
+                    ("object", (x, 0.0, 11.0), (0.0, 0.0, 0.0), None)]
+        folder = small_run(os.path.join(self.tmp, name), duration, bodies, thrusts_at,
+                           obstacles=obstacles, d_o=d_o, waypoints=waypoints)
+        return compute(folder)["internal_force_n"]
+
+    def test_opposed_forces_across_the_track_fight_with_2F(self):
+        f = self.F
+        # v0 pushes to starboard (east) with its sway thrusters; v1, yawed 90°, pushes west with
+        # its surge thrusters (x_V points east): the same 2F whichever thrusters push.
+        m = self.run_of("opposed", lambda k: {"v0": sway(f), "v1": surge(-f)}, yaw=(0.0, math.pi / 2))
+        self.assertAlmostEqual(m["cross_track"]["mean"], 2 * f, places=9)
+        self.assertAlmostEqual(m["cross_track"]["max"], 2 * f, places=9)
+        self.assertAlmostEqual(m["along_track"]["max"], 0.0, places=9)
+        same = self.run_of("same", lambda k: {"v0": sway(f), "v1": surge(f)}, yaw=(0.0, math.pi / 2))
+        self.assertAlmostEqual(same["cross_track"]["max"], 0.0, places=9)
+        self.assertAlmostEqual(same["along_track"]["max"], 0.0, places=9)
+
+    def test_along_and_across_follow_the_track(self):
+        # The track heads east: pushing north and south is across it, east and west along it.
+        f = self.F
+        east = ((0.0, 0.0), (0.0, 100.0))
+        m = self.run_of("east", lambda k: {"v0": surge(f), "v1": surge(-f)}, waypoints=east)
+        self.assertAlmostEqual(m["cross_track"]["mean"], 2 * f, places=9)
+        self.assertAlmostEqual(m["along_track"]["max"], 0.0, places=9)
+        m = self.run_of("east_along", lambda k: {"v0": sway(f), "v1": sway(-f / 2)}, waypoints=east)
+        self.assertAlmostEqual(m["along_track"]["mean"], f, places=9)  # f + f/2 − f/2
+        self.assertAlmostEqual(m["cross_track"]["max"], 0.0, places=9)
+
+    def test_the_moving_mean(self):
+        import internal_force
+        ramp = [float(i) for i in range(10)]
+        out = internal_force.moving_mean(ramp, 2)[0]
+        self.assertEqual(out[5], 5.0)  # centred on a line: the line
+        self.assertEqual(out[0], 1.0)  # the ends average what there is: (0 + 1 + 2)/3
+        self.assertEqual(out[9], 8.0)
+        impulse = [0.0] * 20
+        impulse[10] = 5.0
+        out = internal_force.moving_mean(impulse, 2)[0]
+        self.assertEqual(out.tolist()[7:14], [0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0])
+        out = internal_force.moving_mean([1.0, math.nan, 3.0], 1)[0]
+        self.assertEqual(out.tolist(), [1.0, 2.0, 3.0])  # NaN left out of the mean
+        # The mean is taken before the magnitudes: v0 alternating ±F each tick against v1's steady
+        # +F fights with F on average tick by tick, with at most 2F/51 after 5 s (51 ticks).
+        f = self.F
+        m = self.run_of("alternating", lambda k: {"v0": sway(f if k % 2 else -f), "v1": sway(f)})
+        self.assertLessEqual(m["cross_track"]["max"], 2 * f / 51 + 1e-9)
+        self.assertGreater(m["cross_track"]["max"], 0.0)
+        self.assertEqual(m["smoothing_s"], 5.0)
+
+    def test_the_cruise_window(self):
+        # The front vehicles reach 10 m of the obstacle's surface (x > 60.05) at t = 60.1 s: cruise
+        # is [20, 40.1] s, and the vehicles fight only outside it (before 15 s, after 45 s).
+        f = self.F
+        def fight_outside(k):
+            t = k * TICK
+            return {"v0": sway(f), "v1": sway(-f if (t < 15.0 or t > 45.0) else f)}
+        obstacle = [((71.05, 0.0, 10.0), 2.0)]
+        m = self.run_of("cruise", fight_outside, obstacles=obstacle, d_o=10.0)
+        self.assertAlmostEqual(m["d_o_entered_t_s"], 60.1, places=9)
+        self.assertEqual(m["cruise_s"][0], 20.0)
+        self.assertAlmostEqual(m["cruise_s"][1], 40.1, places=9)
+        self.assertAlmostEqual(m["cross_track"]["max"], 0.0, places=9)
+        # Without an obstacle the cruise runs to 20 s before the end, and takes in the fight after 45 s.
+        m = self.run_of("cruise_free", fight_outside)
+        self.assertIsNone(m["d_o_entered_t_s"])
+        self.assertEqual(m["cruise_s"], [20.0, 80.0])
+        self.assertAlmostEqual(m["cross_track"]["max"], 2 * f, places=9)
+        # A run that enters d_O before 40 s has no cruise.
+        folder = os.path.join(self.tmp, "no_cruise")
+        m = self.run_of("no_cruise", fight_outside, obstacles=[((41.0, 0.0, 10.0), 2.0)], d_o=10.0)
+        self.assertIsNone(m["cross_track"]["mean"])
+        notes = compute(folder)["notes"]
+        self.assertTrue(any("cruise window" in n for n in notes), notes)
+
+    def test_without_commands_it_is_unknown(self):
+        m = compute(build_run(os.path.join(self.tmp, "no_commands")))
+        self.assertIsNone(m["internal_force_n"]["cross_track"]["mean"])
+        self.assertTrue(any("internal force unknown" in n for n in m["notes"]), m["notes"])
 
 
 class ArmClearanceTest(FolderTest):
