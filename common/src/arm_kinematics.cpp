@@ -122,7 +122,8 @@ Vector7d ArmKinematics::joint_limit_cost_gradient(const Vector7d& q) const {
 }
 
 JointVelocityCommand ArmKinematics::joint_velocities(const Vector7d& q, const Vector6d& V_B_EE,
-                                                     const JointVelocityOptions& options) const {
+                                                     const JointVelocityOptions& options,
+                                                     const std::optional<PostureTask>& posture) const {
   require(q.allFinite(), "joint angles are not finite");
   require(V_B_EE.allFinite(), "the end-effector twist is not finite");
   require(std::isfinite(options.dt_s) && options.dt_s > 0.0, "dt_s must be positive");
@@ -132,9 +133,12 @@ JointVelocityCommand ArmKinematics::joint_velocities(const Vector7d& q, const Ve
           "damping_threshold must be >= 0");
 
   // Minimum-norm solution of J q̇ = v_e (the paper's quadratic cost on q̇, after eq. 18) plus the
-  // joint-limit task in the null space.
+  // joint-limit task (or the posture task) in the null space.
   const JacobianPseudoInverse inverse = pseudo_inverse(jacobian(q), options.damping_threshold);
-  const Vector7d qdot_0 = -options.null_space_gain * joint_limit_cost_gradient(q);
+  require(!posture || (posture->q_ref_rad.allFinite() && std::isfinite(posture->gain_per_s) && posture->gain_per_s >= 0.0),
+          "the posture task must be finite and its gain >= 0");
+  const Vector7d qdot_0 = posture ? Vector7d(posture->gain_per_s * (posture->q_ref_rad - q))
+                                  : Vector7d(-options.null_space_gain * joint_limit_cost_gradient(q));
   const Vector7d qdot = inverse.J_pinv * V_B_EE + inverse.N * qdot_0;
 
   // One factor for the whole vector (see the header): the largest s with every s·q̇_i inside

@@ -536,6 +536,7 @@ void fields(V& v, TransportConfig& c) {
   v.field("follow_track_heading", c.follow_track_heading);
   v.field("heading_gain_per_s", c.heading_gain_per_s, Range::positive());
   v.field("max_yaw_rate_radps", c.max_yaw_rate_radps, Range::positive());
+  v.field("arm_posture_gain_per_s", c.arm_posture_gain_per_s, Range::non_negative());
 }
 
 template <class V>

@@ -111,7 +111,12 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
   JointVelocityOptions arm_options;
   arm_options.dt_s = tick_s_;
   arm_options.null_space_gain = options_.null_space_gain;
-  const JointVelocityCommand arm = arm_.joint_velocities(held_.q, out.diag.v_e_B, arm_options);
+  std::optional<PostureTask> posture;
+  if (transport_ && transport_->config().arm_posture_gain_per_s > 0.0) {
+    if (!start_posture_rad_) start_posture_rad_ = held_.q;  // the physics' start posture, clear of the object
+    posture = PostureTask{*start_posture_rad_, transport_->config().arm_posture_gain_per_s};
+  }
+  const JointVelocityCommand arm = arm_.joint_velocities(held_.q, out.diag.v_e_B, arm_options, posture);
   out.joint_velocity_radps = arm.qdot;
   out.diag.joints_limited = arm.limited;
   out.diag.arm_near_singular = arm.damped;

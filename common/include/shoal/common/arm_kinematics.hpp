@@ -13,6 +13,8 @@
 // Pure Eigen + std; every function is const and allocation-free, so one ArmKinematics may be
 // shared between threads.
 #include <Eigen/Core>
+
+#include <optional>
 #include <Eigen/Geometry>
 
 #include <array>
@@ -56,6 +58,14 @@ struct JointVelocityOptions {
   // arm σ_min has a median of about 0.065 and falls below 0.01 for about 9 % of them; below ε
   // the inverse is damped rather than exact (and |q̇| <= |v_e|/ε)
   double damping_threshold = 0.01;
+};
+
+// A null-space task that holds a posture instead of the joint-limit task: q̇_0 = k_p·(q_ref − q)
+// (control.transport: the start posture, clear of the carried object; the joint range's middle
+// draws a welded arm's elbow into it).
+struct PostureTask {
+  Vector7d q_ref_rad = Vector7d::Zero();  // [rad] finite
+  double gain_per_s = 0.0;                // [1/s] k_p; >= 0
 };
 
 // The joint velocity command and how it came about.
@@ -110,9 +120,11 @@ class ArmKinematics {
   // slows down along the commanded twist instead of drifting off it, as zeroing single joints
   // would make it. The price: a joint at its limit whose task velocity points outwards stops
   // the arm (s = 0, `limited`) until v_e changes; the null-space term exists to keep joints away
-  // from there. Throws std::invalid_argument on non-finite q or v_e or bad options.
+  // from there (or `posture` holds the arm's redundancy at a posture). Throws
+  // std::invalid_argument on non-finite q or v_e or bad options.
   JointVelocityCommand joint_velocities(const Vector7d& q, const Vector6d& V_B_EE,
-                                        const JointVelocityOptions& options = {}) const;
+                                        const JointVelocityOptions& options = {},
+                                        const std::optional<PostureTask>& posture = std::nullopt) const;
 
   const Vector7d& joint_lower_rad() const { return lower_; }
   const Vector7d& joint_upper_rad() const { return upper_; }

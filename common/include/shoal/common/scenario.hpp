@@ -562,6 +562,7 @@ enum class PassingSide { kStarboard, kPort };
 //     G_d, with an integral shared by construction (it only sums the object's error at the USBL
 //     fixes, which every vehicle hears alike), for a current;
 //   the formation's heading following the track;
+//   each arm's redundancy held at its start posture, so its elbow stays clear of the object;
 //   no per-vehicle horizontal integrator: the welded vehicles cannot wind up against each other.
 struct TransportConfig {
   // false: each vehicle is a particle of the paper's field with its own PI loop (issue 11)
@@ -598,6 +599,9 @@ struct TransportConfig {
   double heading_gain_per_s = 0.2;
   // [rad/s] limit of the formation's yaw rate; > 0
   double max_yaw_rate_radps = 0.03;
+  // [1/s] the arm's null-space task holds its start posture (clear of the carried object) at this
+  // gain, instead of drawing the joints to the middle of their range; 0 = the middle (issue 11)
+  double arm_posture_gain_per_s = 0.0;
   bool operator==(const TransportConfig&) const = default;
 };
 

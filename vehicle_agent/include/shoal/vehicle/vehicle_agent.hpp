@@ -138,6 +138,7 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
   VehicleSensorFrame held_;
   double imu_t_s_ = 0, dvl_t_s_ = 0, joints_t_s_ = 0, obstacle_t_s_ = 0;
   Eigen::Vector3d attitude_integral_ = Eigen::Vector3d::Zero();
+  std::optional<Vector7d> start_posture_rad_;  // control.transport: the arm's null-space posture
   std::optional<double> depth_offset_m_;  // start depth minus G_d's (guidance's depth reference)
   bool depth_seen_ = false;
   bool last_saturated_ = false;
