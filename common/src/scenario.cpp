@@ -529,7 +529,7 @@ void fields(V& v, TransportConfig& c) {
   v.field("circulation", c.circulation, Range::non_negative());
   v.field("cross_track_gain_per_s", c.cross_track_gain_per_s, Range::non_negative());
   v.field("along_track_gain_per_s", c.along_track_gain_per_s, Range::non_negative());
-  v.field("integral_gain_per_s2", c.integral_gain_per_s2, Range::non_negative());
+  v.field("integral_gain_n_per_m_s", c.integral_gain_n_per_m_s, Range::non_negative());
   v.field("integral_zone_m", c.integral_zone_m, Range::positive());
   v.field("integral_limit_m_s", c.integral_limit_m_s, Range::positive());
   v.field("lookahead_m", c.lookahead_m, Range::positive());

@@ -31,6 +31,8 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, HERE)  # python3 -I leaves the script's folder out
+import study_runs  # noqa: E402
 
 # Table 3, in eq. 19's order: the scenario key and its four levels.
 TABLE3 = [
@@ -45,31 +47,13 @@ TABLE3 = [
     ("d_O", "potentials.d_o", [15, 16, 17, 18]),
     ("k_O", "potentials.k_o", [7, 8, 9, 10]),
 ]
-RECORDS = ("truth.csv", "commands.csv", "estimates.csv", "contacts.csv", "faults.csv", "comms.csv")
 
 
 def run_one(shoal, scenario, runs_dir, mode, sets, seed):
-    """One inprocess run; returns its metrics (or a failure description)."""
-    cmd = [shoal, "run", scenario, "--mode", "inprocess", "--seed", str(seed), "--runs-dir", runs_dir,
-           "--no-plots", "--set", f"control.mode={mode}"]
-    for s in sets:
-        cmd += ["--set", s]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    run_dir = None
-    for line in p.stdout.splitlines():
-        if line.startswith("report: "):
-            run_dir = os.path.dirname(line[len("report: "):].strip())
-    if run_dir is None or not os.path.exists(os.path.join(run_dir, "metrics.json")):
-        return {"failure": f"shoal run exited {p.returncode}: {p.stderr.strip()[-300:]}"}
-    with open(os.path.join(run_dir, "metrics.json")) as f:
-        m = json.load(f)
-    for name in RECORDS:
-        try:
-            os.remove(os.path.join(run_dir, name))
-        except FileNotFoundError:
-            pass
-    m["run_dir"] = run_dir
-    return m
+    """One inprocess run in `mode`; its metrics (or a failure description). Force mode has no
+    transport controller (control.transport needs guidance)."""
+    mode_sets = [f"control.mode={mode}"] + (["control.transport.enabled=false"] if mode == "force" else [])
+    return study_runs.run_one(shoal, scenario, runs_dir, mode_sets + list(sets), seed)
 
 
 def row_of(job, m):

@@ -97,14 +97,17 @@ void TransportGuidance::integrate_fix(const TransportInputs& in, bool avoiding) 
   if (last_fix_t_s_ && fix.t_fix_s <= *last_fix_t_s_) return;
   const std::optional<double> previous = last_fix_t_s_;
   last_fix_t_s_ = fix.t_fix_s;
-  if (!previous || config_.integral_gain_per_s2 == 0.0 || in.holding || avoiding) return;
+  if (!previous || config_.integral_gain_n_per_m_s == 0.0 || in.holding || avoiding) return;
   // The errors at t_fix: G_d then (the broadcast's, extrapolated back) and the object then.
   const Eigen::Vector3d p_W_Gd_fix = in.p_W_Gd - in.v_W_Gd * (in.t_s - fix.t_fix_s);
   const TrackPoint at = track_.project(fix.p_W_obj.head<2>());
   const double along_m = track_.project(p_W_Gd_fix.head<2>()).s_m + along_offset_m_ - at.s_m;
-  if (std::hypot(along_m, at.e_m) >= config_.integral_zone_m) return;
   const Eigen::Vector2d t = track_.direction_at(at.s_m, config_.lookahead_m);
-  const Eigen::Vector2d error_W = along_m * t - at.e_m * starboard_of(t);
+  Eigen::Vector2d error_W = along_m * t - at.e_m * starboard_of(t);
+  // A large error (a strong current's offset, a lag to catch up) is summed at the zone's size:
+  // the integral still grows, at a bounded rate.
+  const double error_m = error_W.norm();
+  if (error_m > config_.integral_zone_m) error_W *= config_.integral_zone_m / error_m;
   const double dt = std::min(fix.t_fix_s - *previous, kMaxFixInterval_s);
   const double limit = config_.integral_limit_m_s;
   integral_m_s_ = (integral_m_s_ + error_W * dt).cwiseMax(-limit).cwiseMin(limit);
@@ -154,7 +157,7 @@ TransportCommand TransportGuidance::step(const TransportInputs& in) {
   const double speed = in.v_W_Gd.head<2>().norm();
   Eigen::Vector2d v = (speed + config_.along_track_gain_per_s * out.along_error_m) * t -
                       config_.cross_track_gain_per_s * out.track.e_m * n +
-                      config_.integral_gain_per_s2 * integral_m_s_ + speed_per_force_ * out.f_obstacle_W.head<2>();
+                      speed_per_force_ * out.f_obstacle_W.head<2>();
   // Every vehicle's reference, v + ω × r, stays within the guidance speed limit.
   double reach_m = 0.0;
   for (const Eigen::Vector3d& p : in.p_obj_vehicles) reach_m = std::max(reach_m, p.head<2>().norm());
@@ -163,6 +166,7 @@ TransportCommand TransportGuidance::step(const TransportInputs& in) {
   out.speed_limited = norm > limit;
   if (out.speed_limited) v *= limit / norm;
   out.v_W_obj = horizontal(v);
+  out.f_shared_W = horizontal(config_.integral_gain_n_per_m_s * integral_m_s_);
   out.yaw_ref_rad = yaw_ref_rad_;
   return out;
 }

@@ -241,7 +241,7 @@ Eigen::Vector3d VehicleAgent::translation_force_W(const LocalisationEstimate& es
   const GuidanceCommand command = guidance_.step(in, last_saturated_);
   diag.v_ref_W = command.v_ref_W;
   diag.speed_limited = diag.transport ? diag.transport->speed_limited : command.speed_limited;
-  return command.f_cmd_W;
+  return diag.transport ? Eigen::Vector3d(command.f_cmd_W + diag.transport->f_shared_W) : command.f_cmd_W;
 }
 
 // v_e: the grasp moves with the object. Relative to the arm base, in B:

@@ -140,7 +140,7 @@ TEST_F(TransportTest, TrackKeepingPullsTheObjectBackAndKeepsItsPlaceToGd) {
   EXPECT_TRUE(g.step(in).speed_limited);
 }
 
-TEST_F(TransportTest, TheIntegralSumsTheObjectsErrorAtNewFixesOnlyNearTheTrackAndNotInAHold) {
+TEST_F(TransportTest, TheIntegralSumsTheObjectsErrorAtNewFixesInFreeWaterAndNotInAHold) {
   TransportGuidance g(scenario_);
   TransportInputs in = inputs(Vector3d(0.0, 0.5, 11.0));
   in.object_fix = ObjectFix{Vector3d(0.0, 0.5, 11.0), 95.0};
@@ -158,12 +158,21 @@ TEST_F(TransportTest, TheIntegralSumsTheObjectsErrorAtNewFixesOnlyNearTheTrackAn
   g.step(in);
   EXPECT_NEAR(g.integral_m_s().y(), -2.5, 1e-12);
   in.holding = false;
-  in.object_fix = ObjectFix{Vector3d(0.0, 1.5, 11.0), 110.0};  // outside the 1 m zone
+  in.t_s = 110.0;  // G_d at t_fix is then where the inputs put it: no along-track error
+  in.object_fix = ObjectFix{Vector3d(0.0, 1.5, 11.0), 110.0};  // beyond the 1 m zone: summed at 1 m
   g.step(in);
-  EXPECT_NEAR(g.integral_m_s().y(), -2.5, 1e-12);
-  // Its speed enters the reference with the integral gain.
+  EXPECT_NEAR(g.integral_m_s().y(), -2.5 - 1.0 * 5.0, 1e-12);
+  // While an obstacle pushes, nothing is summed.
+  const std::vector<Vector3d> seen{Vector3d(5.0, 3.0, 11.0)};
+  TransportInputs avoiding = inputs(Vector3d(0.0, 0.5, 11.0), seen);
+  avoiding.t_s = 115.0;
+  avoiding.object_fix = ObjectFix{Vector3d(0.0, 0.5, 11.0), 115.0};
+  EXPECT_GT(g.step(avoiding).f_obstacle_W.norm(), 0.0);
+  EXPECT_NEAR(g.integral_m_s().y(), -7.5, 1e-12);
+  // It becomes a force on every vehicle alike, outside the speed limit of the reference.
   const TransportCommand cmd = g.step(inputs(Vector3d(0.0, 0.0, 11.0)));
-  EXPECT_NEAR(cmd.v_W_obj.y(), scenario_.control.transport.integral_gain_per_s2 * -2.5, 1e-12);
+  EXPECT_NEAR(cmd.f_shared_W.y(), scenario_.control.transport.integral_gain_n_per_m_s * -7.5, 1e-12);
+  EXPECT_NEAR(cmd.v_W_obj.y(), 0.0, 1e-12);
 }
 
 TEST_F(TransportTest, TheFormationTurnsWithTheTrackAtItsRateLimitAndCarriesEveryVehicleRigidly) {

@@ -584,13 +584,15 @@ struct TransportConfig {
   double cross_track_gain_per_s = 0.05;
   // [1/s] along-track place relative to G_d → speed; >= 0
   double along_track_gain_per_s = 0.05;
-  // [1/s²] the integral of the object's error at the fixes → speed; >= 0 (0: no integral)
-  double integral_gain_per_s2 = 0.0012;
-  // [m] the integral sums only errors smaller than this (near the track: not while avoiding or
-  // catching up); > 0
+  // [N/(m·s)] the integral of the object's error at the fixes → force, the same on every vehicle
+  // (a current's drag is a force: a speed term would be cut by the speed limit); >= 0 (0: none).
+  // Rule: the guidance P gain times 0.0012 /s², which with cross_track_gain_per_s gives the
+  // position loop s² + 0.05 s + 0.0012, damping 0.72 (200 × 0.0012 = 0.24)
+  double integral_gain_n_per_m_s = 0.24;
+  // [m] a larger error is summed at this size (the integral's rate is bounded); > 0
   double integral_zone_m = 1.0;
-  // [m·s] bound of the integral per axis; > 0
-  double integral_limit_m_s = 100.0;
+  // [m·s] bound of the integral per axis; > 0 (at the default gain 48 N per vehicle)
+  double integral_limit_m_s = 200.0;
   // [m] the track direction is the chord from the object's along-track place this far ahead; > 0
   double lookahead_m = 3.0;
   // follow the track's heading (false: the initial heading, the paper's attitude reference)

@@ -15,14 +15,15 @@
 //     the track direction t) is added as a push towards that side, so a head-on obstacle is no
 //     saddle where the radial pushes cancel.
 //   track keeping: the object's velocity reference, horizontal, in W,
-//       v_obj = |v_Gd| t + k_a (s_Gd − s_obj) t − k_e e n + k_I I + c F_O,   |v_obj| <= v_max
+//       v_obj = |v_Gd| t + k_a (s_Gd − s_obj) t − k_e e n + c F_O,   |v_obj| <= v_max
 //     with s, e the along-track place and the cross-track error (e > 0 to starboard, n the
-//     starboard normal), c the guidance scale, and I the integral, in W, of the object's error
+//     starboard normal), c the guidance scale; and a force k_I I added on every vehicle alike, I
+//     the integral, in W, of the object's error
 //     (s_Gd − s) t − e n taken at the USBL fixes only (ObjectFix): every vehicle that heard the
 //     same broadcasts sums the same errors, so the four integrals cannot wind up against each
-//     other through the welds. I sums only in free water (eq. 9 on the envelope is zero), while
-//     the error is under integral_zone_m (not while catching up) and no failsafe stage holds the
-//     swarm: it learns the current, not the avoidance.
+//     other through the welds. I sums only in free water (eq. 9 on the envelope is zero) and
+//     while no failsafe stage holds the swarm: it learns the current, not the avoidance; an error
+//     larger than integral_zone_m is summed at that size, so I grows at a bounded rate.
 //   heading: the formation's heading reference ψ_ref follows the track direction at the object,
 //     rate-limited; the formation's yaw rate is ω = ψ̇_ref + k_ψ (ψ_ref − ψ_obj), and a vehicle at
 //     p follows v_obj + ω × (p − p_obj), each vehicle's attitude reference turning with ψ_ref.
@@ -68,6 +69,8 @@ struct TransportCommand {
   double yaw_ref_rad = 0.0;
   // [N] eq. 9 on the envelope, summed over the sensed points, with its rotational part, in W
   Eigen::Vector3d f_obstacle_W = Eigen::Vector3d::Zero();
+  // [N] the integral's force, added to this vehicle's (the same on every vehicle), in W
+  Eigen::Vector3d f_shared_W = Eigen::Vector3d::Zero();
   // the object's place on the track, and its along-track error to G_d [m]
   TrackPoint track;
   double along_error_m = 0.0;
