@@ -526,6 +526,7 @@ void fields(V& v, TransportConfig& c) {
   v.field("envelope_margin_m", c.envelope_margin_m, Range::non_negative());
   v.choice("head_on_side", c.head_on_side, kPassingSides);
   v.field("head_on_band_m", c.head_on_band_m, Range::non_negative());
+  v.field("head_on_current_n", c.head_on_current_n, Range::non_negative());
   v.field("circulation", c.circulation, Range::non_negative());
   v.field("cross_track_gain_per_s", c.cross_track_gain_per_s, Range::non_negative());
   v.field("along_track_gain_per_s", c.along_track_gain_per_s, Range::non_negative());

@@ -80,7 +80,15 @@ const LatchedObstacle& TransportGuidance::latch(const Eigen::Vector2d& p_W_obs, 
     LatchedObstacle o;
     o.p_W = p_W_obs;
     if (std::abs(lateral_m) <= config_.head_on_band_m) {
-      o.side = config_.head_on_side;
+      // Head-on: the convention's side, or downstream in a strong cross-current (the shared
+      // integral's force holds the swarm against the current's drag: the current pushes the
+      // other way).
+      const double across_n = config_.integral_gain_n_per_m_s * integral_m_s_.dot(n_W);
+      if (std::abs(across_n) >= config_.head_on_current_n && across_n != 0.0) {
+        o.side = across_n > 0.0 ? PassingSide::kPort : PassingSide::kStarboard;
+      } else {
+        o.side = config_.head_on_side;
+      }
     } else {
       o.side = lateral_m > 0.0 ? PassingSide::kPort : PassingSide::kStarboard;
     }
@@ -118,13 +126,21 @@ TransportCommand TransportGuidance::step(const TransportInputs& in) {
   TransportCommand out;
   out.track = track_.project(p_obj);
   const double s_Gd = track_.project(in.p_W_Gd.head<2>()).s_m;
+  const Eigen::Vector2d t = track_.direction_at(out.track.s_m, config_.lookahead_m);
+  const Eigen::Vector2d n = starboard_of(t);
   if (!started_) {
     along_offset_m_ = out.track.s_m - s_Gd;  // the scenario's start: no error
+    track_heading_rad_ = heading_of(t);
     started_ = true;
   }
   out.along_error_m = s_Gd + along_offset_m_ - out.track.s_m;
-  const Eigen::Vector2d t = track_.direction_at(out.track.s_m, config_.lookahead_m);
-  const Eigen::Vector2d n = starboard_of(t);
+  // The integral turns with the track: what it holds is mostly the swarm's own drag along the
+  // track, which turns with it (a current's share, fixed in W, is learnt again after a turn).
+  const double turn_rad = wrap_pi(heading_of(t) - track_heading_rad_);
+  if (turn_rad != 0.0) {
+    integral_m_s_ = Eigen::Rotation2Dd(turn_rad) * integral_m_s_;
+    track_heading_rad_ = heading_of(t);
+  }
 
   // Avoidance on the envelope, with the rotational part towards each obstacle's side.
   if (config_.object_avoidance) {

@@ -104,6 +104,32 @@ TEST_F(TransportTest, TheSideIsLatchedAtFirstSightAndKept) {
   EXPECT_EQ(far.latched()[1].side, PassingSide::kStarboard);
 }
 
+TEST_F(TransportTest, AHeadOnObstacleIsPassedDownstreamInAStrongCrossCurrent) {
+  // Learn a current from port (the swarm held 1 m to starboard, the integral pushing to port):
+  // once its force across the track reaches head_on_current_n, the head-on side is downstream.
+  TransportGuidance g(scenario_);
+  const TransportConfig& c = scenario_.control.transport;
+  TransportInputs in = inputs(Vector3d(0.0, 1.0, 11.0));
+  double t_fix = 0.0;
+  while (std::abs(c.integral_gain_n_per_m_s * g.integral_m_s().y()) < c.head_on_current_n) {
+    in.t_s = t_fix;
+    in.object_fix = ObjectFix{Vector3d(0.0, 1.0, 11.0), t_fix};
+    g.step(in);
+    t_fix += 5.0;
+    ASSERT_LT(t_fix, 1000.0);
+  }
+  EXPECT_LT(g.integral_m_s().y(), 0.0);  // the force holds the swarm against a push to starboard
+  const std::vector<Vector3d> seen{Vector3d(10.0, 1.0, 11.0)};  // dead ahead of the object
+  g.step(inputs(Vector3d(0.0, 1.0, 11.0), seen));
+  EXPECT_EQ(g.latched().at(0).side, PassingSide::kStarboard);  // downstream: with the current
+  // Below the threshold the convention stands, whatever the current.
+  Scenario strict = scenario_;
+  strict.control.transport.head_on_side = PassingSide::kPort;
+  TransportGuidance calm(strict);
+  calm.step(inputs(Vector3d(0.0, 0.0, 11.0), seen));
+  EXPECT_EQ(calm.latched().at(0).side, PassingSide::kPort);
+}
+
 TEST_F(TransportTest, EveryVehiclePushesTheSameWayFromItsOwnSonar) {
   // A sphere of 1 m radius on the track, 6 m ahead of the object's centre; each vehicle's sonar
   // reports the sphere's point nearest to itself, and each vehicle evaluates eq. 9 on the
@@ -173,6 +199,29 @@ TEST_F(TransportTest, TheIntegralSumsTheObjectsErrorAtNewFixesInFreeWaterAndNotI
   const TransportCommand cmd = g.step(inputs(Vector3d(0.0, 0.0, 11.0)));
   EXPECT_NEAR(cmd.f_shared_W.y(), scenario_.control.transport.integral_gain_n_per_m_s * -7.5, 1e-12);
   EXPECT_NEAR(cmd.v_W_obj.y(), 0.0, 1e-12);
+}
+
+TEST_F(TransportTest, TheIntegralTurnsWithTheTrack) {
+  Scenario turned = scenario_;
+  turned.track.waypoints_m = {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(40.0, 0.0), Eigen::Vector2d(40.0, 40.0)};
+  TransportGuidance g(turned);
+  // On the first leg, 0.5 m behind G_d for one 5 s fix interval: 2.5 m·s along +x (north).
+  TransportInputs in = inputs(Vector3d(10.0, 0.0, 11.0));
+  in.t_s = 95.0;
+  in.object_fix = ObjectFix{Vector3d(10.0, 0.0, 11.0), 95.0};
+  g.step(in);
+  in.t_s = 100.0;
+  in.p_W_Gd.x() = 10.5;
+  in.object_fix = ObjectFix{Vector3d(10.0, 0.0, 11.0), 100.0};
+  g.step(in);  // the start set the along-track offset at 0 m: now 0.5 m behind
+  EXPECT_NEAR(g.integral_m_s().x(), 2.5, 1e-9);
+  EXPECT_NEAR(g.integral_m_s().y(), 0.0, 1e-9);
+  // On the second, eastbound leg: the same force now points east, along the new track.
+  TransportInputs east = inputs(Vector3d(40.0, 10.0, 11.0));
+  east.p_W_Gd = Vector3d(40.0, 10.0, 10.0);
+  g.step(east);
+  EXPECT_NEAR(g.integral_m_s().x(), 0.0, 1e-9);
+  EXPECT_NEAR(g.integral_m_s().y(), 2.5, 1e-9);
 }
 
 TEST_F(TransportTest, TheFormationTurnsWithTheTrackAtItsRateLimitAndCarriesEveryVehicleRigidly) {

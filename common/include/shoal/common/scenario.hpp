@@ -577,6 +577,13 @@ struct TransportConfig {
   // head-on; farther out it is passed on the side away from it; >= 0. Rule: half the lateral
   // margin the object itself needs, (w_obj/2 + ε)/2 = 0.8 m.
   double head_on_band_m = 0.8;
+  // [N] a head-on obstacle is passed downstream instead once the shared integral's force across
+  // the track (what the current's drag asks of each vehicle; every vehicle holds the same) is at
+  // least this; >= 0. Rule: a side step upstream adds the current's drag to its own, so the
+  // current decides once its drag is of the order of the thrust a side step asks (200 N·s/m ×
+  // 0.05 m/s = 10 N; measured, a 0.2 m/s cross-current's drag is 22 N a vehicle, a 0.1 m/s
+  // one's 5.5 N)
+  double head_on_current_n = 10.0;
   // [1] the share of eq. 9's braking (its part against the track direction) turned into a side
   // step towards the passing side; >= 0 (0: the field alone, with its saddle)
   double circulation = 1.0;

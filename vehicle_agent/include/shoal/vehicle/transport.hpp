@@ -10,7 +10,9 @@
 //     (the arms run between them). The paper's hypothesis gives every vehicle the object's shape
 //     and its grasp; eq. 10 and the peers' VehicleStates give the vehicles' places on it.
 //   a passing side per obstacle, latched at first sight and kept: head_on_side when the sensed
-//     point lies within head_on_band_m of the object's centre line, else the side away from it;
+//     point lies within head_on_band_m of the object's centre line (downstream instead when the
+//     shared integral holds a cross-current's drag of head_on_current_n or more), else the side
+//     away from it;
 //     and a rotational part: the share `circulation` of eq. 9's braking (its component against
 //     the track direction t) is added as a push towards that side, so a head-on obstacle is no
 //     saddle where the radial pushes cancel.
@@ -23,11 +25,13 @@
 //     same broadcasts sums the same errors, so the four integrals cannot wind up against each
 //     other through the welds. I sums only in free water (eq. 9 on the envelope is zero) and
 //     while no failsafe stage holds the swarm: it learns the current, not the avoidance; an error
-//     larger than integral_zone_m is summed at that size, so I grows at a bounded rate.
+//     larger than integral_zone_m is summed at that size, so I grows at a bounded rate. I turns
+//     with the track direction (it holds mostly the swarm's own drag along the track).
 //   heading: the formation's heading reference ψ_ref follows the track direction at the object,
 //     rate-limited; the formation's yaw rate is ω = ψ̇_ref + k_ψ (ψ_ref − ψ_obj), and a vehicle at
 //     p follows v_obj + ω × (p − p_obj), each vehicle's attitude reference turning with ψ_ref.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <optional>
 #include <span>
@@ -129,6 +133,7 @@ class TransportGuidance {
   bool started_ = false;
   double along_offset_m_ = 0.0;  // s_obj − s_Gd at the start (the scenario's values)
   double yaw_ref_rad_ = 0.0;
+  double track_heading_rad_ = 0.0;  // the track direction the integral was last turned to
   Eigen::Vector2d integral_m_s_ = Eigen::Vector2d::Zero();
   std::optional<double> last_fix_t_s_;
   std::vector<LatchedObstacle> latched_;
