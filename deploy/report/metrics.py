@@ -665,6 +665,7 @@ class MetricsBuilder:
                 res["back_on_track_t_s"] = t[i]
                 res["back_on_track_after_s"] = t[i] - t_ref
                 res["max_lateral_after_back_m"] = max(abs(x) for x in e[i:])
+                res["records_after_back_s"] = t[-1] - t[i]  # how long "after back" was watched
                 break
         after = res["back_on_track_after_s"]
         res["back_on_track"] = after is not None and after <= res["within_s"]
@@ -1067,6 +1068,13 @@ class MetricsBuilder:
             reasons.append(
                 f"the object left the swarm sphere after passing: |lateral error| reached "
                 f"{tracking['max_lateral_after_pass_m']:.2f} m > R = {self.swarm_radius_m:g} m")
+        # The transport controller keeps the track (issue 28): under it the swarm must also come
+        # back, which the paper's field alone never promises inside R.
+        transport = ((self.run.scenario.get("control") or {}).get("transport") or {})
+        if transport.get("enabled") and float(transport.get("cross_track_gain_per_s", 0.05)) > 0 and \
+                tracking.get("back_on_track") is False and all(p["reached"] for p in passages):
+            reasons.append(f"the object did not come back on the track (|e| < {self.bot_error_m:g} m) within "
+                           f"{tracking['within_s']:.0f} s of passing, under control.transport's track keeping")
         ended_by = (self.run.manifest or {}).get("ended_by")
         if ended_by:
             reasons.append(f"the launcher ended the run: {ended_by}")

@@ -1,8 +1,9 @@
-# The paper's scenario (Furferi et al. 2016, Sections 4-5; issues 6 and 11): four I-AUVs above the
-# four corners of a 3 m x 2 m object (w_obj = 2 m), one spherical obstacle of 2 m diameter at the
-# object's depth where the undeflected object would hit it, eps = 0.6 m so
+# The paper's scenario (Furferi et al. 2016, Sections 4-5; issues 6, 11 and 28): four I-AUVs above
+# the four corners of a 3 m x 2 m object (w_obj = 2 m), one spherical obstacle of 2 m diameter at
+# the object's depth "along the desired trajectory of the swarm", eps = 0.6 m so
 # l_opt = (d_obs + w_obj)/2 + eps = 2.6 m (eq. 22; DESIGN.md on the paper's 3.6), eq. 24's
-# potentials, compliant arms, guidance control, a WHOI PSK modem, fixed seed.
+# potentials, compliant arms, guidance control under the transport controller (issue 28), a WHOI
+# PSK modem, fixed seed. paper_literal.yaml is the paper's own reading of the same scene.
 # Every value not given here is the scenario default (`shoal validate` prints them all); the
 # calibration and its reasons are in docs/scenario.md. Against the scenario of issue 6 (kept as
 # tests/integration/paper_issue6.yaml) it differs only in the `calibrated:` keys below, which
@@ -10,13 +11,15 @@
 # calibrated: control.mode=guidance
 # calibrated: control.guidance.speed_per_force_mps_per_n=0.0388
 # calibrated: vehicles.arm.task=compliant
-# calibrated: obstacles.0.center_m.1=1.5
+# calibrated: obstacles.0.center_m.1=0.0
 # calibrated: obstacles.0.center_m.2=11.0
+# calibrated: control.transport.enabled=true
+# calibrated: run.duration_s=480
 name: paper
 seed: 1
 run:
   tick_s: 0.02
-  duration_s: 420        # the object passes the obstacle at ~285 s; the rest shows where the field leaves it
+  duration_s: 480        # the object passes the obstacle at ~283 s and is back on the track by ~380 s
 vehicles:
   count: 4
   arm:
@@ -30,10 +33,9 @@ object:
     position_m: [0, 0, 0]
     rpy_deg: [0, 0, 180]
 obstacles:
-  # at the object's depth, 1.5 m off the track: the undeflected object (1 m half-width) overlaps
-  # it by 0.5 m; every vehicle passes on the port side of its centre (closer, the formation
-  # straddles it and stalls: docs/scenario.md)
-  - {center_m: [40.0, 1.5, 11.0], diameter_m: 2.0}
+  # on the track at the object's depth (the paper's "along the desired trajectory"): head-on, so
+  # passed to starboard by the transport controller's convention (docs/scenario.md)
+  - {center_m: [40.0, 0.0, 11.0], diameter_m: 2.0}
 track:
   waypoints_m: [[0, 0], [80, 0]]
   speed_mps: 0.15
@@ -49,7 +51,9 @@ potentials:                # eq. 24
   d_o: 16
   k_o: 10
 control:
-  mode: guidance           # paper_force.yaml: force, the paper's literal reading
+  mode: guidance           # paper_force.yaml / paper_literal.yaml: force, the paper's literal reading
+  transport:
+    enabled: true          # issue 28: one object-level reference (vehicle_agent/transport.hpp)
   guidance:
     # the side-step rule (docs/scenario.md): eq. 24's obstacle force at w_obj/2 + eps = 1.6 m
     # from the surface, k_O (1/1.6^2 - 1/d_O^2) = 3.867 N, asks for the track speed 0.15 m/s

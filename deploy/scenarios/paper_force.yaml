@@ -5,11 +5,12 @@
 # `differs:` lines below; the test integration.mission_scenarios checks that against
 # paper.yaml's resolved values, so keep them true when either file changes.
 # differs: control.mode=force
+# differs: control.transport.enabled=false
 name: paper_force
 seed: 1
 run:
   tick_s: 0.02
-  duration_s: 420        # the object passes the obstacle at ~285 s; the rest shows where the field leaves it
+  duration_s: 480        # the object passes the obstacle at ~283 s and is back on the track by ~380 s
 vehicles:
   count: 4
   arm:
@@ -23,10 +24,9 @@ object:
     position_m: [0, 0, 0]
     rpy_deg: [0, 0, 180]
 obstacles:
-  # at the object's depth, 1.5 m off the track: the undeflected object (1 m half-width) overlaps
-  # it by 0.5 m; every vehicle passes on the port side of its centre (closer, the formation
-  # straddles it and stalls: docs/scenario.md)
-  - {center_m: [40.0, 1.5, 11.0], diameter_m: 2.0}
+  # on the track at the object's depth (the paper's "along the desired trajectory"): head-on, so
+  # passed to starboard by the transport controller's convention (docs/scenario.md)
+  - {center_m: [40.0, 0.0, 11.0], diameter_m: 2.0}
 track:
   waypoints_m: [[0, 0], [80, 0]]
   speed_mps: 0.15
@@ -43,6 +43,8 @@ potentials:                # eq. 24
   k_o: 10
 control:
   mode: force              # paper_force: paper.yaml has guidance
+  transport:
+    enabled: false         # paper_force: force control has no transport controller
   guidance:
     # the side-step rule (docs/scenario.md): eq. 24's obstacle force at w_obj/2 + eps = 1.6 m
     # from the surface, k_O (1/1.6^2 - 1/d_O^2) = 3.867 N, asks for the track speed 0.15 m/s

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The scenario variants of issue 6 (ideal, slow_modem, no_avoidance) are copies of paper.yaml,
+# The scenario variants of issues 6, 11 and 28 (ideal, slow_modem, no_avoidance, paper_force,
+# paper_literal, and the benchmark scenes in deploy/scenarios/benchmark/) are copies of paper.yaml,
 # since the scenario loader has no include. Each must validate, be named after its file, and
 # differ from paper.yaml only in what its `# differs: KEY=VALUE` header lines say: the
 # resolved scenario of the variant (`shoal validate`, every default and derived value filled
@@ -16,12 +17,17 @@ bin=$1
 src=$2
 scenarios=$src/deploy/scenarios
 
-for variant in ideal slow_modem no_avoidance paper_force; do
+# The benchmark scenes of issue 28 (deploy/scenarios/benchmark/, written by
+# deploy/studies/benchmark.py --write-scenes) are variants too, named by their path.
+variants=(ideal slow_modem no_avoidance paper_force paper_literal)
+for f in "$scenarios"/benchmark/*.yaml; do variants+=("benchmark/$(basename "$f" .yaml)"); done
+[ ${#variants[@]} -gt 5 ] || { echo "FAIL: no benchmark scene in $scenarios/benchmark"; exit 1; }
+for variant in "${variants[@]}"; do
   "$bin/shoal" validate "$scenarios/$variant.yaml" -q || { echo "FAIL: $variant.yaml does not validate"; exit 1; }
 done
 
 exec /usr/bin/python3 - "$bin/shoal" "$scenarios" "$src/tests/integration/paper_issue6.yaml" \
-  ideal slow_modem no_avoidance paper_force <<'EOF'
+  "${variants[@]}" <<'EOF'
 import fnmatch, re, subprocess, sys
 import yaml
 
@@ -60,6 +66,8 @@ def expand(header, where):
         parts = pattern.split(".")
         keys = [".".join(k) for k in paper_leaves
                 if len(k) == len(parts) and all(fnmatch.fnmatchcase(a, p) for a, p in zip(k, parts))]
+        if not keys and any(k[:len(parts)] == tuple(parts) for k in paper_leaves):
+            keys = [pattern]  # a whole node (a list, a section), set as one YAML value
         if not keys:
             print(f"FAIL: {where}: `{pattern}` matches no key of paper.yaml"); failures += 1
         sets += [f"{k}={value}" for k in sorted(keys)]
@@ -90,13 +98,13 @@ else:
 
 for variant in variants:
     file = f"{scenarios}/{variant}.yaml"
-    header = re.findall(r"^# differs: *([^=\s]+) *= *(\S+) *$", open(file).read(), re.M)
+    header = re.findall(r"^# differs: *([^=\s]+) *= *(.+?) *$", open(file).read(), re.M)
     if not header:
         print(f"FAIL: {variant}.yaml has no `# differs: KEY=VALUE` line"); failures += 1; continue
     sets = expand(header, f"{variant}.yaml differs")
     actual = resolved(file)
     expected = resolved(paper_file, sets)
-    if actual.get("name") != variant:
+    if actual.get("name") != variant.split("/")[-1]:
         print(f"FAIL: {variant}.yaml is named {actual.get('name')!r}"); failures += 1
     actual.pop("name", None)
     expected.pop("name", None)

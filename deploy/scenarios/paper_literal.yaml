@@ -1,0 +1,62 @@
+# The paper's literal reading of paper.yaml's scene (issue 28): force control (the potential force
+# is the force asked of the thrusters), no transport controller (each vehicle a particle of the
+# field: eq. 9 on the vehicle, no passing side, no track keeping inside R), and eq. 9 measured
+# from the obstacle's centre, as the paper writes it. Reported beside paper.yaml whatever it does
+# (docs/scenario.md). The arms stay compliant: that is the arm's model (issue 11), not a control
+# departure.
+# A copy of paper.yaml (the scenario loader has no include) that differs from it only in the
+# `differs:` lines below; the test integration.mission_scenarios checks that against
+# paper.yaml's resolved values, so keep them true when either file changes.
+# differs: control.mode=force
+# differs: control.transport.enabled=false
+# differs: sensors.obstacle.mode=center
+name: paper_literal
+seed: 1
+run:
+  tick_s: 0.02
+  duration_s: 480        # the object passes the obstacle at ~283 s and is back on the track by ~380 s
+vehicles:
+  count: 4
+  arm:
+    task: compliant        # soft joint drives: vehicles move relative to the object within reach
+  hull:
+    net_buoyancy_n: 12.5   # each I-AUV trimmed 12.5 N light: the four carry the object's 50 N wet weight
+object:
+  size_m: [3.0, 2.0, 0.3]
+  initial_position_m: [0.0, 0.0, 11.0]
+  grasp:                 # the default arm posture ends with EE = Rz(180 deg) in B: vehicles face the track
+    position_m: [0, 0, 0]
+    rpy_deg: [0, 0, 180]
+obstacles:
+  # on the track at the object's depth (the paper's "along the desired trajectory"): head-on, so
+  # passed to starboard by the transport controller's convention (docs/scenario.md)
+  - {center_m: [40.0, 0.0, 11.0], diameter_m: 2.0}
+track:
+  waypoints_m: [[0, 0], [80, 0]]
+  speed_mps: 0.15
+potentials:                # eq. 24
+  R: 5
+  k_s: 10
+  k_p: 0.1
+  d_c: 2
+  k_c: 1.5
+  ws_max: 0.8
+  k_ws: 99.5
+  k_ra: 100.5
+  d_o: 16
+  k_o: 10
+sensors:
+  obstacle:
+    mode: center           # paper_literal: eq. 9 from the obstacle's centre (paper.yaml: nearest_surface)
+control:
+  mode: force              # paper_literal: paper.yaml has guidance
+  transport:
+    enabled: false         # paper_literal: force control has no transport controller
+  guidance:
+    # the side-step rule (docs/scenario.md): eq. 24's obstacle force at w_obj/2 + eps = 1.6 m
+    # from the surface, k_O (1/1.6^2 - 1/d_O^2) = 3.867 N, asks for the track speed 0.15 m/s
+    speed_per_force_mps_per_n: 0.0388
+comms:
+  profile: whoi_psk_490
+metrics:
+  epsilon_m: 0.6
