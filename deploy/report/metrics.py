@@ -1071,8 +1071,9 @@ class MetricsBuilder:
         # The transport controller keeps the track (issue 28): under it the swarm must also come
         # back, which the paper's field alone never promises inside R.
         transport = ((self.run.scenario.get("control") or {}).get("transport") or {})
+        watched = (tracking.get("records_after_pass_s") or 0.0) >= (tracking.get("within_s") or math.inf)
         if transport.get("enabled") and float(transport.get("cross_track_gain_per_s", 0.05)) > 0 and \
-                tracking.get("back_on_track") is False and all(p["reached"] for p in passages):
+                tracking.get("back_on_track") is False and all(p["reached"] for p in passages) and watched:
             reasons.append(f"the object did not come back on the track (|e| < {self.bot_error_m:g} m) within "
                            f"{tracking['within_s']:.0f} s of passing, under control.transport's track keeping")
         ended_by = (self.run.manifest or {}).get("ended_by")
