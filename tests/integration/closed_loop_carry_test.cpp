@@ -122,6 +122,7 @@ const char* task_name(ArmTask task) { return task == ArmTask::kZero ? "v_e = 0" 
 // The paper scenario without obstacles for 60 s, plus `overrides`, carried with `task`.
 CarryFigures carry(const std::vector<std::string>& overrides, ArmTask task) {
   std::vector<std::string> sets = {"obstacles=[]", "run.duration_s=60", "control.mode=force",
+                                   "control.transport.enabled=false",  // transport needs guidance
                                    "vehicles.arm.task=" + std::string(to_string(task))};
   sets.insert(sets.end(), overrides.begin(), overrides.end());
   const Scenario scenario = load_scenario(test::source_dir() / "deploy" / "scenarios" / "paper.yaml", sets);
