@@ -581,8 +581,9 @@ struct TransportConfig {
   // the track (what the current's drag asks of each vehicle; every vehicle holds the same) is at
   // least this; >= 0. Rule: a side step upstream adds the current's drag to its own, so the
   // current decides once its drag is of the order of the thrust a side step asks (200 N·s/m ×
-  // 0.05 m/s = 10 N; measured, a 0.2 m/s cross-current's drag is 22 N a vehicle, a 0.1 m/s
-  // one's 5.5 N)
+  // 0.05 m/s = 10 N). A 0.2 m/s cross-current's drag is 22 N a vehicle (from the 2.2 m offset
+  // it held against the P terms alone, 2.2 m × 0.05 /s × 200 N·s/m), so about 5.5 N at 0.1 m/s
+  // and 11 N at 0.14 m/s by the square law (not measured)
   double head_on_current_n = 10.0;
   // [1] the share of eq. 9's braking (its part against the track direction) turned into a side
   // step towards the passing side; >= 0 (0: the field alone, with its saddle)
