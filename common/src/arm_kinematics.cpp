@@ -96,19 +96,33 @@ Eigen::Isometry3d ArmKinematics::end_effector(const Vector7d& q) const {
   return link_poses(q).back();
 }
 
-Matrix67d ArmKinematics::jacobian(const Vector7d& q) const {
-  const std::array<Eigen::Isometry3d, kJoints> X_B_L = link_poses(q);
-  const Eigen::Vector3d p_B_EE = X_B_L.back().translation();
+Matrix67d ArmKinematics::jacobian(const Vector7d& q) const { return jacobian(link_poses(q)); }
+
+Matrix67d ArmKinematics::jacobian(const std::array<Eigen::Isometry3d, kJoints>& X_B_L) {
   Matrix67d J_B_EE;
+  J_B_EE.topRows<3>() = point_jacobian(X_B_L, kJoints, X_B_L.back().translation());
+  J_B_EE.bottomRows<3>().col(0) = Eigen::Vector3d::UnitZ();
+  for (int i = 1; i < kJoints; ++i) {
+    J_B_EE.bottomRows<3>().col(i) = X_B_L[static_cast<std::size_t>(i - 1)].linear().col(2);
+  }
+  return J_B_EE;
+}
+
+Matrix37d ArmKinematics::point_jacobian(const std::array<Eigen::Isometry3d, kJoints>& X_B_L,
+                                        int link, const Eigen::Vector3d& p_B_P) {
+  if (link < 1 || link > kJoints) {
+    throw std::invalid_argument("ArmKinematics: point_jacobian of link " + std::to_string(link) + ", not in 1..7");
+  }
+  Matrix37d J = Matrix37d::Zero();
   // Joint i turns link i about z of frame L(i−1) through that frame's origin (L0 = B).
   Eigen::Vector3d z_B = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d p_B_joint = Eigen::Vector3d::Zero();
-  for (int i = 0; i < kJoints; ++i) {
-    J_B_EE.col(i) << z_B.cross(p_B_EE - p_B_joint), z_B;
+  for (int i = 0; i < link; ++i) {
+    J.col(i) = z_B.cross(p_B_P - p_B_joint);
     z_B = X_B_L[static_cast<std::size_t>(i)].linear().col(2);
     p_B_joint = X_B_L[static_cast<std::size_t>(i)].translation();
   }
-  return J_B_EE;
+  return J;
 }
 
 double ArmKinematics::joint_limit_cost(const Vector7d& q) const {
@@ -121,36 +135,46 @@ Vector7d ArmKinematics::joint_limit_cost_gradient(const Vector7d& q) const {
   return ((q - middle).array() / (upper_ - lower_).array().square()).matrix();
 }
 
+Vector7d ArmKinematics::null_space_velocity(const Vector7d& q, const JointVelocityOptions& options,
+                                            const std::optional<PostureTask>& posture) const {
+  require(std::isfinite(options.null_space_gain) && options.null_space_gain >= 0.0,
+          "null_space_gain must be >= 0");
+  require(!posture || (posture->q_ref_rad.allFinite() && std::isfinite(posture->gain_per_s) &&
+                       posture->gain_per_s >= 0.0),
+          "the posture task must be finite and its gain >= 0");
+  return posture ? Vector7d(posture->gain_per_s * (posture->q_ref_rad - q))
+                 : Vector7d(-options.null_space_gain * joint_limit_cost_gradient(q));
+}
+
 JointVelocityCommand ArmKinematics::joint_velocities(const Vector7d& q, const Vector6d& V_B_EE,
                                                      const JointVelocityOptions& options,
                                                      const std::optional<PostureTask>& posture) const {
   require(q.allFinite(), "joint angles are not finite");
   require(V_B_EE.allFinite(), "the end-effector twist is not finite");
-  require(std::isfinite(options.dt_s) && options.dt_s > 0.0, "dt_s must be positive");
-  require(std::isfinite(options.null_space_gain) && options.null_space_gain >= 0.0,
-          "null_space_gain must be >= 0");
   require(std::isfinite(options.damping_threshold) && options.damping_threshold >= 0.0,
           "damping_threshold must be >= 0");
-
   // Minimum-norm solution of J q̇ = v_e (the paper's quadratic cost on q̇, after eq. 18) plus the
   // joint-limit task (or the posture task) in the null space.
   const JacobianPseudoInverse inverse = pseudo_inverse(jacobian(q), options.damping_threshold);
-  require(!posture || (posture->q_ref_rad.allFinite() && std::isfinite(posture->gain_per_s) && posture->gain_per_s >= 0.0),
-          "the posture task must be finite and its gain >= 0");
-  const Vector7d qdot_0 = posture ? Vector7d(posture->gain_per_s * (posture->q_ref_rad - q))
-                                  : Vector7d(-options.null_space_gain * joint_limit_cost_gradient(q));
-  const Vector7d qdot = inverse.J_pinv * V_B_EE + inverse.N * qdot_0;
+  const Vector7d qdot_0 = null_space_velocity(q, options, posture);
+  JointVelocityCommand command = limit_rates(q, inverse.J_pinv * V_B_EE + inverse.N * qdot_0, options.dt_s);
+  command.damped = inverse.damped;
+  command.min_singular_value = inverse.min_singular_value;
+  return command;
+}
 
+JointVelocityCommand ArmKinematics::limit_rates(const Vector7d& q, const Vector7d& qdot, double dt_s) const {
+  require(q.allFinite(), "joint angles are not finite");
+  require(qdot.allFinite(), "the joint velocities are not finite");
+  require(std::isfinite(dt_s) && dt_s > 0.0, "dt_s must be positive");
   // One factor for the whole vector (see the header): the largest s with every s·q̇_i inside
   // [lo_i, hi_i]. Both bounds include 0, so s = 0 is always admissible.
   JointVelocityCommand command;
-  command.damped = inverse.damped;
-  command.min_singular_value = inverse.min_singular_value;
   Vector7d lo;
   Vector7d hi;
   for (int i = 0; i < kJoints; ++i) {
-    hi[i] = std::min(max_speed_, std::max(0.0, (upper_[i] - q[i]) / options.dt_s));
-    lo[i] = std::max(-max_speed_, std::min(0.0, (lower_[i] - q[i]) / options.dt_s));
+    hi[i] = std::min(max_speed_, std::max(0.0, (upper_[i] - q[i]) / dt_s));
+    lo[i] = std::max(-max_speed_, std::min(0.0, (lower_[i] - q[i]) / dt_s));
     if (qdot[i] > hi[i]) command.scale = std::min(command.scale, hi[i] / qdot[i]);
     if (qdot[i] < lo[i]) command.scale = std::min(command.scale, lo[i] / qdot[i]);
   }

@@ -1,7 +1,9 @@
 // The arm's kinematics (Table 2, standard DH): direct kinematics against a hand-worked posture
 // and an independently written transform chain, the Jacobian against finite differences of
-// the direct kinematics, and the resolved-rate command q̇ = J⁺v_e + (I − J⁺J)q̇_0: exact where
-// feasible, null-space motion invisible at the end-effector, joints never past their limits.
+// the direct kinematics, the position Jacobian of a point on a link likewise, and the
+// resolved-rate command q̇ = J⁺v_e + (I − J⁺J)q̇_0: exact where feasible, null-space motion
+// invisible at the end-effector, joints never past their limits, and its parts (J from link poses,
+// null_space_velocity, limit_rates) giving the same command bit for bit.
 #include "shoal/common/arm_kinematics.hpp"
 
 #include <gtest/gtest.h>
@@ -12,6 +14,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -192,6 +195,39 @@ TEST_F(ArmKinematicsTest, JacobianMatchesFiniteDifferencesOfDirectKinematics) {
   RecordProperty("worst_error", std::to_string(worst));
 }
 
+// A point carried by link i (fixed in L_i): its velocity in B is J_P·q̇, against central
+// differences of X_B_Li(q)·p_Li. Joints beyond i have zero columns; for the end-effector on link 7
+// J_P is J_B_EE's linear rows, and the Jacobian from the link poses is the Jacobian of q.
+TEST_F(ArmKinematicsTest, PointJacobianMatchesFiniteDifferencesOfACarriedPoint) {
+  constexpr double h = 1e-6;
+  double worst = 0.0;
+  for (int n = 0; n < kSamples; ++n) {
+    const Vector7d q = random_q();
+    const int link = 1 + n % 7;
+    const Eigen::Vector3d p_L(uniform(-0.3, 0.3), uniform(-0.3, 0.3), uniform(-0.3, 0.3));
+    const auto X_B_L = kinematics_.link_poses(q);
+    const Matrix37d J_P =
+        ArmKinematics::point_jacobian(X_B_L, link, X_B_L[static_cast<std::size_t>(link - 1)] * p_L);
+    const auto p_B = [&](const Vector7d& at) { return kinematics_.link_poses(at)[static_cast<std::size_t>(link - 1)] * p_L; };
+    Matrix37d J_fd;
+    for (int i = 0; i < 7; ++i) {
+      const Vector7d e = h * Vector7d::Unit(i);
+      J_fd.col(i) = (p_B(q + e) - p_B(q - e)) / (2.0 * h);
+    }
+    const double error = (J_P - J_fd).cwiseAbs().maxCoeff();
+    worst = std::max(worst, error);
+    ASSERT_LT(error, 1e-8) << "link " << link << ", q = " << q.transpose();
+    ASSERT_EQ(J_P.rightCols(7 - link).cwiseAbs().maxCoeff(), 0.0) << "link " << link;
+    const Matrix67d J = kinematics_.jacobian(q);
+    ASSERT_EQ(ArmKinematics::jacobian(X_B_L), J);
+    ASSERT_EQ(ArmKinematics::point_jacobian(X_B_L, 7, X_B_L.back().translation()), J.topRows<3>());
+  }
+  RecordProperty("worst_error", std::to_string(worst));
+  const auto X_B_L = kinematics_.link_poses(Vector7d::Zero());
+  EXPECT_THROW(ArmKinematics::point_jacobian(X_B_L, 0, Eigen::Vector3d::Zero()), std::invalid_argument);
+  EXPECT_THROW(ArmKinematics::point_jacobian(X_B_L, 8, Eigen::Vector3d::Zero()), std::invalid_argument);
+}
+
 // ---- pseudo-inverse -----------------------------------------------------------------------
 
 TEST_F(ArmKinematicsTest, PseudoInverseIsExactWhereJacobianHasFullRank) {
@@ -234,6 +270,20 @@ TEST_F(ArmKinematicsTest, DampedInverseIsBoundedAtASingularity) {
   const JointVelocityCommand command = kinematics_.joint_velocities(q, v_e, options);
   EXPECT_TRUE(command.damped);
   EXPECT_LE(command.qdot.norm(), v_e.norm() / eps + 1e-9);
+}
+
+// The physics' start posture (0, −45°, 0, 90°, 0, −45°, 0) folds the elbow completely (θ4 = 180°):
+// the wrist centre lies on the shoulder and J loses two ranks, so the arm that carries the object
+// starts on a singularity.
+TEST_F(ArmKinematicsTest, StartPostureFoldsTheWristOntoTheShoulder) {
+  Vector7d q;
+  q << 0.0, -45.0 * kDeg, 0.0, 90.0 * kDeg, 0.0, -45.0 * kDeg, 0.0;
+  const auto X_B_L = kinematics_.link_poses(q);
+  EXPECT_LT((X_B_L[4].translation() - X_B_L[0].translation()).norm(), 1e-12);  // W on S
+  const Eigen::JacobiSVD<Matrix67d> svd(kinematics_.jacobian(q));
+  EXPECT_GT(svd.singularValues()[3], 0.1);
+  EXPECT_LT(svd.singularValues()[4], 1e-12);
+  EXPECT_LT(svd.singularValues()[5], 1e-12);
 }
 
 // ---- resolved-rate command ----------------------------------------------------------------
@@ -366,6 +416,38 @@ TEST_F(ArmKinematicsTest, IntegratedCommandStaysInsideTheJointRange) {
           << "run " << run << " step " << k << ": q = " << q.transpose();
     }
   }
+}
+
+// The agent resolves the rates from the parts (one direct kinematics for J and its own tasks):
+// J from the link poses, pseudo_inverse, null_space_velocity and limit_rates give joint_velocities'
+// command bit for bit, posture task or not, clamped or not.
+TEST_F(ArmKinematicsTest, PartsGiveTheSameCommandBitForBit) {
+  int limited = 0;
+  for (int n = 0; n < kSamples; ++n) {
+    const Vector7d q = random_q();
+    const Vector6d v_e = random_twist(n % 2 ? 0.5 : 0.01, n % 2 ? 1.0 : 0.01);
+    const JointVelocityOptions options{.dt_s = 0.02, .null_space_gain = uniform(0.0, 2.0)};
+    std::optional<PostureTask> posture;
+    if (n % 3 == 0) posture = PostureTask{random_q(), uniform(0.0, 2.0)};
+    const JointVelocityCommand whole = kinematics_.joint_velocities(q, v_e, options, posture);
+    const JacobianPseudoInverse inverse =
+        pseudo_inverse(ArmKinematics::jacobian(kinematics_.link_poses(q)), options.damping_threshold);
+    const JointVelocityCommand parts = kinematics_.limit_rates(
+        q, inverse.J_pinv * v_e + inverse.N * kinematics_.null_space_velocity(q, options, posture), options.dt_s);
+    ASSERT_EQ(parts.qdot, whole.qdot) << "q = " << q.transpose();
+    ASSERT_EQ(parts.scale, whole.scale);
+    ASSERT_EQ(parts.limited, whole.limited);
+    ASSERT_EQ(inverse.damped, whole.damped);
+    limited += whole.limited ? 1 : 0;
+  }
+  EXPECT_GT(limited, 0) << "the clamp was not exercised";
+  // The posture task draws q to its reference at its gain.
+  const Vector7d q = random_q(0.1);
+  const PostureTask posture{random_q(0.1), 0.7};
+  EXPECT_LT((kinematics_.null_space_velocity(q, {}, posture) - 0.7 * (posture.q_ref_rad - q)).norm(), 1e-15);
+  EXPECT_THROW(kinematics_.limit_rates(q, Vector7d::Constant(std::nan("")), 0.02), std::invalid_argument);
+  EXPECT_THROW(kinematics_.limit_rates(q, Vector7d::Zero(), 0.0), std::invalid_argument);
+  EXPECT_THROW(kinematics_.null_space_velocity(q, {}, PostureTask{q, -1.0}), std::invalid_argument);
 }
 
 // ---- construction and bad input -----------------------------------------------------------

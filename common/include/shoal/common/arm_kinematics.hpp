@@ -13,17 +13,17 @@
 // Pure Eigen + std; every function is const and allocation-free, so one ArmKinematics may be
 // shared between threads.
 #include <Eigen/Core>
-
-#include <optional>
 #include <Eigen/Geometry>
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "shoal/common/scenario.hpp"
 
 namespace shoal {
 
+using Matrix37d = Eigen::Matrix<double, 3, 7>;
 using Matrix67d = Eigen::Matrix<double, 6, 7>;
 using Matrix76d = Eigen::Matrix<double, 7, 6>;
 using Matrix7d = Eigen::Matrix<double, 7, 7>;
@@ -105,11 +105,23 @@ class ArmKinematics {
   // J_B_EE (6×7, rows [v; ω] of EE in B): column i is [z_{i−1} × (p_B_EE − p_B_L(i−1)); z_{i−1}],
   // every joint revolute about z of the previous DH frame.
   Matrix67d jacobian(const Vector7d& q) const;
+  // The same from the link poses X_B_L of link_poses(q) (one direct kinematics serves both).
+  static Matrix67d jacobian(const std::array<Eigen::Isometry3d, kJoints>& X_B_L);
+  // The position Jacobian of a point P carried by link `link` (1..7), at p_B_P [m] in B:
+  // column i <= link is z_{i−1} × (p_B_P − p_B_L(i−1)), the columns of the joints beyond it are 0
+  // (ṗ_B_P = J·q̇). `X_B_L` from link_poses(q).
+  static Matrix37d point_jacobian(const std::array<Eigen::Isometry3d, kJoints>& X_B_L, int link,
+                                  const Eigen::Vector3d& p_B_P);
 
   // Joint-limit cost (Liégeois): H(q) = ½ Σ ((q_i − q̄_i)/(q_max,i − q_min,i))², q̄ the middle of
   // each range; 0 at mid-range. Its gradient ∂H/∂q_i = (q_i − q̄_i)/(q_max,i − q_min,i)² [1/rad].
   double joint_limit_cost(const Vector7d& q) const;
   Vector7d joint_limit_cost_gradient(const Vector7d& q) const;
+
+  // The null-space task's q̇_0 [rad/s]: k_p·(q_ref − q) with a posture, else −k_0·∇H(q). Throws
+  // std::invalid_argument on a non-finite posture or a negative gain.
+  Vector7d null_space_velocity(const Vector7d& q, const JointVelocityOptions& options,
+                               const std::optional<PostureTask>& posture = std::nullopt) const;
 
   // Resolved-rate control: q̇ = s·(J⁺ v_e + (I − J⁺J) q̇_0) with q̇_0 = −k_0·∇H(q), the
   // minimum-norm solution of J q̇ = v_e plus joint-limit avoidance in the null space.
@@ -125,6 +137,12 @@ class ArmKinematics {
   JointVelocityCommand joint_velocities(const Vector7d& q, const Vector6d& V_B_EE,
                                         const JointVelocityOptions& options = {},
                                         const std::optional<PostureTask>& posture = std::nullopt) const;
+  // The clamp of joint_velocities() alone, for a q̇ [rad/s] the caller resolved itself (e.g. with a
+  // task of its own beside J⁺ v_e + N q̇_0): s·q̇ with the one largest s in [0, 1] that keeps every
+  // joint within its speed and position limits over `dt_s` [s] > 0. `damped` and
+  // `min_singular_value` are left for the caller. Throws std::invalid_argument on non-finite q or
+  // q̇ or a bad dt_s.
+  JointVelocityCommand limit_rates(const Vector7d& q, const Vector7d& qdot, double dt_s) const;
 
   const Vector7d& joint_lower_rad() const { return lower_; }
   const Vector7d& joint_upper_rad() const { return upper_; }
