@@ -537,6 +537,7 @@ void fields(V& v, TransportConfig& c) {
   v.field("heading_gain_per_s", c.heading_gain_per_s, Range::positive());
   v.field("max_yaw_rate_radps", c.max_yaw_rate_radps, Range::positive());
   v.field("arm_posture_gain_per_s", c.arm_posture_gain_per_s, Range::non_negative());
+  v.field("arm_object_clearance_m", c.arm_object_clearance_m, Range::non_negative());
 }
 
 template <class V>

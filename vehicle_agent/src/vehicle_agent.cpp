@@ -2,7 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -39,7 +41,12 @@ VehicleAgent::VehicleAgent(const Scenario& scenario, int index, VehicleAgentOpti
       estimator_(scenario, index),
       guidance_(scenario.control.guidance),
       failsafe_(scenario, index) {
-  if (scenario.control.mode == ControlMode::kGuidance && scenario.control.transport.enabled) transport_.emplace(scenario);
+  if (scenario.control.mode == ControlMode::kGuidance && scenario.control.transport.enabled) {
+    transport_.emplace(scenario);
+    if (const double clearance_m = scenario.control.transport.arm_object_clearance_m; clearance_m > 0.0) {
+      arm_clearance_.emplace(scenario.vehicles.arm, scenario.object.size_m, clearance_m, scenario.run.tick_s);
+    }
+  }
 }
 
 VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& inputs) {
@@ -106,7 +113,9 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
   out.diag.thrust_saturated = thrust.scale < 1.0;
   last_saturated_ = out.diag.thrust_saturated;
 
-  // 5. The arm follows the object (DESIGN.md, "The arm").
+  // 5. The arm follows the object (DESIGN.md, "The arm"): q̇ = J⁺ v_e + N q̇_0, and under
+  // control.transport.arm_object_clearance_m the task that keeps every link clear of the object
+  // beside it (arm_clearance.hpp). One direct kinematics serves J and the links.
   out.diag.v_e_B = arm_task_twist(steer);
   JointVelocityOptions arm_options;
   arm_options.dt_s = tick_s_;
@@ -116,10 +125,22 @@ VehicleOutputs VehicleAgent::step(lockstep::TickIndex k, const VehicleInputs& in
     if (!start_posture_rad_) start_posture_rad_ = held_.q;  // the physics' start posture, clear of the object
     posture = PostureTask{*start_posture_rad_, transport_->config().arm_posture_gain_per_s};
   }
-  const JointVelocityCommand arm = arm_.joint_velocities(held_.q, out.diag.v_e_B, arm_options, posture);
+  const std::array<Eigen::Isometry3d, ArmKinematics::kJoints> X_B_L = arm_.link_poses(held_.q);
+  const Matrix67d J = ArmKinematics::jacobian(X_B_L);
+  const JacobianPseudoInverse inverse = pseudo_inverse(J, arm_options.damping_threshold);
+  Vector7d qdot = inverse.J_pinv * out.diag.v_e_B + inverse.N * arm_.null_space_velocity(held_.q, arm_options, posture);
+  if (arm_clearance_) {
+    // The object's box in B by eq. 10: X_B_obj = (X_obj_V·X_V_B)⁻¹.
+    const ArmClearance::Links links = arm_clearance_->links(X_B_L, (estimate.X_obj_V.value * X_V_B_).inverse());
+    for (const LinkClearance& link : links) {
+      out.diag.arm_object_clearance_m = std::min(out.diag.arm_object_clearance_m, link.distance_m);
+    }
+    qdot += arm_clearance_->velocity(links, J, inverse, qdot);
+  }
+  const JointVelocityCommand arm = arm_.limit_rates(held_.q, qdot, tick_s_);
   out.joint_velocity_radps = arm.qdot;
   out.diag.joints_limited = arm.limited;
-  out.diag.arm_near_singular = arm.damped;
+  out.diag.arm_near_singular = inverse.damped;
 
   // 6. The own state, in the own TDMA slot.
   send_state(t_s, estimate, out);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <numbers>
 #include <random>
 
 #include "shoal/common/acoustic/nodes.hpp"
@@ -88,6 +90,51 @@ TEST_F(VehicleAgentTest, ArmCarriesOutItsTaskExactly) {
   const auto out = springy.step(0, inputs());
   EXPECT_EQ(out.diag.v_e_B.norm(), 0.0);
   EXPECT_EQ(out.joint_velocity_radps.norm(), 0.0);
+}
+
+// control.transport.arm_object_clearance_m: the rear starboard vehicle (index 3) at the physics'
+// start posture is clear by 0.2 m (shoulder and wrist), so the task sleeps and the command is the
+// key-off command bit for bit; with its folded elbow swung down onto the object's top face the
+// task lifts it, off the end-effector's task (J·Δq̇ = 0 at this exact fold). The key is validated.
+TEST_F(VehicleAgentTest, ArmClearanceActsOnlyNearTheObject) {
+  const auto transport = [](double clearance_m) {
+    return load_scenario_from_string("name: agent-clearance-test\n"
+                                     "control: {mode: guidance, transport: {enabled: true, arm_object_clearance_m: " +
+                                         std::to_string(clearance_m) + "}}\n",
+                                     "inline");
+  };
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  Vector7d start;
+  start << 0.0, -45.0, 0.0, 90.0, 0.0, -45.0, 0.0;
+  start *= kDeg;
+  Vector7d elbow_down = start;  // the fold swung about the wrist on the shoulder: same grasp
+  elbow_down[1] = 45.0 * kDeg;
+  elbow_down[5] = -135.0 * kDeg;
+  const ArmKinematics arm(scenario_.vehicles.arm);
+  for (const Vector7d& q : {start, elbow_down}) {
+    VehicleAgent off(transport(0.0), 3);
+    VehicleAgent on(transport(0.15), 3);
+    auto in = inputs();
+    in.sensors.q = q;
+    const VehicleOutputs out_off = off.step(0, in);
+    const VehicleOutputs out_on = on.step(0, in);
+    EXPECT_EQ(out_off.diag.arm_object_clearance_m, std::numeric_limits<double>::infinity());
+    const Vector7d change = out_on.joint_velocity_radps - out_off.joint_velocity_radps;
+    if (q == start) {
+      EXPECT_NEAR(out_on.diag.arm_object_clearance_m, 0.2, 1e-9);
+      EXPECT_EQ(change, Vector7d::Zero());
+    } else {
+      EXPECT_LT(out_on.diag.arm_object_clearance_m, 0.0);  // the elbow housing in the top face
+      EXPECT_GT(change.norm(), 0.01);
+      EXPECT_LT((arm.jacobian(q) * change).norm(), 1e-9);
+      // the elbow (L3's origin) rises, away from the top face (−z in B: level vehicle and object)
+      const Eigen::Vector3d p_B_E = arm.link_poses(q)[2].translation();
+      const Eigen::Vector3d p_B_E_next = arm.link_poses(q + 0.02 * change)[2].translation();
+      EXPECT_LT(p_B_E_next.z(), p_B_E.z());
+    }
+  }
+  EXPECT_THROW(transport(-0.1), std::exception);
+  EXPECT_EQ(Scenario{}.control.transport.arm_object_clearance_m, 0.15);
 }
 
 TEST_F(VehicleAgentTest, SendsItsStateOnlyInItsSlotOncePerSlot) {

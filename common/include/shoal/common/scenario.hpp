@@ -562,7 +562,9 @@ enum class PassingSide { kStarboard, kPort };
 //     G_d, with an integral shared by construction (it only sums the object's error at the USBL
 //     fixes, which every vehicle hears alike), for a current;
 //   the formation's heading following the track;
-//   each arm's redundancy held at its start posture, so its elbow stays clear of the object;
+//   each arm's redundancy held at its start posture (arm_posture_gain_per_s), and every arm link
+//     kept clear of the object by a task beside the end-effector's (arm_object_clearance_m,
+//     vehicle_agent/arm_clearance.hpp);
 //   no per-vehicle horizontal integrator: the welded vehicles cannot wind up against each other.
 struct TransportConfig {
   // false: each vehicle is a particle of the paper's field with its own PI loop (issue 11)
@@ -602,6 +604,12 @@ struct TransportConfig {
   // [1/s] the arm's null-space task holds its start posture (clear of the carried object) at this
   // gain, instead of drawing the joints to the middle of their range; 0 = the middle (issue 11)
   double arm_posture_gain_per_s = 0.0;
+  // [m] below this clearance from the carried object's box an arm link (1–6) is moved away from
+  // it in the directions the arm's damped inverse leaves free (vehicle_agent/arm_clearance.hpp;
+  // its rate and damping follow from the joint drives and speed limit); >= 0 (0: off). Rule: under
+  // the 0.2 m the shoulder and wrist keep in the start posture, so the task sleeps there, and
+  // above the 0.05 m the elbow was measured to dip below it (docs/scenario.md)
+  double arm_object_clearance_m = 0.15;
   bool operator==(const TransportConfig&) const = default;
 };
 

@@ -17,7 +17,8 @@
 //   4. the wrench [f_V; m_V] → thrusts by the shared allocator (τ = H·S, one-factor scaling);
 //   5. arm: q̇ = J⁺ v_e + null-space joint-limit term (DESIGN.md, "The arm"), v_e the twist of
 //      the grasp relative to the arm base in B (scenario vehicles.arm.task, ArmTask: by default
-//      the reference keeps the posture in V and the drives are soft);
+//      the reference keeps the posture in V and the drives are soft); under control.transport,
+//      plus the task that keeps every link clear of the object (arm_clearance.hpp);
 //   6. VehicleState{p_obj_V, seq, t, own failsafe stage} in the vehicle's TDMA slot (once per
 //      slot).
 // Failsafe (failsafe.hpp, scenario failsafe): after step 2 the ages of the estimates give the
@@ -26,6 +27,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -37,6 +39,7 @@
 #include "shoal/common/lockstep.hpp"
 #include "shoal/common/scenario.hpp"
 #include "shoal/common/thruster_allocation.hpp"
+#include "shoal/vehicle/arm_clearance.hpp"
 #include "shoal/vehicle/failsafe.hpp"
 #include "shoal/vehicle/guidance.hpp"
 #include "shoal/vehicle/localisation.hpp"
@@ -72,6 +75,9 @@ struct VehicleDiagnostics {
   Vector6d v_e_B = Vector6d::Zero();      // [m/s, rad/s] the arm's task twist in B
   bool joints_limited = false;          // a joint limit scaled q̇ down
   bool arm_near_singular = false;       // J⁺ was damped: J·q̇ = v_e only approximately
+  // [m] the smallest clearance of links 1–6 from the object's box as the agent sees it (eq. 10);
+  // +inf without the clearance task (control.transport.arm_object_clearance_m = 0)
+  double arm_object_clearance_m = std::numeric_limits<double>::infinity();
   std::uint64_t frames_rejected = 0;      // malformed acoustic frames so far
   std::uint64_t frames_sent = 0;
   FailsafeStatus failsafe;                // the stage acted on, and the centre steered by
@@ -132,6 +138,7 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
   GuidanceController guidance_;
   Failsafe failsafe_;
   std::optional<TransportGuidance> transport_;  // control.transport.enabled (guidance only)
+  std::optional<ArmClearance> arm_clearance_;   // control.transport.arm_object_clearance_m > 0
 
   std::optional<lockstep::TickIndex> last_k_;
   // held sensor samples and their times
