@@ -124,6 +124,7 @@ void TransportGuidance::integrate_fix(const TransportInputs& in, bool avoiding) 
 TransportCommand TransportGuidance::step(const TransportInputs& in) {
   const Eigen::Vector2d p_obj = in.p_W_obj.head<2>();
   TransportCommand out;
+  out.p_W_obj = in.p_W_obj;
   out.track = track_.project(p_obj);
   const double s_Gd = track_.project(in.p_W_Gd.head<2>()).s_m;
   const Eigen::Vector2d t = track_.direction_at(out.track.s_m, config_.lookahead_m);

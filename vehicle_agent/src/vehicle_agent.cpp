@@ -218,12 +218,11 @@ TransportCommand VehicleAgent::transport_step(double t_s, double dt_s, const Loc
   in.p_W_obstacles = p_W_obstacles;
   in.object_fix = steer.object_fix;
   in.holding = holding;
-  TransportCommand command = transport_->step(in);
+  const TransportCommand command = transport_->step(in);
   if (transport_->config().object_avoidance) {
     forces.obstacle = command.f_obstacle_W;
     forces.total += command.f_obstacle_W;
   }
-  command.p_W_obj = in.p_W_obj;
   return command;
 }
 

@@ -80,7 +80,7 @@ struct TransportCommand {
   double along_error_m = 0.0;
   // the reference was cut to the speed limit
   bool speed_limited = false;
-  // [m] the object's position this reference was computed for (the vehicle's estimate)
+  // [m] the object's position this reference was computed for (the vehicle's estimate, as given)
   Eigen::Vector3d p_W_obj = Eigen::Vector3d::Zero();
 
   // [m/s] the horizontal velocity reference of a point of the rigid swarm at p_W, given the
