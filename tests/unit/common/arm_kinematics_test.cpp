@@ -217,7 +217,10 @@ TEST_F(ArmKinematicsTest, PointJacobianMatchesFiniteDifferencesOfACarriedPoint) 
     const double error = (J_P - J_fd).cwiseAbs().maxCoeff();
     worst = std::max(worst, error);
     ASSERT_LT(error, 1e-8) << "link " << link << ", q = " << q.transpose();
-    ASSERT_EQ(J_P.rightCols(7 - link).cwiseAbs().maxCoeff(), 0.0) << "link " << link;
+    // Joints past the point's link do not move it (an empty block for link 7: Eigen asserts).
+    if (link < 7) {
+      ASSERT_TRUE(J_P.rightCols(7 - link).isZero(0.0)) << "link " << link;
+    }
     const Matrix67d J = kinematics_.jacobian(q);
     ASSERT_EQ(ArmKinematics::jacobian(X_B_L), J);
     ASSERT_EQ(ArmKinematics::point_jacobian(X_B_L, 7, X_B_L.back().translation()), J.topRows<3>());
