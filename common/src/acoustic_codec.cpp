@@ -31,6 +31,9 @@ constexpr int kVehicleSeqBits = 16;
 constexpr int kBroadcastSeqBits = 8;
 constexpr int kFailsafeStageBits = 2;
 constexpr std::uint64_t kMaxFailsafeStage = 2;
+constexpr int kPassingSideBits = 2;
+constexpr std::uint64_t kMaxPassingSide = 2;
+constexpr int kObstacleOrdinalBits = 1;
 
 constexpr QuantisedField kSenderIdField{8, 1.0, 0, 255, ""};
 constexpr QuantisedField kObjectPositionField{17, 1000.0, -50'000, 50'000, "m"};       // 1 mm
@@ -197,6 +200,8 @@ VehicleState read_vehicle_state(FrameReader& reader) {
   m.seq = static_cast<std::uint16_t>(reader.get(kVehicleSeqBits));
   m.t_s = reader.get_quantised(kTimeField);
   m.failsafe_stage = static_cast<std::uint8_t>(reader.get(kFailsafeStageBits));
+  m.passing_side = static_cast<std::uint8_t>(reader.get(kPassingSideBits));
+  m.obstacle_ordinal = static_cast<std::uint8_t>(reader.get(kObstacleOrdinalBits));
   return m;
 }
 
@@ -244,6 +249,16 @@ std::vector<std::uint8_t> encode(const VehicleState& message, const CodecConfig&
                                 " is not a stage (0, 1 or 2)");
   }
   writer.put(message.failsafe_stage, kFailsafeStageBits);
+  if (message.passing_side > kMaxPassingSide) {
+    throw std::invalid_argument("VehicleState.passing_side " + std::to_string(message.passing_side) +
+                                " is not a side (0 none, 1 starboard, 2 port)");
+  }
+  writer.put(message.passing_side, kPassingSideBits);
+  if (message.obstacle_ordinal >= (1U << kObstacleOrdinalBits)) {
+    throw std::invalid_argument("VehicleState.obstacle_ordinal " + std::to_string(message.obstacle_ordinal) +
+                                " is not 0 or 1 (the ordinal travels mod 2)");
+  }
+  writer.put(message.obstacle_ordinal, kObstacleOrdinalBits);
   return std::move(writer).finish();
 }
 
@@ -285,7 +300,8 @@ DecodeResult decode(std::span<const std::uint8_t> frame, const CodecConfig& conf
                                 ? AcousticMessage(read_vehicle_state(reader))
                                 : AcousticMessage(read_rosv_broadcast(reader, config));
   if (!reader.fields_in_range()) return {DecodeStatus::kFieldOutOfRange, std::nullopt};
-  if (const auto* state = std::get_if<VehicleState>(&message); state && state->failsafe_stage > kMaxFailsafeStage) {
+  if (const auto* state = std::get_if<VehicleState>(&message);
+      state && (state->failsafe_stage > kMaxFailsafeStage || state->passing_side > kMaxPassingSide)) {
     return {DecodeStatus::kFieldOutOfRange, std::nullopt};
   }
   if (!reader.padding_is_zero()) return {DecodeStatus::kReservedBitsSet, std::nullopt};

@@ -539,6 +539,7 @@ void fields(V& v, TransportConfig& c) {
   v.field("max_yaw_rate_radps", c.max_yaw_rate_radps, Range::positive());
   v.field("arm_posture_gain_per_s", c.arm_posture_gain_per_s, Range::non_negative());
   v.field("arm_object_clearance_m", c.arm_object_clearance_m, Range::non_negative());
+  v.field("side_agreement", c.side_agreement);
 }
 
 template <class V>

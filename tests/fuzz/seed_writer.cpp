@@ -34,7 +34,8 @@ void write_frames(const std::filesystem::path& dir) {
   config.p_W_origin = Eigen::Vector3d(12.5, -40.0, 3.0);  // as modem_frame_fuzz.cpp
   const shoal::AcousticMessage messages[] = {
       shoal::VehicleState{.sender_id = 3, .p_obj_V = {1.25, -0.75, 0.1}, .seq = 412, .t_s = 41.2, .failsafe_stage = 0},
-      shoal::VehicleState{.sender_id = 255, .p_obj_V = {-50.0, 50.0, 0.0}, .seq = 65535, .t_s = 134217.727, .failsafe_stage = 2},
+      shoal::VehicleState{.sender_id = 255, .p_obj_V = {-50.0, 50.0, 0.0}, .seq = 65535, .t_s = 134217.727, .failsafe_stage = 2,
+                          .passing_side = 2, .obstacle_ordinal = 1},
       shoal::RosvBroadcast{.p_W_Gd = {30.0, -12.0, -20.0}, .v_W_Gd = {0.2, 0.0, 0.0}, .t_s = 60.0,
                            .p_W_ref = {28.5, -11.0, -19.5}, .t_fix_s = 58.0, .seq = 7},
   };

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace shoal::vehicle {
 namespace {
@@ -28,7 +30,7 @@ Eigen::Vector3d TransportCommand::velocity_at(const Eigen::Vector3d& p_W, const 
   return v_W_obj + yaw_rate_radps * Eigen::Vector3d(-r.y(), r.x(), 0.0);  // ω ẑ × r, z down
 }
 
-TransportGuidance::TransportGuidance(const Scenario& scenario)
+TransportGuidance::TransportGuidance(const Scenario& scenario, int vehicle_index)
     : config_(scenario.control.transport),
       track_(scenario.track),
       obstacle_(scenario.potentials.d_o, scenario.potentials.k_o),
@@ -37,7 +39,44 @@ TransportGuidance::TransportGuidance(const Scenario& scenario)
       half_size_obj_(scenario.object.size_m / 2.0),
       hull_radius_m_(scenario.vehicles.hull.size_m.norm() / 2.0 + scenario.control.transport.envelope_margin_m),
       initial_heading_rad_(initial_heading_rad(scenario.track)),
-      yaw_ref_rad_(initial_heading_rad_) {}
+      yaw_ref_rad_(initial_heading_rad_),
+      vehicle_index_(vehicle_index),
+      vehicle_count_(scenario.vehicles.count) {
+  if (vehicle_index < 0 || vehicle_index >= scenario.vehicles.count) {
+    throw std::invalid_argument("TransportGuidance: vehicle index " + std::to_string(vehicle_index) + " not in [0, " +
+                                std::to_string(scenario.vehicles.count) + ")");
+  }
+}
+
+void TransportGuidance::hear_side(int peer_index, const SideAnnouncement& announcement) {
+  if (peer_index < 0 || peer_index >= vehicle_count_ || peer_index == vehicle_index_ || announcement.ordinal < 0 || announcement.ordinal > 1) {
+    throw std::invalid_argument("TransportGuidance: announcement of peer " + std::to_string(peer_index) +
+                                ", ordinal " + std::to_string(announcement.ordinal));
+  }
+  if (!config_.side_agreement || peer_index > vehicle_index_) return;
+  std::optional<Heard>& slot = heard_[static_cast<std::size_t>(announcement.ordinal)];
+  if (slot && slot->peer < peer_index) return;
+  slot = Heard{peer_index, announcement.side, steps_};
+}
+
+std::optional<SideAnnouncement> TransportGuidance::announcement() const {
+  if (latched_.empty()) return std::nullopt;
+  const LatchedObstacle& newest = latched_.back();
+  return SideAnnouncement{newest.ordinal % 2, newest.side};
+}
+
+void TransportGuidance::resolve_sides() {
+  const std::size_t n = latched_.size();
+  for (std::size_t i = n >= 2 ? n - 2 : 0; i < n; ++i) {
+    LatchedObstacle& o = latched_[i];
+    const std::optional<Heard>& heard = heard_[static_cast<std::size_t>(o.ordinal % 2)];
+    // An announcement for this ordinal (mod 2) heard before this vehicle latched the obstacle
+    // before this one may be for the obstacle two back.
+    const bool current = heard && (o.ordinal < 2 || heard->step >= latched_[i - 1].latched_step);
+    o.side = current ? heard->side : o.own_side;
+    o.agreed_with = current ? std::optional<int>(heard->peer) : std::nullopt;
+  }
+}
 
 TransportGuidance::Envelope TransportGuidance::envelope(std::span<const Eigen::Vector3d> p_obj_vehicles) const {
   Envelope box{-half_size_obj_, half_size_obj_};
@@ -79,6 +118,8 @@ const LatchedObstacle& TransportGuidance::latch(const Eigen::Vector2d& p_W_obs, 
     const double lateral_m = (p_W_obs - p_W_obj).dot(n_W);
     LatchedObstacle o;
     o.p_W = p_W_obs;
+    o.ordinal = static_cast<int>(latched_.size());
+    o.latched_step = steps_;
     if (std::abs(lateral_m) <= config_.head_on_band_m) {
       // Head-on: the convention's side, or downstream in a strong cross-current (the shared
       // integral's force holds the swarm against the current's drag: the current pushes the
@@ -92,7 +133,9 @@ const LatchedObstacle& TransportGuidance::latch(const Eigen::Vector2d& p_W_obs, 
     } else {
       o.side = lateral_m > 0.0 ? PassingSide::kPort : PassingSide::kStarboard;
     }
+    o.own_side = o.side;
     latched_.push_back(o);
+    resolve_sides();
     return latched_.back();
   }
   nearest->p_W = p_W_obs;
@@ -123,6 +166,8 @@ void TransportGuidance::integrate_fix(const TransportInputs& in, bool avoiding) 
 
 TransportCommand TransportGuidance::step(const TransportInputs& in) {
   const Eigen::Vector2d p_obj = in.p_W_obj.head<2>();
+  ++steps_;
+  resolve_sides();
   TransportCommand out;
   out.p_W_obj = in.p_W_obj;
   out.track = track_.project(p_obj);

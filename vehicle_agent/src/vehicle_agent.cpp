@@ -42,7 +42,7 @@ VehicleAgent::VehicleAgent(const Scenario& scenario, int index, VehicleAgentOpti
       guidance_(scenario.control.guidance),
       failsafe_(scenario, index) {
   if (scenario.control.mode == ControlMode::kGuidance && scenario.control.transport.enabled) {
-    transport_.emplace(scenario);
+    transport_.emplace(scenario, index_);
     if (const double clearance_m = scenario.control.transport.arm_object_clearance_m; clearance_m > 0.0) {
       arm_clearance_.emplace(scenario.vehicles.arm, scenario.object.size_m, clearance_m, scenario.run.tick_s);
     }
@@ -168,6 +168,10 @@ void VehicleAgent::hear(const std::vector<comms::Delivery>& deliveries) {
       }
       estimator_.receive(peer, *state);
       failsafe_.hear(peer, static_cast<FailsafeStage>(state->failsafe_stage), state->t_s);
+      if (transport_ && state->passing_side != 0) {
+        transport_->hear_side(peer, SideAnnouncement{state->obstacle_ordinal,
+                                                     state->passing_side == 1 ? PassingSide::kStarboard : PassingSide::kPort});
+      }
     } else if (const auto* broadcast = std::get_if<RosvBroadcast>(&*decoded.message)) {
       estimator_.receive(*broadcast);
     }
@@ -219,6 +223,23 @@ TransportCommand VehicleAgent::transport_step(double t_s, double dt_s, const Loc
   in.object_fix = steer.object_fix;
   in.holding = holding;
   const TransportCommand command = transport_->step(in);
+  const std::vector<LatchedObstacle>& latched = transport_->latched();
+  for (std::size_t i = 0; i < latched.size(); ++i) {
+    const LatchedObstacle& o = latched[i];
+    if (i < logged_sides_.size() && logged_sides_[i] == o.side) continue;
+    const char* side = o.side == PassingSide::kStarboard ? "starboard" : "port";
+    if (i >= logged_sides_.size()) {
+      logged_sides_.push_back(o.side);
+      const char* own = o.own_side == PassingSide::kStarboard ? "starboard" : "port";
+      spdlog::info("{}: t = {:.1f} s: obstacle {} sensed, passing it to {}{}", node_name_, t_s, i, side,
+                   o.agreed_with ? fmt::format(" (as v{} announces; its own first sight: {})", *o.agreed_with, own)
+                                 : std::string());
+    } else {
+      logged_sides_[i] = o.side;
+      spdlog::info("{}: t = {:.1f} s: obstacle {}: passing it to {} {}", node_name_, t_s, i, side,
+                   o.agreed_with ? fmt::format("as v{} announces", *o.agreed_with) : std::string("(own latch)"));
+    }
+  }
   if (transport_->config().object_avoidance) {
     forces.obstacle = command.f_obstacle_W;
     forces.total += command.f_obstacle_W;
@@ -294,6 +315,10 @@ void VehicleAgent::send_state(double t_s, const LocalisationEstimate& estimate, 
   state.seq = static_cast<std::uint16_t>(seq_);  // wraps at 2^16 (codec)
   state.t_s = t_s;
   state.failsafe_stage = static_cast<std::uint8_t>(failsafe_.own_stage());
+  if (const std::optional<SideAnnouncement> side = transport_ ? transport_->announcement() : std::nullopt) {
+    state.passing_side = side->side == PassingSide::kStarboard ? 1 : 2;
+    state.obstacle_ordinal = static_cast<std::uint8_t>(side->ordinal);
+  }
   comms::ModemFrame frame;
   frame.src = node_id();
   frame.dst = comms::kBroadcast;

@@ -56,6 +56,8 @@ class AcousticCodecTest : public test::ShoalTest {
     m.seq = uniform_int<std::uint16_t>();
     m.t_s = uniform(0.0, kMaxTime_s);
     m.failsafe_stage = std::uniform_int_distribution<int>(0, 2)(rng_) & 0xFF;
+    m.passing_side = std::uniform_int_distribution<int>(0, 2)(rng_) & 0xFF;
+    m.obstacle_ordinal = std::uniform_int_distribution<int>(0, 1)(rng_) & 0xFF;
     return m;
   }
 
@@ -116,6 +118,8 @@ void expect_round_trip(const VehicleState& sent, const VehicleState& got) {
   EXPECT_EQ(sent.seq, got.seq);
   EXPECT_NEAR(sent.t_s, got.t_s, kHalfMillisecond);
   EXPECT_EQ(sent.failsafe_stage, got.failsafe_stage);
+  EXPECT_EQ(sent.passing_side, got.passing_side);
+  EXPECT_EQ(sent.obstacle_ordinal, got.obstacle_ordinal);
 }
 
 void expect_round_trip(const RosvBroadcast& sent, const RosvBroadcast& got) {
@@ -154,7 +158,8 @@ Frame frame_from_bits(std::string bits, std::size_t payload_bytes) {
 // VehicleState bits with raw (already offset) position steps, as the header's table says.
 std::string vehicle_state_bits(std::uint64_t sender, std::uint64_t x, std::uint64_t y,
                                std::uint64_t z, std::uint64_t seq, std::uint64_t t_ms,
-                               std::uint64_t failsafe_stage = 0) {
+                               std::uint64_t failsafe_stage = 0, std::uint64_t passing_side = 0,
+                               std::uint64_t obstacle_ordinal = 0) {
   std::string bits;
   append_bits(bits, 1, 4);
   append_bits(bits, sender, 8);
@@ -164,6 +169,8 @@ std::string vehicle_state_bits(std::uint64_t sender, std::uint64_t x, std::uint6
   append_bits(bits, seq, 16);
   append_bits(bits, t_ms, 27);
   append_bits(bits, failsafe_stage, 2);
+  append_bits(bits, passing_side, 2);
+  append_bits(bits, obstacle_ordinal, 1);
   return bits;
 }
 
@@ -466,10 +473,38 @@ TEST_F(AcousticCodecTest, OutOfRangeStepCountsAreRejectedOnDecode) {
   EXPECT_FALSE(result.message);
 }
 
+// The passing side and its obstacle's ordinal take 3 of the 4 bits that were padding (issue 28):
+// side 0 and ordinal 0 leave the frame as it was; side 3 is out of range, like stage 3.
+TEST_F(AcousticCodecTest, VehicleStateCarriesThePassingSideAndItsObstacleOrdinal) {
+  VehicleState m;
+  m.sender_id = 4;
+  m.seq = 9;
+  m.t_s = 2.0;
+  for (std::uint8_t side : {0, 1, 2}) {
+    for (std::uint8_t ordinal : {0, 1}) {
+      m.passing_side = side;
+      m.obstacle_ordinal = ordinal;
+      const Frame expected =
+          frame_from_bits(vehicle_state_bits(4, 50'000, 50'000, 50'000, 9, 2'000, 0, side, ordinal), 14);
+      ASSERT_EQ(encode(m, CodecConfig{}), expected) << "side " << int(side) << ", ordinal " << int(ordinal);
+      const VehicleState got = decode_vehicle_state(expected);
+      EXPECT_EQ(got.passing_side, side);
+      EXPECT_EQ(got.obstacle_ordinal, ordinal);
+    }
+  }
+  m.passing_side = 3;
+  EXPECT_THROW(encode(m, CodecConfig{}), std::invalid_argument);
+  m.passing_side = 1;
+  m.obstacle_ordinal = 2;
+  EXPECT_THROW(encode(m, CodecConfig{}), std::invalid_argument);
+  const Frame side_3 = frame_from_bits(vehicle_state_bits(4, 50'000, 50'000, 50'000, 9, 2'000, 0, 3, 0), 14);
+  EXPECT_EQ(decode(side_3, CodecConfig{}).status, DecodeStatus::kFieldOutOfRange);
+}
+
 TEST_F(AcousticCodecTest, NonZeroPaddingIsRejected) {
   std::string bits = vehicle_state_bits(1, 0, 0, 0, 0, 0);
-  ASSERT_EQ(bits.size(), 108U);
-  bits += "0001";
+  ASSERT_EQ(bits.size(), 111U);
+  bits += "1";
   const DecodeResult result = decode(frame_from_bits(bits, 14), config_);
   EXPECT_EQ(result.status, DecodeStatus::kReservedBitsSet);
   EXPECT_FALSE(result.message);

@@ -39,7 +39,7 @@ class TransportTest : public test::ShoalTest {
 };
 
 TEST_F(TransportTest, TheEnvelopeHoldsTheObjectAndEveryHull) {
-  const TransportGuidance g(scenario_);
+  const TransportGuidance g(scenario_, 0);
   const auto box = g.envelope(vehicles_);
   const double r = scenario_.vehicles.hull.size_m.norm() / 2.0;  // 0.539 m
   EXPECT_NEAR(box.hi.x(), 1.5 + r, 1e-12);
@@ -49,7 +49,7 @@ TEST_F(TransportTest, TheEnvelopeHoldsTheObjectAndEveryHull) {
 }
 
 TEST_F(TransportTest, Eq9IsTakenFromTheSensedPointToTheEnvelopesNearestPoint) {
-  const TransportGuidance g(scenario_);
+  const TransportGuidance g(scenario_, 0);
   const auto box = g.envelope(vehicles_);
   // A point 2 m ahead of the envelope's front face, on the centre line at the object's depth.
   const Vector3d p_obs(box.hi.x() + 2.0, 0.0, 0.0);
@@ -67,12 +67,12 @@ TEST_F(TransportTest, AHeadOnObstacleIsASaddleWithoutTheRotationalPartAndASideSt
   const std::vector<Vector3d> seen{p_obs};
   Scenario no_rotation = scenario_;
   no_rotation.control.transport.circulation = 0.0;
-  TransportGuidance plain(no_rotation);
+  TransportGuidance plain(no_rotation, 0);
   const TransportCommand saddle = plain.step(inputs(Vector3d(0.0, 0.0, 11.0), seen));
   EXPECT_LT(saddle.f_obstacle_W.x(), 0.0);
   EXPECT_NEAR(saddle.f_obstacle_W.y(), 0.0, 1e-12);  // nothing to choose a side by
 
-  TransportGuidance rotated(scenario_);
+  TransportGuidance rotated(scenario_, 0);
   const TransportCommand step = rotated.step(inputs(Vector3d(0.0, 0.0, 11.0), seen));
   EXPECT_NEAR(step.f_obstacle_W.x(), saddle.f_obstacle_W.x(), 1e-12);
   EXPECT_NEAR(step.f_obstacle_W.y(), -saddle.f_obstacle_W.x(), 1e-12);  // all the braking, to starboard
@@ -83,12 +83,12 @@ TEST_F(TransportTest, AHeadOnObstacleIsASaddleWithoutTheRotationalPartAndASideSt
 TEST_F(TransportTest, TheSideIsLatchedAtFirstSightAndKept) {
   const Vector3d object(0.0, 0.0, 11.0);
   // Within the head-on band (0.8 m) to starboard: still the convention's side.
-  TransportGuidance near(scenario_);
+  TransportGuidance near(scenario_, 0);
   const std::vector<Vector3d> inside{Vector3d(10.0, 0.7, 11.0)};
   near.step(inputs(object, inside));
   EXPECT_EQ(near.latched().at(0).side, PassingSide::kStarboard);
   // Beyond it: passed on the side away from it, and kept when later points cross the centre line.
-  TransportGuidance far(scenario_);
+  TransportGuidance far(scenario_, 0);
   const std::vector<Vector3d> outside{Vector3d(10.0, 0.9, 11.0)};
   far.step(inputs(object, outside));
   EXPECT_EQ(far.latched().at(0).side, PassingSide::kPort);
@@ -104,10 +104,88 @@ TEST_F(TransportTest, TheSideIsLatchedAtFirstSightAndKept) {
   EXPECT_EQ(far.latched()[1].side, PassingSide::kStarboard);
 }
 
+// side_agreement: a vehicle whose first sight fell on the other side of a threshold (here beyond
+// the head-on band to starboard, so port) follows the lowest-numbered vehicle it hears, and
+// announces what it follows, so the side of vehicle 0 is relayed down the numbers.
+TEST_F(TransportTest, AVehicleThatLatchedTheOtherSideFollowsTheLowestNumberedVehicleItHears) {
+  const Vector3d object(0.0, 0.0, 11.0);
+  const std::vector<Vector3d> noisy{Vector3d(10.0, 0.9, 11.0)};  // just outside the band: port
+  TransportGuidance v2(scenario_, 2);
+  EXPECT_FALSE(v2.announcement());
+  v2.step(inputs(object, noisy));
+  ASSERT_EQ(v2.latched().size(), 1u);
+  EXPECT_EQ(v2.latched()[0].own_side, PassingSide::kPort);
+  EXPECT_EQ(v2.announcement()->side, PassingSide::kPort);
+  // A higher-numbered peer does not move it; vehicle 1's starboard does, at the next step.
+  v2.hear_side(3, SideAnnouncement{0, PassingSide::kStarboard});
+  v2.step(inputs(object, noisy));
+  EXPECT_EQ(v2.latched()[0].side, PassingSide::kPort);
+  v2.hear_side(1, SideAnnouncement{0, PassingSide::kStarboard});
+  const TransportCommand agreed = v2.step(inputs(object, noisy));
+  EXPECT_EQ(v2.latched()[0].side, PassingSide::kStarboard);
+  EXPECT_EQ(v2.latched()[0].agreed_with, 1);
+  EXPECT_EQ(v2.latched()[0].own_side, PassingSide::kPort);
+  EXPECT_EQ(v2.announcement()->side, PassingSide::kStarboard);  // relayed
+  EXPECT_EQ(v2.announcement()->ordinal, 0);
+  // The side step goes the agreed way (starboard is +y in NED).
+  EXPECT_GT(agreed.f_obstacle_W.y(), 0.0);
+  // Vehicle 0 outranks vehicle 1, whatever the order heard; vehicle 1 does not outrank vehicle 0.
+  v2.hear_side(0, SideAnnouncement{0, PassingSide::kPort});
+  v2.hear_side(1, SideAnnouncement{0, PassingSide::kStarboard});
+  v2.step(inputs(object, noisy));
+  EXPECT_EQ(v2.latched()[0].side, PassingSide::kPort);
+  EXPECT_EQ(v2.latched()[0].agreed_with, 0);
+  // An announcement heard before the vehicle sees the obstacle applies at its first sight.
+  TransportGuidance v3(scenario_, 3);
+  v3.hear_side(0, SideAnnouncement{0, PassingSide::kStarboard});
+  v3.step(inputs(object, noisy));
+  EXPECT_EQ(v3.latched()[0].side, PassingSide::kStarboard);
+  // Vehicle 0 hears nobody below it: its own latch stands.
+  TransportGuidance v0(scenario_, 0);
+  v0.hear_side(1, SideAnnouncement{0, PassingSide::kStarboard});
+  v0.step(inputs(object, noisy));
+  EXPECT_EQ(v0.latched()[0].side, PassingSide::kPort);
+  EXPECT_FALSE(v0.latched()[0].agreed_with);
+  // Without side_agreement each keeps its own latch.
+  Scenario alone = scenario_;
+  alone.control.transport.side_agreement = false;
+  TransportGuidance v1(alone, 1);
+  v1.hear_side(0, SideAnnouncement{0, PassingSide::kStarboard});
+  v1.step(inputs(object, noisy));
+  EXPECT_EQ(v1.latched()[0].side, PassingSide::kPort);
+  EXPECT_THROW(v1.hear_side(1, SideAnnouncement{0, PassingSide::kPort}), std::invalid_argument);
+  EXPECT_THROW(v1.hear_side(4, SideAnnouncement{0, PassingSide::kPort}), std::invalid_argument);
+  EXPECT_THROW(v1.hear_side(0, SideAnnouncement{2, PassingSide::kPort}), std::invalid_argument);
+  EXPECT_THROW(TransportGuidance(scenario_, 4), std::invalid_argument);
+}
+
+// The ordinal travels mod 2: an announcement for ordinal 0 heard before this vehicle latched its
+// second obstacle is for the first, not for the third.
+TEST_F(TransportTest, AnAnnouncementTwoObstaclesOldIsNotTakenForTheNewest) {
+  const Vector3d object(0.0, 0.0, 11.0);
+  TransportGuidance v1(scenario_, 1);
+  v1.hear_side(0, SideAnnouncement{0, PassingSide::kPort});
+  const std::vector<Vector3d> first{Vector3d(10.0, 0.0, 11.0)};
+  v1.step(inputs(object, first));
+  EXPECT_EQ(v1.latched()[0].side, PassingSide::kPort);  // as vehicle 0 says
+  const std::vector<Vector3d> second{Vector3d(30.0, 0.0, 11.0)};
+  v1.step(inputs(object, second));
+  ASSERT_EQ(v1.latched().size(), 2u);
+  EXPECT_EQ(v1.latched()[1].side, PassingSide::kStarboard);  // rule 14, nothing heard for it
+  const std::vector<Vector3d> third{Vector3d(50.0, 0.0, 11.0)};
+  v1.step(inputs(object, third));
+  ASSERT_EQ(v1.latched().size(), 3u);
+  EXPECT_EQ(v1.latched()[2].side, PassingSide::kStarboard);  // the stale port is not its
+  EXPECT_EQ(v1.latched()[0].side, PassingSide::kPort);       // the first keeps its agreed side
+  v1.hear_side(0, SideAnnouncement{0, PassingSide::kPort});  // now for the third
+  v1.step(inputs(object, third));
+  EXPECT_EQ(v1.latched()[2].side, PassingSide::kPort);
+}
+
 TEST_F(TransportTest, AHeadOnObstacleIsPassedDownstreamInAStrongCrossCurrent) {
   // Learn a current from port (the swarm held 1 m to starboard, the integral pushing to port):
   // once its force across the track reaches head_on_current_n, the head-on side is downstream.
-  TransportGuidance g(scenario_);
+  TransportGuidance g(scenario_, 0);
   const TransportConfig& c = scenario_.control.transport;
   TransportInputs in = inputs(Vector3d(0.0, 1.0, 11.0));
   double t_fix = 0.0;
@@ -125,7 +203,7 @@ TEST_F(TransportTest, AHeadOnObstacleIsPassedDownstreamInAStrongCrossCurrent) {
   // Below the threshold the convention stands, whatever the current.
   Scenario strict = scenario_;
   strict.control.transport.head_on_side = PassingSide::kPort;
-  TransportGuidance calm(strict);
+  TransportGuidance calm(strict, 0);
   calm.step(inputs(Vector3d(0.0, 0.0, 11.0), seen));
   EXPECT_EQ(calm.latched().at(0).side, PassingSide::kPort);
 }
@@ -139,7 +217,7 @@ TEST_F(TransportTest, EveryVehiclePushesTheSameWayFromItsOwnSonar) {
   for (const Vector3d& p_obj_V : vehicles_) {
     const Vector3d p_W_V = object + p_obj_V;
     const Vector3d nearest = centre + (p_W_V - centre).normalized();
-    TransportGuidance g(scenario_);
+    TransportGuidance g(scenario_, 0);
     const std::vector<Vector3d> seen{nearest};
     const TransportCommand c = g.step(inputs(object, seen));
     EXPECT_LT(c.f_obstacle_W.x(), 0.0);
@@ -149,7 +227,7 @@ TEST_F(TransportTest, EveryVehiclePushesTheSameWayFromItsOwnSonar) {
 }
 
 TEST_F(TransportTest, TrackKeepingPullsTheObjectBackAndKeepsItsPlaceToGd) {
-  TransportGuidance g(scenario_);
+  TransportGuidance g(scenario_, 0);
   const TransportConfig& c = scenario_.control.transport;
   g.step(inputs(Vector3d(0.0, 0.0, 11.0)));  // the start: no error
   // 1 m to starboard and 2 m behind G_d.
@@ -167,7 +245,7 @@ TEST_F(TransportTest, TrackKeepingPullsTheObjectBackAndKeepsItsPlaceToGd) {
 }
 
 TEST_F(TransportTest, TheIntegralSumsTheObjectsErrorAtNewFixesInFreeWaterAndNotInAHold) {
-  TransportGuidance g(scenario_);
+  TransportGuidance g(scenario_, 0);
   TransportInputs in = inputs(Vector3d(0.0, 0.5, 11.0));
   in.object_fix = ObjectFix{Vector3d(0.0, 0.5, 11.0), 95.0};
   g.step(in);  // the first fix only starts the count
@@ -204,7 +282,7 @@ TEST_F(TransportTest, TheIntegralSumsTheObjectsErrorAtNewFixesInFreeWaterAndNotI
 TEST_F(TransportTest, TheIntegralTurnsWithTheTrack) {
   Scenario turned = scenario_;
   turned.track.waypoints_m = {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(40.0, 0.0), Eigen::Vector2d(40.0, 40.0)};
-  TransportGuidance g(turned);
+  TransportGuidance g(turned, 0);
   // On the first leg, 0.5 m behind G_d for one 5 s fix interval: 2.5 m·s along +x (north).
   TransportInputs in = inputs(Vector3d(10.0, 0.0, 11.0));
   in.t_s = 95.0;
@@ -227,7 +305,7 @@ TEST_F(TransportTest, TheIntegralTurnsWithTheTrack) {
 TEST_F(TransportTest, TheFormationTurnsWithTheTrackAtItsRateLimitAndCarriesEveryVehicleRigidly) {
   Scenario turned = scenario_;
   turned.track.waypoints_m = {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(40.0, 0.0), Eigen::Vector2d(40.0, 40.0)};
-  TransportGuidance g(turned);
+  TransportGuidance g(turned, 0);
   const double max_rate = turned.control.transport.max_yaw_rate_radps;
   TransportInputs in = inputs(Vector3d(45.0, 5.0, 11.0));  // on the second, eastbound leg
   in.p_W_Gd = Vector3d(40.0, 5.0, 10.0);

@@ -16,7 +16,7 @@
 // step count falls outside the stated range makes encode throw std::invalid_argument
 // naming the field; nothing is clamped.
 //
-// VehicleState — 16 bytes (108 field bits + 4 padding bits + 16 CRC bits):
+// VehicleState — 16 bytes (111 field bits + 1 padding bit + 16 CRC bits):
 //   field            bits  resolution  range
 //   tag                 4  -           1 (AcousticMessageType::kVehicleState)
 //   sender_id           8  1           0 .. 255
@@ -24,7 +24,9 @@
 //   seq                16  1           0 .. 65535, wraps (std::uint16_t)
 //   t_s                27  1 ms        0 .. 134217.727 s (37.28 h)
 //   failsafe_stage      2  1           0 none, 1 hold, 2 abort (3: field out of range)
-//   padding             4  -           must be 0
+//   passing_side        2  1           0 none, 1 starboard, 2 port (3: field out of range)
+//   obstacle_ordinal    1  1           0 .. 1: which obstacle passing_side is for, mod 2
+//   padding             1  -           must be 0
 //   crc                16  -           CRC-16/CCITT-FALSE of bytes 0..13
 //
 // RosvBroadcast — 32 bytes (240 field bits + 16 CRC bits):
@@ -71,6 +73,11 @@ struct VehicleState {
   double t_s = 0.0;                                    // mission time of p_obj_V [s]
   // the sender's own failsafe stage (vehicle_agent failsafe.hpp): 0 none, 1 hold, 2 abort
   std::uint8_t failsafe_stage = 0;
+  // the side the sender passes its newest obstacle on (vehicle_agent transport.hpp): 0 none
+  // (no obstacle latched, or no transport controller), 1 starboard, 2 port; and that obstacle's
+  // place in the order the sender latched its obstacles, mod 2 (0 for the first)
+  std::uint8_t passing_side = 0;
+  std::uint8_t obstacle_ordinal = 0;
 };
 
 // The ROSV's broadcast: desired swarm centre G_d with its velocity (eq. 14), and the USBL

@@ -620,6 +620,10 @@ struct TransportConfig {
   // the 0.2 m the shoulder and wrist keep in the start posture, so the task sleeps there, and
   // above the 0.05 m the elbow was measured to dip below it (docs/scenario.md)
   double arm_object_clearance_m = 0.15;
+  // a vehicle passes each obstacle on the side the lowest-numbered vehicle it hears announces
+  // (VehicleState's passing_side, relayed: every vehicle announces the side it follows), its own
+  // latch until it hears one (a lost frame keeps the last heard); false: each its own latch
+  bool side_agreement = true;
   bool operator==(const TransportConfig&) const = default;
 };
 

@@ -12,7 +12,11 @@
 //   a passing side per obstacle, latched at first sight and kept: head_on_side when the sensed
 //     point lies within head_on_band_m of the object's centre line (downstream instead when the
 //     shared integral holds a cross-current's drag of head_on_current_n or more), else the side
-//     away from it;
+//     away from it; with side_agreement, the side the lowest-numbered vehicle heard announces
+//     for that obstacle instead (VehicleState carries the side each vehicle follows for its newest
+//     obstacle, so the side of vehicle 0 is relayed down the numbers: where one vehicle's noisy
+//     first sight falls on the other side of a threshold, it follows the others once it hears
+//     them; until then, and when frames are lost, it keeps the side it has);
 //     and a rotational part: the share `circulation` of eq. 9's braking (its component against
 //     the track direction t) is added as a push towards that side, so a head-on obstacle is no
 //     saddle where the radial pushes cancel.
@@ -33,6 +37,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <vector>
@@ -91,15 +97,33 @@ struct TransportCommand {
 // One obstacle as the controller remembers it: where it was last sensed and its passing side.
 struct LatchedObstacle {
   Eigen::Vector2d p_W = Eigen::Vector2d::Zero();  // [m] the latest sensed point
+  int ordinal = 0;                                 // its place in the order this vehicle latched them
+  PassingSide own_side = PassingSide::kStarboard;  // the side this vehicle latched at first sight
+  PassingSide side = PassingSide::kStarboard;      // the side it follows (own, or agreed)
+  std::optional<int> agreed_with;                  // the peer whose announced side it follows
+  std::uint64_t latched_step = 0;                  // the step that latched it
+};
+
+// The side a vehicle announces for its newest obstacle (VehicleState.passing_side and
+// obstacle_ordinal; the ordinal travels mod 2).
+struct SideAnnouncement {
+  int ordinal = 0;
   PassingSide side = PassingSide::kStarboard;
 };
 
 class TransportGuidance {
  public:
-  // @pre scenario validated.
-  explicit TransportGuidance(const Scenario& scenario);
+  // @pre scenario validated; vehicle_index in [0, vehicles.count).
+  TransportGuidance(const Scenario& scenario, int vehicle_index);
 
   TransportCommand step(const TransportInputs& in);
+
+  // A peer's announcement (side_agreement): kept when the peer's index is below this vehicle's
+  // and not above that of the peer already heard for the same ordinal (mod 2).
+  // @pre peer_index in [0, vehicles.count), not this vehicle's; ordinal in {0, 1}
+  void hear_side(int peer_index, const SideAnnouncement& announcement);
+  // The side this vehicle follows for its newest latched obstacle (none before the first).
+  std::optional<SideAnnouncement> announcement() const;
 
   // [m] the envelope's box in the object frame, for the vehicles at p_obj_vehicles.
   struct Envelope {
@@ -120,6 +144,9 @@ class TransportGuidance {
   const LatchedObstacle& latch(const Eigen::Vector2d& p_W_obs, const Eigen::Vector2d& p_W_obj,
                                const Eigen::Vector2d& n_W);
   void integrate_fix(const TransportInputs& in, bool avoiding);
+  // The side each of the two newest obstacles follows: the lowest peer's heard for its ordinal
+  // (heard after this vehicle latched the obstacle before it), else its own.
+  void resolve_sides();
 
   TransportConfig config_;
   TrackFrame track_;
@@ -137,6 +164,16 @@ class TransportGuidance {
   Eigen::Vector2d integral_m_s_ = Eigen::Vector2d::Zero();
   std::optional<double> last_fix_t_s_;
   std::vector<LatchedObstacle> latched_;
+
+  struct Heard {
+    int peer = 0;
+    PassingSide side = PassingSide::kStarboard;
+    std::uint64_t step = 0;  // the step count when it was heard
+  };
+  int vehicle_index_;
+  int vehicle_count_;
+  std::uint64_t steps_ = 0;
+  std::array<std::optional<Heard>, 2> heard_;  // by ordinal mod 2
 };
 
 }  // namespace shoal::vehicle

@@ -139,6 +139,7 @@ class VehicleAgent final : public lockstep::StepCore<VehicleInputs, VehicleOutpu
   Failsafe failsafe_;
   std::optional<TransportGuidance> transport_;  // control.transport.enabled (guidance only)
   std::optional<ArmClearance> arm_clearance_;   // control.transport.arm_object_clearance_m > 0
+  std::vector<PassingSide> logged_sides_;       // the latched obstacles' sides as last logged
 
   std::optional<lockstep::TickIndex> last_k_;
   // held sensor samples and their times
