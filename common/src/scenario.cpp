@@ -399,6 +399,8 @@ void fields(V& v, ObstacleSensorConfig& c) {
   v.field("bias_m", c.bias_m);
   v.field("range_m", c.range_m, Range::positive());
   v.field("fov_deg", c.fov_deg, Range::left_open(0.0, 360.0));
+  v.field("vertical_fov_deg", c.vertical_fov_deg, Range::left_open(0.0, 180.0));
+  v.field("occlusion", c.occlusion);
   v.choice("mode", c.mode, kObstacleSensing);
 }
 

@@ -64,8 +64,10 @@ def scenes():
     out.append(("turn", "a 90-degree turn to starboard at 25 m, the obstacle on the new leg 20 m after it",
                 [("track.waypoints_m", "[[0, 0], [25, 0], [25, 60]]"),
                  ("obstacles", "[{center_m: [25, 20, 11], diameter_m: 2}]")]))
-    out.append(("sonar_130", "a forward-looking sonar: 130-degree beam, 30 m range, in place of the ideal ring",
-                [("sensors.obstacle.fov_deg", 130), ("sensors.obstacle.range_m", 30)]))
+    out.append(("sonar_130", "a forward-looking sonar in place of the ideal ring: 130 x 20-degree beams, 30 m "
+                "range, the object and the other hulls in its way",
+                [("sensors.obstacle.fov_deg", 130), ("sensors.obstacle.range_m", 30),
+                 ("sensors.obstacle.vertical_fov_deg", 20), ("sensors.obstacle.occlusion", True)]))
     return out
 
 
@@ -96,7 +98,8 @@ def write_scenes():
                   "# Written by deploy/studies/benchmark.py --write-scenes from deploy/scenarios/paper.yaml: edit",
                   "# the script, not this file. It differs from paper.yaml only in the `differs:` lines below",
                   "# (integration.mission_scenarios checks them).",
-                  *[f"# differs: {key}={value}" for key, value in sets]]
+                  *[f"# differs: {key}={str(value).lower() if isinstance(value, bool) else value}"
+                    for key, value in sets]]
         body = yaml.safe_dump(scene, sort_keys=False, default_flow_style=None, width=100)
         with open(os.path.join(SCENE_DIR, f"{name}.yaml"), "w") as f:
             f.write("\n".join(header) + "\n" + body)

@@ -174,6 +174,14 @@ const TickSnapshot& PhysicsCore::begin_tick(TickIndex k, const lockstep::LiveSet
   const Eigen::Isometry3d X_W_R = world_->X_W_R();
   snapshot_.bodies.push_back(body_truth(BodyKind::kRosv, 0, X_W_R, world_->v_W_R(),
                                         Eigen::Vector3d::Zero()));
+  // What blocks the sonars (sensors.obstacle.occlusion): the object's box and every hull's.
+  std::vector<OccludingBox> occluders;
+  if (scenario_.sensors.obstacle.occlusion) {
+    if (world_->has_object()) occluders.push_back({world_->X_W_obj(), scenario_.object.size_m / 2.0});
+    for (int i = 0; i < world_->vehicle_count(); ++i) {
+      occluders.push_back({world_->X_W_V(i), scenario_.vehicles.hull.size_m / 2.0});
+    }
+  }
   for (int i = 0; i < world_->vehicle_count(); ++i) {
     const Eigen::Isometry3d X_W_V = world_->X_W_V(i);
     const Eigen::Vector3d v_W = world_->v_W_V(i);
@@ -186,8 +194,15 @@ const TickSnapshot& PhysicsCore::begin_tick(TickIndex k, const lockstep::LiveSet
     truth.w_V = truth.R_W_V.transpose() * w_W;
     truth.depth_m = truth.p_W_V.z();
     truth.q = world_->q(i);
+    std::vector<OccludingBox> others;  // every box but the own hull
+    if (!occluders.empty()) {
+      const std::size_t own = occluders.size() - static_cast<std::size_t>(world_->vehicle_count()) + static_cast<std::size_t>(i);
+      for (std::size_t b = 0; b < occluders.size(); ++b) {
+        if (b != own) others.push_back(occluders[b]);
+      }
+    }
     snapshot_.vehicles[static_cast<std::size_t>(i)] =
-        vehicle_sensors_[static_cast<std::size_t>(i)].sample(k, truth, scenario_.obstacles);
+        vehicle_sensors_[static_cast<std::size_t>(i)].sample(k, truth, scenario_.obstacles, others);
   }
   snapshot_.sensor_events = std::move(sensor_refusals_);
   sensor_refusals_.clear();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <string>
 
 namespace shoal::physics {
@@ -24,32 +25,113 @@ double wrap_angle_rad(double angle_rad) {
   return wrapped - std::numbers::pi;
 }
 
+bool segment_hits_box(const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W, const OccludingBox& box) {
+  // The slab test in the box's frame, on the open segment a + t (b − a), t in (0, 1).
+  const Eigen::Vector3d a = box.X_W_B.inverse() * a_W;
+  const Eigen::Vector3d d = box.X_W_B.linear().transpose() * (b_W - a_W);
+  constexpr double kEnds = 1e-9;  // the end points do not count
+  double t_in = kEnds;
+  double t_out = 1.0 - kEnds;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double h = box.half_size_m[axis];
+    if (d[axis] == 0.0) {
+      if (std::abs(a[axis]) > h) return false;
+      continue;
+    }
+    double t0 = (-h - a[axis]) / d[axis];
+    double t1 = (h - a[axis]) / d[axis];
+    if (t0 > t1) std::swap(t0, t1);
+    t_in = std::max(t_in, t0);
+    t_out = std::min(t_out, t1);
+    if (t_in > t_out) return false;
+  }
+  return true;
+}
+
+namespace {
+
+// Whether a point p_V (in V) lies within the sensor's beams and is seen from V past the boxes.
+bool within_beams(const ObstacleSensorConfig& config, const Eigen::Vector3d& p_V) {
+  if (config.fov_deg < 360.0 && std::abs(std::atan2(p_V.y(), p_V.x())) > 0.5 * config.fov_deg * kDegToRad) {
+    return false;
+  }
+  if (config.vertical_fov_deg < 180.0 &&
+      std::abs(std::atan2(-p_V.z(), p_V.head<2>().norm())) > 0.5 * config.vertical_fov_deg * kDegToRad) {
+    return false;
+  }
+  return true;
+}
+
+bool unoccluded(const ObstacleSensorConfig& config, const Eigen::Matrix3d& R_W_V, const Eigen::Vector3d& p_W_V,
+                const Eigen::Vector3d& p_V, std::span<const OccludingBox> occluders) {
+  if (!config.occlusion) return true;
+  const Eigen::Vector3d p_W = p_W_V + R_W_V * p_V;
+  return std::none_of(occluders.begin(), occluders.end(),
+                      [&](const OccludingBox& box) { return segment_hits_box(p_W_V, p_W, box); });
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector3d> visible_obstacle_points(const ObstacleSensorConfig& config,
                                                      const Eigen::Matrix3d& R_W_V,
                                                      const Eigen::Vector3d& p_W_V,
-                                                     std::span<const Obstacle> obstacles) {
+                                                     std::span<const Obstacle> obstacles,
+                                                     std::span<const OccludingBox> occluders) {
   struct Seen {
     double distance_m;
     Eigen::Vector3d p_V;
   };
+  const bool ideal = config.fov_deg >= 360.0 && config.vertical_fov_deg >= 180.0 && !config.occlusion;
+  const auto seen_at = [&](const Eigen::Vector3d& p_V) {
+    return within_beams(config, p_V) && unoccluded(config, R_W_V, p_W_V, p_V, occluders);
+  };
   std::vector<Seen> seen;
-  const double half_fov_rad = 0.5 * config.fov_deg * kDegToRad;
   for (const Obstacle& obstacle : obstacles) {
     const Eigen::Vector3d p_V_center = R_W_V.transpose() * (obstacle.center_m - p_W_V);
     const double center_distance_m = p_V_center.norm();
-    Eigen::Vector3d p_V = p_V_center;
-    double distance_m = center_distance_m;
-    if (config.mode == ObstacleSensing::kNearestSurface && center_distance_m > 0.0) {
-      // The surface point on the line from the centre to the vehicle (inside: the same line).
-      const double radius_m = 0.5 * obstacle.diameter_m;
-      p_V = p_V_center * (1.0 - radius_m / center_distance_m);
-      distance_m = center_distance_m - radius_m;
+    const double radius_m = 0.5 * obstacle.diameter_m;
+    if (config.mode == ObstacleSensing::kCenter || center_distance_m <= radius_m) {
+      // The centre; or V inside the sphere: the surface point on the line from the centre
+      // through V.
+      Eigen::Vector3d p_V = p_V_center;
+      double distance_m = center_distance_m;
+      if (config.mode == ObstacleSensing::kNearestSurface && center_distance_m > 0.0) {
+        p_V = p_V_center * (1.0 - radius_m / center_distance_m);
+        distance_m = center_distance_m - radius_m;
+      }
+      if (distance_m > config.range_m) continue;
+      if (!ideal && !seen_at(p_V)) continue;
+      seen.push_back({distance_m, p_V});
+      continue;
     }
-    if (distance_m > config.range_m) continue;
-    // Horizontal bearing in V; a point straight above or below has bearing 0 and is seen.
-    const double bearing_rad = std::atan2(p_V.y(), p_V.x());
-    if (config.fov_deg < 360.0 && std::abs(bearing_rad) > half_fov_rad) continue;
-    seen.push_back({distance_m, p_V});
+    // nearest_surface, V outside the sphere.
+    const Eigen::Vector3d u = -p_V_center / center_distance_m;  // centre → V
+    const Eigen::Vector3d nearest_V = p_V_center + radius_m * u;
+    const double nearest_m = center_distance_m - radius_m;
+    if (nearest_m > config.range_m) continue;
+    if (ideal || seen_at(nearest_V)) {
+      seen.push_back({nearest_m, nearest_V});
+      continue;
+    }
+    // The cap facing V: directions w = cos θ u + sin θ (cos φ e1 + sin φ e2), θ up to the
+    // horizon acos(r / D) (just short of it: a grazing line touches the sphere).
+    const Eigen::Vector3d e1 = u.unitOrthogonal();
+    const Eigen::Vector3d e2 = u.cross(e1);
+    const double horizon_rad = std::acos(radius_m / center_distance_m);
+    std::optional<Seen> best;
+    for (int ring = 1; ring <= kCapRings; ++ring) {
+      const double theta = horizon_rad * ring / (kCapRings + 0.5);
+      for (int a = 0; a < kCapAzimuths; ++a) {
+        const double phi = 2.0 * std::numbers::pi * a / kCapAzimuths;
+        const Eigen::Vector3d w =
+            std::cos(theta) * u + std::sin(theta) * (std::cos(phi) * e1 + std::sin(phi) * e2);
+        const Eigen::Vector3d p_V = p_V_center + radius_m * w;
+        const double distance_m = p_V.norm();
+        if (distance_m > config.range_m || (best && distance_m >= best->distance_m)) continue;
+        if (seen_at(p_V)) best = Seen{distance_m, p_V};
+      }
+    }
+    if (best) seen.push_back(*best);
   }
   std::stable_sort(seen.begin(), seen.end(),
                    [](const Seen& a, const Seen& b) { return a.distance_m < b.distance_m; });
@@ -114,7 +196,8 @@ VehicleSensorModel::VehicleSensorModel(const Scenario& scenario, int vehicle)
                             "obstacle", vehicle_node(vehicle))) {}
 
 const VehicleSensorFrame& VehicleSensorModel::sample(std::uint64_t k, const VehicleTruth& truth,
-                                                      std::span<const Obstacle> obstacles) {
+                                                      std::span<const Obstacle> obstacles,
+                                                      std::span<const OccludingBox> occluders) {
   const ImuConfig& imu = config_.imu;
   out_.imu_fresh = imu_.fresh_at(k);
   if (out_.imu_fresh) {
@@ -144,7 +227,7 @@ const VehicleSensorFrame& VehicleSensorModel::sample(std::uint64_t k, const Vehi
   out_.obstacle_fresh = obstacle_.fresh_at(k);
   if (out_.obstacle_fresh) {
     // Visibility and order come from the true points; the noise goes on what is reported.
-    out_.p_V_obs = visible_obstacle_points(sonar, truth.R_W_V, truth.p_W_V, obstacles);
+    out_.p_V_obs = visible_obstacle_points(sonar, truth.R_W_V, truth.p_W_V, obstacles, occluders);
     for (Eigen::Vector3d& p_V : out_.p_V_obs)
       p_V = obstacle_.noisy(p_V, sonar.sigma_m, sonar.bias_m);
   }

@@ -1,9 +1,11 @@
-# Benchmark scene (issue 28): a forward-looking sonar: 130-degree beam, 30 m range, in place of the ideal ring.
+# Benchmark scene (issue 28): a forward-looking sonar in place of the ideal ring: 130 x 20-degree beams, 30 m range, the object and the other hulls in its way.
 # Written by deploy/studies/benchmark.py --write-scenes from deploy/scenarios/paper.yaml: edit
 # the script, not this file. It differs from paper.yaml only in the `differs:` lines below
 # (integration.mission_scenarios checks them).
 # differs: sensors.obstacle.fov_deg=130
 # differs: sensors.obstacle.range_m=30
+# differs: sensors.obstacle.vertical_fov_deg=20
+# differs: sensors.obstacle.occlusion=true
 name: sonar_130
 seed: 1
 run: {tick_s: 0.02, duration_s: 480}
@@ -34,4 +36,4 @@ control:
 comms: {profile: whoi_psk_490}
 metrics: {epsilon_m: 0.6}
 sensors:
-  obstacle: {fov_deg: 130, range_m: 30}
+  obstacle: {fov_deg: 130, range_m: 30, vertical_fov_deg: 20, occlusion: true}

@@ -353,6 +353,107 @@ TEST_F(SensorsTest, NarrowerFieldOfViewExcludesAstern) {
       {scene.surface(2)});
 }
 
+// ---- beams and occlusion (issue 28, item 4) -------------------------------------------------
+
+TEST_F(SensorsTest, ASegmentHitsABoxWhereItCrossesItAndNotAtItsEnds) {
+  OccludingBox box;
+  box.X_W_B.translation() = Eigen::Vector3d(5.0, 0.0, 0.0);
+  box.X_W_B.linear() = rotation_rpy(0.0, 0.0, 45.0 * kDeg);
+  box.half_size_m = Eigen::Vector3d(0.5, 0.5, 0.5);
+  EXPECT_TRUE(segment_hits_box(Eigen::Vector3d::Zero(), Eigen::Vector3d(10.0, 0.0, 0.0), box));
+  // The corner of the turned box reaches 0.707 m across: 0.6 m off the line it is hit, 0.75 m not.
+  EXPECT_TRUE(segment_hits_box(Eigen::Vector3d(0.0, 0.6, 0.0), Eigen::Vector3d(10.0, 0.6, 0.0), box));
+  EXPECT_FALSE(segment_hits_box(Eigen::Vector3d(0.0, 0.75, 0.0), Eigen::Vector3d(10.0, 0.75, 0.0), box));
+  // Short of the box, or a segment that ends on its face: not hidden.
+  EXPECT_FALSE(segment_hits_box(Eigen::Vector3d::Zero(), Eigen::Vector3d(4.0, 0.0, 0.0), box));
+  EXPECT_FALSE(segment_hits_box(Eigen::Vector3d::Zero(), Eigen::Vector3d(5.0 - std::sqrt(0.5), 0.0, 0.0), box));
+  // Parallel to a face, outside it.
+  EXPECT_FALSE(segment_hits_box(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(10.0, 0.0, 1.0), box));
+}
+
+// A sphere of radius 1 m, 10 m ahead; a 0.5 m box halfway hides its nearest point, so the sonar
+// reports the nearest point of the cap it still sees, past the box's shadow; a box wider than the
+// sphere's disc hides it all, and a hidden centre is not reported.
+TEST_F(SensorsTest, OcclusionHidesTheNearestPointAndTheSonarReportsTheNearestSeenPoint) {
+  ObstacleSensorConfig config = sensor_scenario().sensors.obstacle;
+  config.occlusion = true;
+  const std::vector<Obstacle> sphere{Obstacle{Eigen::Vector3d(11.0, 0.0, 0.0), 2.0}};
+  OccludingBox box;
+  box.X_W_B.translation() = Eigen::Vector3d(5.0, 0.0, 0.0);
+  box.half_size_m = Eigen::Vector3d(0.25, 0.25, 0.25);  // 3.0–4.3° seen from V; the sphere 5.2°
+  const std::vector<OccludingBox> boxes{box};
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  // Without occluders, or with occlusion off: the nearest point.
+  expect_points(visible_obstacle_points(config, I, Eigen::Vector3d::Zero(), sphere), {Eigen::Vector3d(10.0, 0, 0)});
+  ObstacleSensorConfig ideal = config;
+  ideal.occlusion = false;
+  expect_points(visible_obstacle_points(ideal, I, Eigen::Vector3d::Zero(), sphere, boxes), {Eigen::Vector3d(10.0, 0, 0)});
+  // Behind the box: a point off the axis, on the sphere, seen past the box, and farther.
+  const auto seen = visible_obstacle_points(config, I, Eigen::Vector3d::Zero(), sphere, boxes);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_NEAR((seen[0] - sphere[0].center_m).norm(), 1.0, 1e-12);
+  EXPECT_GT(seen[0].norm(), 10.0);
+  EXPECT_GT(seen[0].tail<2>().norm(), 0.5);  // outside the box's shadow (0.25 × 10/4.75 = 0.53)
+  EXPECT_FALSE(segment_hits_box(Eigen::Vector3d::Zero(), seen[0], box));
+  // A box across the whole disc.
+  OccludingBox wall = box;
+  wall.half_size_m = Eigen::Vector3d(0.5, 1.5, 1.5);
+  const std::vector<OccludingBox> walls{wall};
+  EXPECT_TRUE(visible_obstacle_points(config, I, Eigen::Vector3d::Zero(), sphere, walls).empty());
+  // center: the centre behind the small box is hidden; off the line it is seen.
+  config.mode = ObstacleSensing::kCenter;
+  EXPECT_TRUE(visible_obstacle_points(config, I, Eigen::Vector3d::Zero(), sphere, boxes).empty());
+  expect_points(visible_obstacle_points(config, I, Eigen::Vector3d(0.0, 2.0, 0.0), sphere, boxes),
+                {Eigen::Vector3d(11.0, -2.0, 0.0)});
+}
+
+// A sphere 5 m below the sonar's plane at 10 m: its nearest point lies at −26.6° elevation and
+// its disc spans about ±5.1° around it. A 20° beam misses it; a 50° beam (±25°) sees its upper
+// rim, the nearest point of the cap within the beam.
+TEST_F(SensorsTest, AVerticalBeamSeesOnlyWhatLiesWithinItsElevation) {
+  ObstacleSensorConfig config = sensor_scenario().sensors.obstacle;
+  const std::vector<Obstacle> below{Obstacle{Eigen::Vector3d(10.0, 0.0, 5.0), 2.0}};
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const auto elevation_deg = [](const Eigen::Vector3d& p_V) {
+    return std::atan2(-p_V.z(), p_V.head<2>().norm()) / kDeg;
+  };
+  const auto ring = visible_obstacle_points(config, I, Eigen::Vector3d::Zero(), below);
+  ASSERT_EQ(ring.size(), 1u);
+  EXPECT_NEAR(elevation_deg(ring[0]), -std::atan2(5.0, 10.0) / kDeg, 1e-9);
+  config.vertical_fov_deg = 20.0;
+  EXPECT_TRUE(visible_obstacle_points(config, I, Eigen::Vector3d::Zero(), below).empty());
+  config.vertical_fov_deg = 50.0;
+  const auto rim = visible_obstacle_points(config, I, Eigen::Vector3d::Zero(), below);
+  ASSERT_EQ(rim.size(), 1u);
+  EXPECT_GE(elevation_deg(rim[0]), -25.0);
+  EXPECT_NEAR((rim[0] - below[0].center_m).norm(), 1.0, 1e-12);
+  EXPECT_GT(rim[0].norm(), ring[0].norm());
+  // The hull's pitch turns the beam: pitched 26.6° nose down, the 20° beam sees the nearest point.
+  config.vertical_fov_deg = 20.0;
+  const Eigen::Matrix3d nose_down = rotation_rpy(0.0, -std::atan2(5.0, 10.0), 0.0);
+  const auto pitched = visible_obstacle_points(config, nose_down, Eigen::Vector3d::Zero(), below);
+  ASSERT_EQ(pitched.size(), 1u);
+  EXPECT_NEAR((nose_down * pitched[0] - ring[0]).norm(), 0.0, 1e-9);
+}
+
+// The physics gives every sonar the object's box and the other hulls; the own hull is left out.
+TEST_F(SensorsTest, TheSensorModelPassesItsOccludersOnlyUnderOcclusion) {
+  const std::vector<Obstacle> sphere{Obstacle{Eigen::Vector3d(11.0, 0.0, 0.0), 2.0}};
+  OccludingBox wall;
+  wall.X_W_B.translation() = Eigen::Vector3d(5.0, 0.0, 0.0);
+  wall.half_size_m = Eigen::Vector3d(0.5, 1.5, 1.5);
+  const std::vector<OccludingBox> walls{wall};
+  VehicleTruth truth;
+  for (const bool occlusion : {false, true}) {
+    const Scenario scenario = sensor_scenario({"sensors.obstacle.sigma_m=0", "sensors.obstacle.bias_m=0",
+                                               std::string("sensors.obstacle.occlusion=") + (occlusion ? "true" : "false")});
+    VehicleSensorModel model(scenario, 0);
+    const VehicleSensorFrame& m = model.sample(0, truth, sphere, walls);
+    ASSERT_TRUE(m.obstacle_fresh);
+    EXPECT_EQ(m.p_V_obs.size(), occlusion ? 0u : 1u) << "occlusion " << occlusion;
+  }
+}
+
 TEST_F(SensorsTest, AtMostEightObstaclesNearestFirst) {
   const ObstacleSensorConfig config = sensor_scenario().sensors.obstacle;
   std::vector<Obstacle> obstacles;

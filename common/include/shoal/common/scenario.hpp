@@ -355,6 +355,13 @@ struct ObstacleSensorConfig {  // a sonar ring: the vector to each obstacle in V
   double range_m = 20.0;
   // [deg] horizontal field of view centred on x_V; in (0, 360]
   double fov_deg = 360.0;
+  // [deg] vertical beam width centred on the x_V–y_V plane: a point whose elevation
+  // atan2(−z_V, √(x_V² + y_V²)) lies beyond ±vertical_fov_deg/2 is not seen; in (0, 180]
+  // (180: no limit). A forward-looking multibeam sonar's is 10–20°.
+  double vertical_fov_deg = 180.0;
+  // the carried object's box and the other vehicles' hull boxes block the line of sight: the
+  // sonar reports the nearest point of an obstacle it can see within its beams (issue 28, item 4)
+  bool occlusion = false;
   // nearest_surface | center: which point is reported
   ObstacleSensing mode = ObstacleSensing::kNearestSurface;
   bool operator==(const ObstacleSensorConfig&) const = default;

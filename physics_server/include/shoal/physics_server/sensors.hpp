@@ -67,15 +67,40 @@ struct RosvTruth {
 // The angle wrapped to [−π, π) [rad].
 double wrap_angle_rad(double angle_rad);
 
+// A box that blocks the obstacle sensor's line of sight (ObstacleSensorConfig::occlusion): the
+// carried object, another vehicle's hull. X_W_B places the box's centre and axes in W.
+struct OccludingBox {
+  Eigen::Isometry3d X_W_B = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d half_size_m = Eigen::Vector3d::Zero();
+};
+
+// Whether the segment from a to b (in W) passes through the box (its surface counts, its end
+// points do not: a point on the box itself is not hidden by it).
+bool segment_hits_box(const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W, const OccludingBox& box);
+
 // The true points an obstacle sensor at X_W_V reports (no noise): for every obstacle, the
-// vector in V to its nearest surface point (mode nearest_surface) or its centre (center),
-// kept when within range_m of V (the surface distance for nearest_surface, the centre distance
-// for center) and when its bearing atan2(y_V, x_V) lies within ±fov_deg/2 of x_V; nearest
-// first, at most kMaxObstaclePoints.
+// vector in V to one point, nearest first, at most kMaxObstaclePoints.
+//   The ideal ring (fov_deg 360, vertical_fov_deg 180, no occlusion): the nearest surface
+//   point (mode nearest_surface) or the centre (center), kept within range_m of V (the surface
+//   distance for nearest_surface, the centre distance for center).
+//   With beams (fov_deg < 360 or vertical_fov_deg < 180) or occlusion: the point must lie within
+//   ±fov_deg/2 of bearing atan2(y_V, x_V), within ±vertical_fov_deg/2 of elevation
+//   atan2(−z_V, √(x_V² + y_V²)), and be seen along a line that no box of `occluders` cuts. For
+//   center that is the centre or nothing. For nearest_surface the sensor reports the nearest
+//   such point of the sphere's cap facing V (the echo that comes back first): the nearest
+//   surface point when it is seen, else the nearest of a fixed grid of points over the cap
+//   (kCapRings rings, kCapAzimuths azimuths); a sphere seen at none of them is not seen.
+// A point straight above or below V has bearing 0.
 std::vector<Eigen::Vector3d> visible_obstacle_points(const ObstacleSensorConfig& config,
                                                      const Eigen::Matrix3d& R_W_V,
                                                      const Eigen::Vector3d& p_W_V,
-                                                     std::span<const Obstacle> obstacles);
+                                                     std::span<const Obstacle> obstacles,
+                                                     std::span<const OccludingBox> occluders = {});
+
+// The cap grid of visible_obstacle_points: rings from the nearest point out to the horizon seen
+// from V, and points per ring.
+inline constexpr int kCapRings = 8;
+inline constexpr int kCapAzimuths = 16;
 
 // One sensor's sampling clock, dropout and random stream.
 class SampledSensor {
@@ -120,8 +145,11 @@ class VehicleSensorModel {
   VehicleSensorModel(const Scenario& scenario, int vehicle);
 
   // The measurements at tick k from the truth at t_k; call once per tick with increasing k.
+  // occluders: the boxes that block this vehicle's obstacle sensor (its own hull left out); used
+  // only under sensors.obstacle.occlusion.
   const VehicleSensorFrame& sample(std::uint64_t k, const VehicleTruth& truth,
-                                    std::span<const Obstacle> obstacles);
+                                    std::span<const Obstacle> obstacles,
+                                    std::span<const OccludingBox> occluders = {});
   const VehicleSensorFrame& last() const { return out_; }
 
  private:
