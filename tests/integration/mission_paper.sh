@@ -9,7 +9,8 @@
 # `inprocess`, which gives the same records as `lockstep` bit for bit (mission_determinism checks
 # that on a shorter run); `deploy/shoal demo` runs the same scenario in lockstep. δ is printed,
 # not bounded: bringing it down is the tuner's job. Seeds 2–5 and the benchmark scenes are
-# deploy/studies/benchmark.py's (docs/scenario.md), not this test's.
+# deploy/studies/benchmark.py's (docs/scenario.md), not this test's. A near tie of the passing
+# side (the sphere at the head-on band's edge) passes with the side agreed over the channel.
 # Usage: mission_paper.sh BUILD/bin SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -29,9 +30,23 @@ force_dir=$run_dir
 run_mission paper_literal 240 "$src/deploy/scenarios/paper_literal.yaml" --mode inprocess --no-plots
 [ "$run_rc" -eq 0 ] || { show_log "$work/paper_literal.log"; fail "the paper_literal run exited $run_rc"; }
 literal_dir=$run_dir
+# A near tie (issue 28, item 1): the sphere at the head-on band's edge, where v1's sonar noise
+# (seed 1) latches port while v0 latches starboard; without the agreement this run touches the
+# sphere (docs/scenario.md). v1 must hear v0 and turn to starboard, and the run pass.
+run_mission near_tie 240 "$src/deploy/scenarios/paper.yaml" --mode inprocess --no-plots --seed 1 \
+  --set 'obstacles.0.center_m=[40,0.8,11]'
+[ "$run_rc" -eq 0 ] || { show_log "$work/near_tie.log"; fail "the near_tie run exited $run_rc"; }
+tie_dir=$run_dir
+grep -q "v1: t = [0-9.]* s: obstacle 0 sensed, passing it to port" "$work/near_tie.log" ||
+  { show_log "$work/near_tie.log"; fail "near_tie: v1 did not latch port on its own: the tie is not there"; }
+grep -q "v1: t = [0-9.]* s: obstacle 0: passing it to starboard as v0 announces" "$work/near_tie.log" ||
+  { show_log "$work/near_tie.log"; fail "near_tie: v1 did not follow v0's announced side"; }
 
-/usr/bin/python3 - "$paper_dir" "$baseline_dir" "$force_dir" "$literal_dir" <<'PY'
+/usr/bin/python3 - "$paper_dir" "$baseline_dir" "$force_dir" "$literal_dir" "$tie_dir" <<'PY'
 import json, os, sys
+tie = json.load(open(os.path.join(sys.argv[5], "metrics.json")))
+print(f"near_tie: success {tie['success']}, l = {tie['l_signed']:.3f} m, reasons {tie['failure_reasons'][:2]}")
+assert tie["success"] is True and tie["safe_all"] is True, f"near_tie failed: {tie['failure_reasons']}"
 paper = json.load(open(os.path.join(sys.argv[1], "metrics.json")))
 baseline = json.load(open(os.path.join(sys.argv[2], "metrics.json")))
 force = json.load(open(os.path.join(sys.argv[3], "metrics.json")))
