@@ -10,6 +10,7 @@
 #include <limits>
 #include <regex>
 #include <set>
+#include <string_view>
 
 #include "shoal/common/domain_allocator.hpp"
 #include "shoal/common/yaml_reader.hpp"
@@ -62,6 +63,23 @@ int run_cli(CLI::App& app, const std::vector<Subcommand>& subcommands, int argc,
   // for what a script reads (a report's path, a run folder's, `shoal validate`'s YAML).
   spdlog::set_default_logger(spdlog::stderr_color_mt("shoal"));
   app.require_subcommand(1);
+  // `shoal help [SUBCOMMAND]`, as `deploy/shoal help` and most CLIs take it: the help, exit 0.
+  if (argc >= 2 && std::string_view(argv[1]) == "help") {
+    if (argc == 2) {
+      std::cout << app.help();
+      return 0;
+    }
+    for (const auto& subcommand : subcommands) {
+      if (subcommand.cli->get_name() == argv[2]) {
+        std::cout << subcommand.cli->help();
+        return 0;
+      }
+    }
+    std::string names;
+    for (const auto& subcommand : subcommands) names += (names.empty() ? "" : ", ") + subcommand.cli->get_name();
+    print_error("help: '" + bounded_text(argv[2], kErrorLineMax / 2) + "' is not a subcommand; allowed: " + names);
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -1,4 +1,4 @@
-// shoal export RUN_DIR --mcap [--out FILE] [--pose-rate-hz HZ] (issue 17, docs/interop.md):
+// shoal export RUN_DIR [--mcap] [--out FILE] [--pose-rate-hz HZ] (issue 17, docs/interop.md):
 // a run folder as one MCAP file that Foxglove opens with its 3D view and plots.
 //
 // The work is split where each part is best done: this side knows the model — the colliders
@@ -252,7 +252,8 @@ class NodeExporter {
 };
 
 int export_run(const ExportOptions& options) {
-  if (!options.mcap) throw UsageError("shoal export: say which format: --mcap (the only one so far)");
+  // --mcap is the only format so far, and the default: `shoal export RUN_DIR` writes it
+  // (options.mcap is accepted and changes nothing).
   if (!(options.pose_rate_hz > 0.0) || !std::isfinite(options.pose_rate_hz)) {
     throw UsageError("shoal export: --pose-rate-hz must be a positive number");
   }
@@ -328,7 +329,7 @@ Subcommand add_export_command(CLI::App& app) {
   auto options = std::make_shared<ExportOptions>();
   CLI::App* command = app.add_subcommand("export", "write a run folder as a file other tools open (--mcap: Foxglove)");
   command->add_option("run_dir", options->run_dir, "run folder")->required()->check(CLI::ExistingDirectory);
-  command->add_flag("--mcap", options->mcap, "MCAP with Foxglove schemas (docs/interop.md)");
+  command->add_flag("--mcap", options->mcap, "MCAP with Foxglove schemas (docs/interop.md; the default)");
   command->add_option("--out,-o", options->out, "the file to write (default: RUN_DIR/run.mcap)");
   command->add_option("--pose-rate-hz", options->pose_rate_hz, "[Hz] rate of the poses for the 3D view")
       ->capture_default_str();

@@ -194,3 +194,11 @@ for case in scene pose; do
   if [ -e "$work/bad.mcap" ] || [ -e "$work/bad.mcap.tmp" ]; then fail "export.mjs on a bad $case left a file behind"; fi
   echo "ok: a bad $case: exit 2, $(cat "$work/bad.err")"
 done
+
+# Without a format the one there is, MCAP, is written (issue 34, friction 8: it exited 2): the
+# same file as with --mcap.
+default_rc=0
+timeout -k 10 120 "$bin/shoal" export "$run_dir" --out "$work/default.mcap" >"$work/default.log" 2>&1 || default_rc=$?
+[ "$default_rc" -eq 0 ] || { show_log "$work/default.log"; fail "shoal export without --mcap exited $default_rc"; }
+cmp -s "$work/default.mcap" "$run_dir/run.mcap" || fail "shoal export without --mcap wrote another file than with it"
+echo "ok: shoal export RUN_DIR writes MCAP by default, the same bytes as --mcap"

@@ -168,6 +168,21 @@ TEST_F(LauncherCliTest, UnknownOptionOrSubcommandExitsWithTwo) {
   EXPECT_EQ(run_shoal({"--help"}, dir_.path()).exit_code, 0);
 }
 
+// `shoal help` as `deploy/shoal help` takes it (issue 34, friction 8: it exited 2).
+TEST_F(LauncherCliTest, HelpPrintsTheSubcommandsOrOnesHelpAndExitsZero) {
+  auto all = run_shoal({"help"}, dir_.path());
+  EXPECT_EQ(all.exit_code, 0) << all.output;
+  for (const char* name : {"run", "report", "export", "validate", "experiment"}) {
+    EXPECT_NE(all.output.find(name), std::string::npos) << name << " missing from:\n" << all.output;
+  }
+  auto run = run_shoal({"help", "run"}, dir_.path());
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("--mode"), std::string::npos) << run.output;
+  auto bad = run_shoal({"help", "frobnicate"}, dir_.path());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("'frobnicate' is not a subcommand"), std::string::npos) << bad.output;
+}
+
 TEST_F(LauncherCliTest, BadManifestIsRefusedBeforeAnythingStarts) {
   const auto manifest = dir_.write("bad.yaml", R"(services:
   - name: a
