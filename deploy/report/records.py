@@ -86,11 +86,15 @@ class Rows:
         yield from self.split
 
 
+# The fault kinds the launcher applies (scenario.hpp, FaultKind: who applies faults of a kind).
+PROCESS_FAULT_KINDS = ("kill", "stop")
+
+
 @dataclass
 class Table:
     """One CSV file: its columns and its complete rows, each row a list of strings."""
     name: str
-    status: str  # ok | missing | empty | unreadable
+    status: str  # ok | missing | empty | unreadable | none (not expected: no process faults)
     columns: list = field(default_factory=list)
     rows: Rows = field(default_factory=Rows)
     dropped: int = 0  # rows refused: wrong width or a half-written last line
@@ -242,9 +246,13 @@ def load_run(run_dir):
         tables[name] = read_csv(os.path.join(run_dir, name + ".csv"), name, notes,
                                 merge_tail=(name == "faults"))
     # The launcher's process faults (kill, stop), in faults.csv's columns; only runs that had some.
+    # Without the file: "none" where the scenario scheduled no process fault, "missing" where it did.
     launcher = os.path.join(run_dir, "launcher_faults.csv")
+    scheduled = [f for f in (scenario.get("faults") or [])
+                 if isinstance(f, dict) and f.get("kind") in PROCESS_FAULT_KINDS]
     tables["launcher_faults"] = (read_csv(launcher, "launcher_faults", notes, merge_tail=True)
-                                 if os.path.isfile(launcher) else Table("launcher_faults", "missing"))
+                                 if os.path.isfile(launcher)
+                                 else Table("launcher_faults", "missing" if scheduled else "none"))
     realtime = {}
     for key, name in (("tick_jitter", "realtime_jitter.json"), ("delivery_error", "comms_realtime.json")):
         if os.path.isfile(os.path.join(run_dir, name)):

@@ -273,7 +273,8 @@ def render_report(m, plot_errors, run):
     lines.append("| file | status | rows | dropped |")
     lines.append("|---|---|---|---|")
     for name, f in rec["files"].items():
-        lines.append(f"| {name} | {f['status']} | {f['rows']} | {f['dropped']} |")
+        status = "none (no process faults)" if f["status"] == "none" else f["status"]
+        lines.append(f"| {name} | {status} | {f['rows']} | {f['dropped']} |")
     lines.append("")
     if rec["last_t_s"] is not None:
         lines.append(f"truth.csv reaches tick {rec['last_k']} (t = {rec['last_t_s']:g} s) of "

@@ -532,6 +532,20 @@ class ReportTest(FolderTest):
         self.assertAlmostEqual(m["l"], L_EXPECTED, delta=1e-5)  # linear between ticks
         self.assertGreater(os.path.getsize(os.path.join(folder, "comms_timeline.png")), 0)
 
+    def test_launcher_faults_are_none_without_a_scheduled_process_fault(self):
+        # issue 34, friction 4: every ordinary run's report listed launcher_faults.csv as missing.
+        self.assertEqual(self.m["records"]["files"]["launcher_faults.csv"]["status"], "none")
+        folder = build_run(os.path.join(self.tmp, "kill"))
+        with open(os.path.join(folder, "scenario.yaml")) as f:
+            scenario = yaml.safe_load(f)
+        scenario["faults"] = [{"kind": "kill", "node": "v1", "at_s": 50.0}]
+        with open(os.path.join(folder, "scenario.yaml"), "w") as f:
+            yaml.safe_dump(scenario, f, sort_keys=False)
+        m = compute(folder)
+        self.assertEqual(m["records"]["files"]["launcher_faults.csv"]["status"], "missing")
+        with open(os.path.join(self.folder, "report.md")) as f:
+            self.assertIn("| launcher_faults.csv | none (no process faults) |", f.read())
+
     def test_without_its_scenario_a_run_is_refused(self):
         # Judged against built-in defaults, a successful run once read "clearance -0.722 m".
         for name, damage in (("no-scenario", None), ("bad-scenario", "name: [unclosed\n"),
