@@ -27,6 +27,7 @@
 #include "shoal/common/run_folder.hpp"
 #include "shoal/common/run_recorder.hpp"
 #include "shoal/common/scenario.hpp"
+#include "shoal/common/scenario_warnings.hpp"
 #include "shoal/deploy/commands.hpp"
 #include "shoal/deploy/inprocess_engine.hpp"
 #include "shoal/deploy/launcher_state.hpp"
@@ -259,6 +260,7 @@ int run_mission(const RunCommandOptions& options, const std::vector<ExitObserver
   if (!options.mode.empty()) overrides.push_back("run.mode=" + options.mode);
   if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));
   const Scenario scenario = load_scenario(options.scenario, overrides);  // ConfigError → exit 2
+  for (const std::string& warning : scenario_warnings(scenario)) std::cerr << "shoal: warning: " << warning << std::endl;
   require_folder("--runs-dir", options.runs_dir);
   if (options.secure && scenario.run.mode == RunMode::kInprocess) {
     throw UsageError("--secure: an inprocess run has no DDS to secure; use --mode lockstep or realtime");

@@ -1,9 +1,11 @@
 // `shoal validate SCENARIO [--set key=value]...`: loads and checks a scenario the way every
 // process will, prints the resolved scenario (or nothing with --quiet), and exits 2 with the
-// file, line and key of the first problem. Nothing is started.
+// file, line and key of the first problem. Nothing is started. Advice on a valid scenario
+// (scenario_warnings.hpp) goes to stderr, even with --quiet.
 #include <iostream>
 
 #include "shoal/common/scenario.hpp"
+#include "shoal/common/scenario_warnings.hpp"
 #include "shoal/deploy/commands.hpp"
 
 namespace shoal::deploy {
@@ -22,6 +24,7 @@ Subcommand add_validate_command(CLI::App& app) {
   command->add_flag("-q,--quiet", options->quiet, "print nothing when the scenario is valid");
   return {command, [options] {
             const Scenario scenario = load_scenario(options->scenario, options->overrides);
+            for (const std::string& warning : scenario_warnings(scenario)) std::cerr << "shoal: warning: " << warning << std::endl;
             if (!options->quiet) std::cout << dump_scenario(scenario);
             return 0;
           }};

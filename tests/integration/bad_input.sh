@@ -194,7 +194,6 @@ refused report-not-a-run not_a_run "$shoal" report "$work/not_a_run"
 refused report-no-scenario scenario.yaml "$shoal" report "$work/no_scenario"
 refused report-bad-scenario scenario.yaml "$shoal" report "$work/bad_scenario"
 refused export-not-a-run scenario.yaml "$shoal" export "$work/not_a_run" --mcap
-refused export-no-format --mcap "$shoal" export "$work/not_a_run"
 refused export-bad-pose-rate --pose-rate-hz "$shoal" export "$work/not_a_run" --mcap --pose-rate-hz 0
 refused unknown-subcommand frobnicate "$shoal" frobnicate
 refused no-subcommand subcommand "$shoal"

@@ -67,6 +67,8 @@ print(f"paper: back on track at {track['back_on_track_t_s']} s, max lateral afte
       f"arm–obstacle {clear['arm_obstacle_m']:.3f} m, arm–object {clear['arm_object_m']:.3f} m; "
       f"internal force across the track in cruise {cross['mean']:.2f} N mean, {cross['max']:.2f} N max")
 assert paper["success"] is True, f"paper.yaml did not succeed: {paper['failure_reasons']}"
+# docs/report.md: the report `shoal run` writes sees the swarm finished (issue 34, friction 5).
+assert paper["records"]["finished"] is True, "the report shoal run wrote saw records.finished false"
 assert paper["contacts"]["count"] == 0
 assert paper["safe"] is True and paper["safe_all"] is True, "paper.yaml is not safe of every kind"
 assert clear["arm_obstacle_m"] >= 0.3, f"an arm came within {clear['arm_obstacle_m']:.3f} m of the obstacle"
