@@ -290,6 +290,27 @@ int domain_of_run_dir(const std::filesystem::path& run_dir) {
                    "or a lockstep or realtime `shoal run` folder?); give --domain N");
 }
 
+void refuse_finished_run(const std::filesystem::path& run_dir) {
+  const auto launcher = launcher_state_path(run_dir);
+  if (std::filesystem::exists(launcher)) {
+    const LauncherState state = read_launcher_state(launcher);
+    if (state.phase == "finished") {
+      throw UsageError("RUN_DIR " + run_dir.string() + ": that run has finished (launcher.json phase " +
+                       "finished); its domain " + std::to_string(state.domain_id) + " may be another run's now");
+    }
+    if (state.supervisor_pid > 0 && !same_process_alive(state.supervisor_pid, state.supervisor_start_ticks)) {
+      throw UsageError("RUN_DIR " + run_dir.string() + ": its launcher (pid " +
+                       std::to_string(state.supervisor_pid) + ") is gone, so the run has ended");
+    }
+  }
+  if (std::filesystem::exists(run_dir / "manifest.json")) {
+    const RunFolder folder = RunFolder::open(run_dir);
+    if (folder.manifest().value("finished", false)) {
+      throw UsageError("RUN_DIR " + run_dir.string() + ": that run has finished (manifest.json)");
+    }
+  }
+}
+
 bool join_run_dds(const std::filesystem::path& run_dir, const std::string& identity) {
   const auto identity_dir = run_dir / "security" / identity;
   const bool secured = std::filesystem::is_directory(identity_dir);
@@ -300,30 +321,6 @@ bool join_run_dds(const std::filesystem::path& run_dir, const std::string& ident
   return secured;
 }
 
-// A run that has ended hears no more faults, and its domain may by now be another run's:
-// refused (exit 2), unless the user names the domain (--domain) as well.
-void refuse_finished_run(const FaultOptions& options) {
-  if (options.domain_id) return;
-  const auto launcher = launcher_state_path(options.run_dir);
-  if (std::filesystem::exists(launcher)) {
-    const LauncherState state = read_launcher_state(launcher);
-    if (state.phase == "finished") {
-      throw UsageError("RUN_DIR " + options.run_dir.string() + ": that run has finished (launcher.json phase " +
-                       "finished); its domain " + std::to_string(state.domain_id) + " may be another run's now");
-    }
-    if (state.supervisor_pid > 0 && !same_process_alive(state.supervisor_pid, state.supervisor_start_ticks)) {
-      throw UsageError("RUN_DIR " + options.run_dir.string() + ": its launcher (pid " +
-                       std::to_string(state.supervisor_pid) + ") is gone, so the run has ended");
-    }
-  }
-  if (std::filesystem::exists(options.run_dir / "manifest.json")) {
-    const RunFolder folder = RunFolder::open(options.run_dir);
-    if (folder.manifest().value("finished", false)) {
-      throw UsageError("RUN_DIR " + options.run_dir.string() + ": that run has finished (manifest.json)");
-    }
-  }
-}
-
 int run_fault(const FaultOptions& options, std::ostream& out) {
   if (!(options.timeout_s > 0.0 && std::isfinite(options.timeout_s))) {
     throw UsageError("--timeout: must be > 0 s");
@@ -331,7 +328,9 @@ int run_fault(const FaultOptions& options, std::ostream& out) {
   if (!std::filesystem::is_directory(options.run_dir)) {
     throw UsageError("RUN_DIR " + options.run_dir.string() + ": not a directory");
   }
-  refuse_finished_run(options);
+  // A run that has ended hears no more faults, and its domain may by now be another run's:
+  // refused (exit 2), unless the user names the domain (--domain) as well.
+  if (!options.domain_id) refuse_finished_run(options.run_dir);
   const Swarm swarm = swarm_of(options);
   std::vector<std::uint16_t> group_of;
   shoal_msg_FaultCommand command = command_of(options, swarm, group_of);

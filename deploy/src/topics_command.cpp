@@ -4,7 +4,7 @@
 // partition and QoS, and the process (participant entity name) that owns it. The table is the
 // one docs/topics.md documents; integration.topics_doc checks the two against each other.
 // Exit 0 with the table, 1 when nothing is discovered within --wait-s, 2 for a bad command line
-// or a run dir without a domain id.
+// or a run dir without a domain id, or one whose run has finished (its domain may be another run's).
 #include <dds/dds.h>
 
 #include <algorithm>
@@ -221,6 +221,8 @@ int run_topics(const TopicsOptions& options) {
   if (options.domain_id.has_value() == !options.run_dir.empty()) {
     throw UsageError("shoal topics: give either RUN_DIR or --domain");
   }
+  // A finished run's domain may be another run's by now: what is there is not this run's.
+  if (!options.run_dir.empty()) refuse_finished_run(options.run_dir);
   const int domain_id = options.domain_id ? *options.domain_id : domain_of_run_dir(options.run_dir);
   // A secured run is seen through its `monitor` identity: authenticated, it discovers every
   // participant and endpoint, though its grant lets it read only the monitoring publication.

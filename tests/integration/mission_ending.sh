@@ -7,7 +7,7 @@
 #   ends as a physics failure;
 # - the launcher killed with SIGKILL takes its children with it (a parent-death signal), and
 #   each child holds the domain's lock file, so the domain stays locked until the last is gone;
-# - `shoal fault` refuses a finished run's folder (exit 2);
+# - `shoal fault` and `shoal topics` refuse a finished run's folder (exit 2);
 # - after each SIGKILL every CSV parses to its last complete line and `shoal report` rebuilds;
 # - a full disk (a 1 MiB tmpfs, when this machine lets the test mount one) ends the run with
 #   an error that says so.
@@ -128,6 +128,13 @@ cat "$work/fault.out"
 [ "$frc" -eq 2 ] || fail "shoal fault on a finished run exited $frc, want 2"
 grep -q "has finished" "$work/fault.out" || fail "shoal fault does not say the run has finished"
 echo "ok: shoal fault refuses a finished run"
+# `shoal topics` too (issue 34, friction 2: it printed whatever swarm then held the domain, exit 0).
+trc=0
+"$bin/shoal" topics "$run_dir" --wait-s 1 >"$work/topics.out" 2>&1 || trc=$?
+cat "$work/topics.out"
+[ "$trc" -eq 2 ] || fail "shoal topics on a finished run exited $trc, want 2"
+grep -q "has finished" "$work/topics.out" || fail "shoal topics does not say the run has finished"
+echo "ok: shoal topics refuses a finished run"
 
 # The launcher killed: its children go with it; the domain stays locked while one lives.
 start_run orphans

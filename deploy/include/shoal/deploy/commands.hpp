@@ -249,6 +249,10 @@ Subcommand add_report_command(CLI::App& app);
 // The DDS domain of a running swarm's run dir: launcher.json's (`shoal up`), else manifest.json's
 // domain_id (`shoal run` in lockstep or realtime). @throws UsageError when neither has one.
 int domain_of_run_dir(const std::filesystem::path& run_dir);
+// A run dir whose run has ended (launcher.json's phase finished or its launcher gone, or
+// manifest.json finished): its domain may by now be another run's, so the tools that join a
+// running swarm (`shoal fault`, `shoal topics`) refuse it. @throws UsageError saying so.
+void refuse_finished_run(const std::filesystem::path& run_dir);
 
 // Sets this process up to join a running swarm's DDS domain as the run's own tools do: as the
 // run's `identity` when the run is secured (RUN_DIR/security/<identity>, docs/security.md), and
