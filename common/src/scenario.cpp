@@ -71,6 +71,11 @@ constexpr Table<PassingSide, 2> kPassingSides{
 
 const Range kProbability = Range::closed(0.0, 1.0);
 
+// A key written as the word `auto`: its value is derived at resolve().
+bool is_auto(const YamlReader& at) {
+  return at.has_value() && !at.is_sequence() && !at.is_map() && at.text() == "auto";
+}
+
 // ---- the two visitors ---------------------------------------------------------------------
 //
 // Each struct lists its keys once, in a `fields(visitor, struct)` function below. Loading runs
@@ -296,7 +301,13 @@ void fields(V& v, ArmConfig& c) {
 
 template <class V>
 void fields(V& v, VehiclesConfig& c) {
-  v.field("count", c.count, Range::closed(1, 16));
+  v.field("count", c.count,
+          Range::closed(1, kMaxVehicles)
+              .because(std::to_string(kMaxVehicles) +
+                       " is the largest swarm, the one the lockstep deployment is sized and "
+                       "measured for (vehicles.count + 4 DDS participants and observers in one "
+                       "domain, within deploy/cyclonedds-loopback.xml's MaxAutoParticipantIndex; "
+                       "docs/scenario.md)"));
   v.field("reference", c.reference, Range::non_negative());
   v.field("mass_kg", c.mass_kg, Range::positive());
   v.section("hull", c.hull);
@@ -313,7 +324,12 @@ void fields(V& v, ObjectConfig& c) {
   v.field("net_weight_n", c.net_weight_n);
   v.section("hydrodynamics", c.hydrodynamics);
   v.field("initial_position_m", c.initial_position_m);
-  v.list("connection_points", c.connection_points);
+  if constexpr (V::kLoading) {
+    // `auto` leaves the list empty, as an absent key does; resolve() tells the two apart.
+    if (!is_auto(v.reader().child("connection_points"))) v.list("connection_points", c.connection_points);
+  } else {
+    v.list("connection_points", c.connection_points);
+  }
   v.section("grasp", c.grasp);
 }
 
@@ -651,16 +667,33 @@ void fields(V& v, Scenario& c) {
 // Fills what the scenario leaves to be derived from other values (see scenario.hpp).
 void resolve(Scenario& s, const YamlReader& root) {
   if (s.object.connection_points.empty()) {
-    if (s.vehicles.count != 4) {
+    const YamlReader points = root.at_path("object.connection_points");
+    const bool derived = is_auto(points);
+    if (s.vehicles.count != 4 && !derived) {
       // Pointed at vehicles.count when the input sets it: that is what asks for other points.
       const YamlReader count = root.at_path("vehicles.count");
-      (count.present() ? count : root.at_path("object.connection_points"))
+      (count.present() ? count : points)
           .fail("leaves object.connection_points to be given",
                 "one connection point per vehicle (vehicles.count = " +
                     std::to_string(s.vehicles.count) +
-                    "); the four top corners are the default only for 4 vehicles");
+                    "), or `auto`; the four top corners are the default only for 4 vehicles");
     }
-    s.object.connection_points = default_connection_points(s.object.size_m);
+    // Vehicles side by side along a side need a hull length each, or they start inside each other.
+    const double spacing_m = connection_point_spacing_m(s.object.size_m, s.vehicles.count);
+    const double hull_m = s.vehicles.hull.size_m.x();
+    if (derived && spacing_m < hull_m) {
+      const YamlReader size = root.at_path("object.size_m");
+      const YamlReader& at = size.present() ? size : points;
+      at.fail("spaces the automatic connection points " + format_number(spacing_m) +
+                    " m apart, less than a hull's length",
+                "object.size_m.0 >= " +
+                    // in whole millimetres up: 0.8 · 7 is 5.6000000000000005 in a double
+                    format_number(std::ceil(hull_m * ((s.vehicles.count + 1) / 2 - 1) * 1e3 - 1e-6) / 1e3) +
+                    " m for " + std::to_string(s.vehicles.count) +
+                    " vehicles (one hull length, vehicles.hull.size_m.0, between neighbours)",
+           size.present() ? std::optional<std::string>(format_number(s.object.size_m.x())) : std::nullopt);
+    }
+    s.object.connection_points = default_connection_points(s.object.size_m, s.vehicles.count);
   }
 
   TdmaSchedule& schedule = s.comms.schedule;
@@ -841,12 +874,25 @@ std::vector<DhRow> table2_dh(double d1_m, double d3_m, double d5_m, double d7_m)
           {0.0, d7_m, 0.0, 0.0}};
 }
 
-std::vector<PoseConfig> default_connection_points(const Eigen::Vector3d& object_size_m) {
+double connection_point_spacing_m(const Eigen::Vector3d& object_size_m, int count) {
+  const int starboard = (count + 1) / 2;  // the longer side
+  return starboard >= 2 ? object_size_m.x() / (starboard - 1) : object_size_m.x();
+}
+
+std::vector<PoseConfig> default_connection_points(const Eigen::Vector3d& object_size_m, int count) {
   const Eigen::Vector3d h = object_size_m / 2.0;
-  return {{Eigen::Vector3d(h.x(), h.y(), -h.z()), Eigen::Vector3d::Zero()},
-          {Eigen::Vector3d(h.x(), -h.y(), -h.z()), Eigen::Vector3d::Zero()},
-          {Eigen::Vector3d(-h.x(), -h.y(), -h.z()), Eigen::Vector3d::Zero()},
-          {Eigen::Vector3d(-h.x(), h.y(), -h.z()), Eigen::Vector3d::Zero()}};
+  // The j-th of n points on a side, from the bow corner (+x) to the stern corner (−x); written
+  // as a fraction of h.x so that the layout is symmetric about x = 0 to the bit.
+  const auto along = [&](int j, int n) { return n >= 2 ? h.x() * (n - 1 - 2 * j) / (n - 1) : 0.0; };
+  const auto point = [&](double x, double y) { return PoseConfig{Eigen::Vector3d(x, y, -h.z()), Eigen::Vector3d::Zero()}; };
+  const int starboard = (count + 1) / 2;
+  const int port = count / 2;
+  std::vector<PoseConfig> points;
+  points.reserve(static_cast<std::size_t>(std::max(count, 0)));
+  if (count >= 1) points.push_back(point(along(0, starboard), h.y()));
+  for (int j = 0; j < port; ++j) points.push_back(point(along(j, port), -h.y()));
+  for (int j = starboard - 1; j >= 1; --j) points.push_back(point(along(j, starboard), h.y()));
+  return points;
 }
 
 JointDriveGains joint_drive_gains(const ArmConfig& arm) {

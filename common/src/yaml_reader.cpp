@@ -146,7 +146,7 @@ void decode_integer(const YamlReader& at, Int& out, const Range& range, const ch
                                   std::to_string(std::numeric_limits<Int>::min()) + " to " +
                                   std::to_string(std::numeric_limits<Int>::max()) + ")");
   }
-  if (!range.contains(static_cast<double>(out))) at.fail("is out of range", range.describe());
+  if (!range.contains(static_cast<double>(out))) at.fail("is out of range", range.refusal());
 }
 
 }  // namespace
@@ -511,7 +511,7 @@ void decode(const YamlReader& at, double& out, const Range& range) {
     at.fail("is not a number", allowed);
   }
   if (!std::isfinite(out)) at.fail("is not a finite number", allowed);
-  if (!range.contains(out)) at.fail("is out of range", range.describe());
+  if (!range.contains(out)) at.fail("is out of range", range.refusal());
 }
 
 void decode(const YamlReader& at, int& out, const Range& range) {

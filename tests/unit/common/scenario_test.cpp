@@ -366,8 +366,8 @@ TEST_F(ScenarioTest, ObjectAndVehiclesMustFit) {
       message_of("vehicles:\n  count: 3\n"),
       "scenario.yaml:2: key 'vehicles.count': value '3' leaves object.connection_points to be "
       "given; allowed: "
-      "one connection point per vehicle (vehicles.count = 3); the four top corners are the default "
-      "only for 4 vehicles");
+      "one connection point per vehicle (vehicles.count = 3), or `auto`; the four top corners are "
+      "the default only for 4 vehicles");
   EXPECT_EQ(error_of("name: x\n", {"vehicles.count=6"}).set_origin(), "vehicles.count=6");
   const Scenario three = load(
       "vehicles: {count: 3}\n"
@@ -392,6 +392,90 @@ TEST_F(ScenarioTest, ObjectAndVehiclesMustFit) {
   EXPECT_EQ(error_of("track: {waypoints_m: [[0, 0]]}\n").key(), "track.waypoints_m");
   EXPECT_EQ(error_of("track: {waypoints_m: [[0, 0], [0, 0]]}\n").key(), "track.waypoints_m.1");
   EXPECT_EQ(error_of("name: has space\n").key(), "name");
+}
+
+// ---- swarms of any size (issue 33) ---------------------------------------------------------
+
+// The positions of a list of connection points, for comparing layouts in one expectation.
+std::vector<Eigen::Vector3d> positions_of(const std::vector<PoseConfig>& points) {
+  std::vector<Eigen::Vector3d> out;
+  for (const PoseConfig& p : points) out.push_back(p.position_m);
+  return out;
+}
+
+TEST_F(ScenarioTest, AutoConnectionPointsForFourAreIssue6sCorners) {
+  // The literal corners of issue 6, in their order, bit for bit, and so the same resolved
+  // scenario and dump as a file that leaves the key out (paper.yaml's records stay the same).
+  const Scenario four = load("object: {connection_points: auto}\n");
+  const std::vector<PoseConfig> corners{{Eigen::Vector3d(1.5, 1.0, -0.15), Eigen::Vector3d::Zero()},
+                                        {Eigen::Vector3d(1.5, -1.0, -0.15), Eigen::Vector3d::Zero()},
+                                        {Eigen::Vector3d(-1.5, -1.0, -0.15), Eigen::Vector3d::Zero()},
+                                        {Eigen::Vector3d(-1.5, 1.0, -0.15), Eigen::Vector3d::Zero()}};
+  EXPECT_EQ(four.object.connection_points, corners);
+  EXPECT_EQ(four, load(""));
+  EXPECT_EQ(dump_scenario(four), dump_scenario(load("")));
+  EXPECT_EQ(default_connection_points(Eigen::Vector3d(3.0, 2.0, 0.3), 4), corners);
+}
+
+TEST_F(ScenarioTest, AutoConnectionPointsSpreadEvenlyAlongBothLongSides) {
+  const Scenario eight = load(
+      "vehicles: {count: 8}\n"
+      "object: {size_m: [7, 2, 0.3], connection_points: auto}\n");
+  // Four a side, 7/3 m apart from the bow corner (x = 3.5) to the stern corner (x = −3.5).
+  const auto x = [](int j) { return 3.5 * (3 - 2 * j) / 3; };
+  EXPECT_EQ(positions_of(eight.object.connection_points),
+            (std::vector<Eigen::Vector3d>{{x(0), 1, -0.15}, {x(0), -1, -0.15}, {x(1), -1, -0.15},
+                                          {x(2), -1, -0.15}, {x(3), -1, -0.15}, {x(3), 1, -0.15},
+                                          {x(2), 1, -0.15}, {x(1), 1, -0.15}}));
+  EXPECT_EQ(x(3), -3.5);
+  EXPECT_EQ(x(2), -x(1));  // symmetric about the object's centre, to the bit
+  for (const PoseConfig& p : eight.object.connection_points) EXPECT_EQ(p.rpy_deg, Eigen::Vector3d::Zero());
+  EXPECT_EQ(eight.object.grasp, load("").object.grasp);  // the same grasp for every size
+  EXPECT_EQ(eight.comms.schedule.slots.size(), 9u);         // one TDMA slot per node
+  EXPECT_DOUBLE_EQ(connection_point_spacing_m(eight.object.size_m, 8), 7.0 / 3.0);
+  // Set from the command line too, the way the scaling bench sizes its swarms. (`auto` first:
+  // editing one element of the default size_m resolves the overrides before it.)
+  EXPECT_EQ(load("", {"object.connection_points=auto", "vehicles.count=8", "object.size_m.0=7"}), eight);
+}
+
+TEST_F(ScenarioTest, AutoConnectionPointsForAnOddCountPutTheExtraVehicleToStarboard) {
+  // Five: three to starboard (bow, mid-length, stern), two to port (bow, stern).
+  EXPECT_EQ(positions_of(load("vehicles: {count: 5}\nobject: {connection_points: auto}\n").object.connection_points),
+            (std::vector<Eigen::Vector3d>{{1.5, 1, -0.15}, {1.5, -1, -0.15}, {-1.5, -1, -0.15},
+                                          {-1.5, 1, -0.15}, {0, 1, -0.15}}));
+  // One and three: a side's only point is at mid-length.
+  EXPECT_EQ(positions_of(default_connection_points(Eigen::Vector3d(3, 2, 0.3), 1)),
+            (std::vector<Eigen::Vector3d>{{0, 1, -0.15}}));
+  EXPECT_EQ(positions_of(default_connection_points(Eigen::Vector3d(3, 2, 0.3), 3)),
+            (std::vector<Eigen::Vector3d>{{1.5, 1, -0.15}, {0, -1, -0.15}, {-1.5, 1, -0.15}}));
+  EXPECT_EQ(positions_of(default_connection_points(Eigen::Vector3d(3, 2, 0.3), 2)),
+            (std::vector<Eigen::Vector3d>{{0, 1, -0.15}, {0, -1, -0.15}}));
+  EXPECT_DOUBLE_EQ(connection_point_spacing_m(Eigen::Vector3d(3, 2, 0.3), 2), 3.0);
+}
+
+TEST_F(ScenarioTest, SwarmsPastTheLargestAreRefusedSayingWhy) {
+  const ConfigError seventeen = error_of("vehicles: {count: 17}\nobject: {connection_points: auto}\n");
+  EXPECT_EQ(seventeen.key(), "vehicles.count");
+  EXPECT_EQ(seventeen.problem(), "is out of range");
+  EXPECT_EQ(seventeen.allowed().rfind("in [1, 16]; 16 is the largest swarm", 0), 0u) << seventeen.allowed();
+  EXPECT_NE(seventeen.allowed().find("MaxAutoParticipantIndex"), std::string::npos) << seventeen.allowed();
+  EXPECT_EQ(kMaxVehicles, 16);
+  // The reason is for values out of range only: a wrong type is told the range alone.
+  EXPECT_EQ(error_of("vehicles: {count: 4.5}\n").allowed(), "an integer in [1, 16]");
+
+  // The largest swarm loads when its object is long enough for sixteen hulls side by side...
+  const Scenario sixteen = load("vehicles: {count: 16}\nobject: {size_m: [15, 2, 0.3], connection_points: auto}\n");
+  EXPECT_EQ(sixteen.object.connection_points.size(), 16u);
+  EXPECT_EQ(sixteen.comms.schedule.slots.size(), 17u);
+  // ... and not on issue 6's 3 m object: eight hulls of 0.8 m do not fit along 3 m.
+  const ConfigError crowded = error_of("vehicles: {count: 16}\nobject: {size_m: [3, 2, 0.3], connection_points: auto}\n");
+  EXPECT_EQ(crowded.key(), "object.size_m");
+  EXPECT_EQ(crowded.allowed(),
+            "object.size_m.0 >= 5.6 m for 16 vehicles (one hull length, vehicles.hull.size_m.0, between neighbours)");
+  EXPECT_EQ(error_of("vehicles: {count: 16}\nobject: {connection_points: auto}\n").key(),
+            "object.connection_points");
+  // Other sizes still need the key: no vehicle is placed without being asked for.
+  EXPECT_NE(error_of("vehicles: {count: 8}\n").allowed().find("or `auto`"), std::string::npos);
 }
 
 TEST_F(ScenarioTest, TdmaScheduleIsChecked) {

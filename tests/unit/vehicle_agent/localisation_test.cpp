@@ -139,7 +139,7 @@ Scenario skewed_scenario() {
   s.vehicles.count = 4;
   s.vehicles.arm.mount = PoseConfig{Vector3d(0.4, 0.05, 0.2), Vector3d(4.0, -3.0, 20.0)};
   s.object.grasp = PoseConfig{Vector3d(0.0, 0.0, -0.05), Vector3d(180.0, 10.0, -30.0)};
-  s.object.connection_points = default_connection_points(s.object.size_m);
+  s.object.connection_points = default_connection_points(s.object.size_m, s.vehicles.count);
   s.object.connection_points[1].rpy_deg = Vector3d(0.0, 0.0, 90.0);
   s.object.connection_points[2].rpy_deg = Vector3d(5.0, -5.0, 180.0);
   return s;

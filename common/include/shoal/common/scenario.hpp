@@ -51,6 +51,12 @@ inline constexpr double kMaxSubstepsPerTick = 1e6;
 // [s] the longest watchdog period: about 11.6 days, well inside the nanosecond count the
 // processes' waits use.
 inline constexpr double kMaxWatchdogS = 1e6;
+// The largest swarm (issue 33): what the lockstep deployment is sized and measured for. A run
+// is vehicles.count + 4 DDS participants in one domain (the vehicles, physics, the channel, the
+// ROSV, the launcher), and observers (`shoal fault`, a monitor) join it; the loopback config's
+// MaxAutoParticipantIndex (deploy/cyclonedds-loopback.xml) leaves room for them at 16. Larger
+// swarms are not measured (tests/bench/swarm_scaling.sh runs 4 to 16; docs/performance.md).
+inline constexpr int kMaxVehicles = 16;
 
 struct RunConfig {
   // [s] control period Δ, t_k = k·tick_s; > 0
@@ -201,7 +207,7 @@ struct ArmConfig {
 
 // Every vehicle of the swarm is built from these values (a homogeneous swarm).
 struct VehiclesConfig {
-  // [1] number of I-AUVs; in [1, 16]; vehicle i grasps object.connection_points[i]
+  // [1] number of I-AUVs; in [1, kMaxVehicles]; vehicle i grasps object.connection_points[i]
   int count = 4;
   // [1] the vehicle whose world position the ROSV's USBL fixes (eq. 13); in [0, count)
   int reference = 0;
@@ -230,7 +236,8 @@ struct ObjectConfig {
                                     Vector6d{400.0, 600.0, 3500.0, 100.0, 300.0, 300.0}};
   // [m] p_W_obj at t = 0 (NED); x_obj along the track's first leg, level
   Eigen::Vector3d initial_position_m{0.0, 0.0, 11.0};
-  // X_obj_CP_i, one per vehicle, on or in the box; empty = the four top corners (4 vehicles only)
+  // X_obj_CP_i, one per vehicle, on or in the box. `auto` in YAML = default_connection_points
+  // for vehicles.count; absent = the same, allowed for 4 vehicles only (the four top corners)
   std::vector<PoseConfig> connection_points;
   // X_CP_EE: the gripper frame in the connection point frame, the same for every vehicle. The
   // default turns the gripper 180° about z: the default arm posture (physics default_posture())
@@ -238,8 +245,17 @@ struct ObjectConfig {
   PoseConfig grasp{Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 180.0)};
   bool operator==(const ObjectConfig&) const = default;
 };
-// The four top corners (z_obj = −height/2) in the order (+,+), (+,−), (−,−), (−,+) of (x, y).
-std::vector<PoseConfig> default_connection_points(const Eigen::Vector3d& object_size_m);
+// `count` connection points on the object's top face (z_obj = −height/2) along its two long
+// sides (y_obj = ±width/2), level (issue 33): ⌈count/2⌉ on the starboard side (+y), ⌊count/2⌋ on
+// port (an odd count puts the extra vehicle to starboard), each side's points evenly spaced
+// from the bow corner (+x) to the stern corner (−x), a side's only point at mid-length. Ordered
+// around the box: the starboard bow point, the port side from bow to stern, then the starboard
+// side from stern to bow. For 4 these are the four top corners in the order (+,+), (+,−),
+// (−,−), (−,+) of (x, y), the default since issue 6. @pre count >= 1
+std::vector<PoseConfig> default_connection_points(const Eigen::Vector3d& object_size_m, int count);
+// [m] the spacing of default_connection_points along a side (the object's length when no side
+// holds two points).
+double connection_point_spacing_m(const Eigen::Vector3d& object_size_m, int count);
 
 struct Obstacle {
   // [m] sphere centre in W (NED); required in YAML

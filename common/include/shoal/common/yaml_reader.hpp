@@ -74,9 +74,19 @@ class Range {
   static Range left_open(double lo, double hi) { return Range(lo, false, hi, true); }
   static Range right_open(double lo, double hi) { return Range(lo, true, hi, false); }
 
+  // The same range with why its bounds are what they are, said when a value falls outside it
+  // ("in [1, 16]; 16 is the largest swarm: ...").
+  Range because(std::string reason) const {
+    Range out = *this;
+    out.reason_ = std::move(reason);
+    return out;
+  }
+
   bool contains(double x) const;
   // "> 0", ">= 20", "in [0, 1]", "in (0, 360]"; empty when any finite number is allowed.
   std::string describe() const;
+  // What an out-of-range value is told: describe(), then the reason when there is one.
+  std::string refusal() const { return reason_.empty() ? describe() : describe() + "; " + reason_; }
 
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -86,6 +96,7 @@ class Range {
   double hi_ = kInf;
   bool lo_closed_ = true;
   bool hi_closed_ = true;
+  std::string reason_;
 };
 
 // The names an enum may take in YAML, e.g. {{"lockstep", RunMode::kLockstep}, ...}.
