@@ -12,8 +12,11 @@
     </General>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
-      <!-- indices count per domain; one run is about 10 participants with launcher and tools -->
-      <MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>
+      <!-- indices count per domain: a run is vehicles.count + 4 participants (physics, channel,
+           ROSV, launcher) plus observers, 20 at the largest swarm (16 vehicles, issue 33); 32
+           leaves 13 for observers. deploy/include/shoal/deploy/manifest.hpp's
+           kMaxAutoParticipantIndex is the same number (the multi-host configs shoal writes). -->
+      <MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>
       <Peers>
         <Peer address="127.0.0.1"/>
       </Peers>

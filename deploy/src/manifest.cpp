@@ -236,7 +236,7 @@ std::string host_dds_config(const std::vector<HostSpec>& hosts, const HostSpec& 
        "    </General>\n"
        "    <Discovery>\n"
        "      <ParticipantIndex>auto</ParticipantIndex>\n"
-       "      <MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>\n"
+       "      <MaxAutoParticipantIndex>" << kMaxAutoParticipantIndex << "</MaxAutoParticipantIndex>\n"
        "      <Peers>\n";
   for (const HostSpec& peer : hosts) x << "        <Peer address=\"" << peer.address << "\"/>\n";
   x << "      </Peers>\n"

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
+#include "shoal/common/scenario.hpp"
 #include "test_support.hpp"
 
 namespace shoal::deploy {
@@ -269,6 +273,26 @@ services:
   EXPECT_NE(xml.find("<Peer address=\"198.51.100.10\"/>"), std::string::npos) << xml;
   EXPECT_EQ(xml.find("127.0.0.1"), std::string::npos) << xml;
   EXPECT_EQ(host_dds_config_path("/runs/r1", "auv0"), std::filesystem::path("/runs/r1/dds/auv0.xml"));
+}
+
+// Issue 33: a run of the largest swarm is kMaxVehicles + 4 participants in one domain (physics,
+// channel, ROSV, launcher); Cyclone refuses a participant once indices 0..Max are taken.
+TEST_F(ManifestTest, EveryDdsConfigHoldsTheLargestSwarmAndItsObservers) {
+  const std::string element = "<MaxAutoParticipantIndex>" + std::to_string(kMaxAutoParticipantIndex) + "<";
+  std::ifstream loopback(SHOAL_DDS_CONFIG);
+  ASSERT_TRUE(loopback) << SHOAL_DDS_CONFIG;
+  std::ostringstream text;
+  text << loopback.rdbuf();
+  EXPECT_NE(text.str().find(element), std::string::npos) << SHOAL_DDS_CONFIG;
+  HostSpec host;
+  host.name = "base";
+  host.address = "198.51.100.1";
+  EXPECT_NE(host_dds_config({host}, host).find(element), std::string::npos);
+  const int participants = kMaxVehicles + 4;
+  const int observers = 2;  // `shoal fault` and a monitor at once
+  EXPECT_LE(participants + observers, kMaxAutoParticipantIndex + 1);
+  // Cyclone's default port mapping: a domain's unicast ports stay below the next domain's.
+  EXPECT_LT(10 + 2 * kMaxAutoParticipantIndex + 1, 250);
 }
 
 TEST_F(ManifestTest, PlacementFileReadsHostsAndPlaces) {

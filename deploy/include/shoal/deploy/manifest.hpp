@@ -106,6 +106,13 @@ struct HostPlacement {
 // Reads and validates a placement file; throws ConfigError.
 HostPlacement load_host_placement(const std::filesystem::path& file);
 
+// Cyclone's largest automatic participant index per domain, in every config shoal writes or
+// ships (deploy/cyclonedds-loopback.xml carries the same number; a unit test checks). A run of
+// kMaxVehicles vehicles is 20 participants (indices 0..19) before any observer; 32 leaves 13
+// indices for observers and stays inside a domain's port range (7400 + 250·domain + 10 +
+// 2·index + 1 < the next domain's base).
+inline constexpr int kMaxAutoParticipantIndex = 32;
+
 // The host's Cyclone DDS config: its address as the only interface, no multicast, unicast
 // discovery to every host of the manifest.
 std::string host_dds_config(const std::vector<HostSpec>& hosts, const HostSpec& host);
