@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The scenario variants of issues 6, 11 and 28 (ideal, slow_modem, no_avoidance, paper_force,
-# paper_literal, and the benchmark scenes in deploy/scenarios/benchmark/) are copies of paper.yaml,
+# The scenario variants of issues 6, 11, 28 and 33 (ideal, slow_modem, no_avoidance, paper_force,
+# paper_literal, swarm8, and the benchmark scenes in deploy/scenarios/benchmark/) are copies of paper.yaml,
 # since the scenario loader has no include. Each must validate, be named after its file, and
 # differ from paper.yaml only in what its `# differs: KEY=VALUE` header lines say: the
 # resolved scenario of the variant (`shoal validate`, every default and derived value filled
@@ -19,9 +19,9 @@ scenarios=$src/deploy/scenarios
 
 # The benchmark scenes of issue 28 (deploy/scenarios/benchmark/, written by
 # deploy/studies/benchmark.py --write-scenes) are variants too, named by their path.
-variants=(ideal slow_modem no_avoidance paper_force paper_literal)
+variants=(ideal slow_modem no_avoidance paper_force paper_literal swarm8)
 for f in "$scenarios"/benchmark/*.yaml; do variants+=("benchmark/$(basename "$f" .yaml)"); done
-[ ${#variants[@]} -gt 5 ] || { echo "FAIL: no benchmark scene in $scenarios/benchmark"; exit 1; }
+[ ${#variants[@]} -gt 6 ] || { echo "FAIL: no benchmark scene in $scenarios/benchmark"; exit 1; }
 for variant in "${variants[@]}"; do
   "$bin/shoal" validate "$scenarios/$variant.yaml" -q || { echo "FAIL: $variant.yaml does not validate"; exit 1; }
 done
