@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <charconv>
 #include <csignal>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <regex>
 #include <set>
+#include <nlohmann/json.hpp>
 #include <string_view>
 
 #include "shoal/common/domain_allocator.hpp"
@@ -178,9 +180,22 @@ ExpansionContext make_expansion_context(const ManifestOptions& options, int doma
   return context;
 }
 
+void refuse_inprocess_mission_manifest(const std::filesystem::path& manifest) {
+  if (std::filesystem::exists(manifest)) return;
+  const std::filesystem::path run_manifest = manifest.parent_path() / "manifest.json";
+  if (!std::filesystem::is_regular_file(run_manifest)) return;
+  std::ifstream in(run_manifest);
+  const nlohmann::json run = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!run.is_object() || run.value("mode", std::string()) != "inprocess") return;
+  throw UsageError(manifest.string() + " does not exist: " + manifest.parent_path().string() +
+                   " is an inprocess run (one process, no DDS), which writes no deployment manifest; "
+                   "`shoal run SCENARIO --mode lockstep` writes RUN_DIR/mission.yaml");
+}
+
 ExpandedManifest load_and_expand(const ManifestOptions& options, int domain_id,
                                  bool require_binaries) {
   ExpandedManifest result;
+  refuse_inprocess_mission_manifest(options.manifest);
   result.manifest = load_manifest(options.manifest);
   if (!options.bin_dir.empty()) {
     result.manifest.bin_dir = std::filesystem::absolute(options.bin_dir).lexically_normal();

@@ -196,6 +196,7 @@ static void write_mission_scenario(const std::vector<Instance>& instances, const
 
 int run_up(const UpOptions& options, const std::vector<ExitObserverFactory>& observers) {
   // A parse first, so a bad manifest is refused before a domain is taken or anything starts.
+  refuse_inprocess_mission_manifest(options.manifest.manifest);
   load_manifest(options.manifest.manifest);
   require_no_live_run(std::filesystem::absolute(options.manifest.run_dir).lexically_normal());
 

@@ -183,6 +183,27 @@ TEST_F(LauncherCliTest, HelpPrintsTheSubcommandsOrOnesHelpAndExitsZero) {
   EXPECT_NE(bad.output.find("'frobnicate' is not a subcommand"), std::string::npos) << bad.output;
 }
 
+// An inprocess run's folder has no mission.yaml (issue 34, friction 1: compose said only that
+// the file "cannot be read"): refused with what to do instead.
+TEST_F(LauncherCliTest, ComposeOrUpOnAnInprocessRunSaysItHasNoMissionManifest) {
+  const auto run_dir = dir_.path() / "inprocess-run";
+  std::filesystem::create_directories(run_dir);
+  dir_.write("inprocess-run/manifest.json", R"({"mode": "inprocess", "finished": true})");
+  const std::string manifest = (run_dir / "mission.yaml").string();
+  for (const std::vector<std::string> args : {std::vector<std::string>{"compose", "-f", manifest},
+                                              std::vector<std::string>{"up", "-f", manifest}}) {
+    auto result = run_shoal(args, dir_.path());
+    EXPECT_EQ(result.exit_code, 2) << result.output;
+    EXPECT_NE(result.output.find("is an inprocess run"), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find("--mode lockstep"), std::string::npos) << result.output;
+  }
+  // A lockstep run's folder without its mission.yaml is just a missing file.
+  dir_.write("inprocess-run/manifest.json", R"({"mode": "lockstep", "finished": true})");
+  auto missing = run_shoal({"compose", "-f", manifest}, dir_.path());
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_EQ(missing.output.find("is an inprocess run"), std::string::npos) << missing.output;
+}
+
 TEST_F(LauncherCliTest, BadManifestIsRefusedBeforeAnythingStarts) {
   const auto manifest = dir_.write("bad.yaml", R"(services:
   - name: a

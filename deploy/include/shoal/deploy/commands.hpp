@@ -99,6 +99,10 @@ struct ExpandedManifest {
 
 // Loads the manifest (--bin-dir beating its bin_dir) and expands it: the one path from a
 // command line to instances, for up and compose alike. Throws ConfigError or UsageError.
+// A manifest path that does not exist inside an inprocess run's folder: refused with what to do
+// instead (an inprocess run is one process and writes no mission.yaml). @throws UsageError.
+void refuse_inprocess_mission_manifest(const std::filesystem::path& manifest);
+
 ExpandedManifest load_and_expand(const ManifestOptions& options, int domain_id,
                                  bool require_binaries);
 
