@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "shoal/common/scenario.hpp"
 
@@ -21,6 +22,8 @@ Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R) {
   const double yaw = std::atan2(R(1, 0), R(0, 0));
   return {roll, pitch, yaw};
 }
+
+double wrap_pi(double angle_rad) { return std::remainder(angle_rad, 2.0 * std::numbers::pi); }
 
 Eigen::Matrix3d rotation_z(double yaw_rad) {
   return Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();

@@ -6,10 +6,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "shoal/common/frames.hpp"
+
 namespace shoal::vehicle {
 namespace {
-
-double wrap_pi(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
 
 double heading_of(const Eigen::Vector2d& d) { return std::atan2(d.y(), d.x()); }
 

@@ -18,8 +18,6 @@ namespace {
 // Slots are compared by their start time; two starts closer than this are the same slot.
 constexpr double kSlotTolerance_s = 1e-9;
 
-double wrap_pi(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
-
 }  // namespace
 
 VehicleAgent::VehicleAgent(const Scenario& scenario, int index, VehicleAgentOptions options, CodecConfig codec)

@@ -18,6 +18,10 @@ Eigen::Matrix3d rotation_zyx(const Eigen::Vector3d& rpy_rad);
 // (−π, π].
 Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R);
 
+// The angle wrapped to [−π, π] (std::remainder by 2π: exact, so a wrapped difference of headings
+// is the shortest turn between them).
+double wrap_pi(double angle_rad);
+
 // A rotation about z (down) by `yaw_rad`: a level body's attitude.
 Eigen::Matrix3d rotation_z(double yaw_rad);
 
