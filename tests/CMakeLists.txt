@@ -54,6 +54,8 @@ endif()
 # The report tool (deploy/report/, Python with Debian's matplotlib) has its own unittest.
 add_test(NAME unit.deploy.report_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/unit/deploy/report_test.py)
 set_tests_properties(unit.deploy.report_test PROPERTIES LABELS unit TIMEOUT 120)
+add_test(NAME unit.ann_tuner.plot_sweep_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/unit/ann_tuner/plot_sweep_test.py)
+set_tests_properties(unit.ann_tuner.plot_sweep_test PROPERTIES LABELS unit TIMEOUT 120)
 # The DDS Security set-up (deploy/security/, Python over Debian's openssl; issue 16).
 add_test(NAME unit.deploy.security_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/unit/deploy/security_test.py)
 set_tests_properties(unit.deploy.security_test PROPERTIES LABELS unit TIMEOUT 120)
