@@ -42,7 +42,13 @@ std::string progress_line(const nlohmann::json& p, double duration_s) {
   line.precision(1);
   const double t_s = p.value("t", 0.0);
   const double rtf = p.value("real_time_factor", 0.0);
-  line << "t " << t_s << " / " << duration_s << " s   " << rtf << "x real time";
+  line << "t " << t_s << " / " << duration_s << " s   ";
+  // Before the first ticks there is no pace to show (issue 34, friction 6: it read "0.0x").
+  if (rtf > 0.0) {
+    line << rtf << "x real time";
+  } else {
+    line << "starting";
+  }
   // What is left at the pace so far (the real-time factor is the run's mean since tick 0).
   if (rtf > 0.0 && t_s < duration_s) {
     const long eta_s = std::lround((duration_s - t_s) / rtf);

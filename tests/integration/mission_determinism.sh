@@ -29,6 +29,10 @@ dir_b=$run_dir
 run_mission inprocess 50 "${args[@]}" --mode inprocess
 [ "$run_rc" -eq 0 ] || { show_log "$work/inprocess.log"; fail "inprocess run exited $run_rc"; }
 dir_c=$run_dir
+# The progress lines never show a pace of 0.0x before the first ticks (issue 34, friction 6).
+if grep -q " 0\.0x real time" "$work/inprocess.log" "$work/lockstep.log"; then
+  show_log "$work/inprocess.log"; fail "a progress line reads 0.0x real time"
+fi
 # 20 s cannot reach paper.yaml's obstacle: shoal run says so before it starts (issue 34, friction 3).
 grep -q "shoal: warning: run.duration_s = 20 s ends before the object can pass obstacle 0" "$work/inprocess.log" ||
   { show_log "$work/inprocess.log"; fail "the 20 s run did not warn that it ends before the obstacle"; }
