@@ -11,6 +11,20 @@ namespace shoal::deploy {
 // DOMAIN_ID when --domain is not given: compose only writes a file, so no domain is leased.
 constexpr int kComposeDefaultDomainId = 1;
 
+namespace {
+
+// What the compose file takes that the user did not say (issue 34, friction 8: it was silent).
+void say_what_compose_assumed(const ComposeCommandOptions& options, const ExpansionContext& context) {
+  if (!options.manifest.domain_id) {
+    std::cerr << "shoal: no --domain: the services run on $SHOAL_DOMAIN_ID when `docker compose up` sees it, "
+              << "else on domain " << kComposeDefaultDomainId << std::endl;
+  }
+  std::cerr << "shoal: the image's build context is this checkout, " << context.source_dir.string()
+            << " (an absolute path: the compose file builds on this machine)" << std::endl;
+}
+
+}  // namespace
+
 int run_compose(const ComposeCommandOptions& options) {
   auto expanded = load_and_expand(options.manifest, options.manifest.domain_id.value_or(kComposeDefaultDomainId),
                                   /*require_binaries=*/false);
@@ -36,9 +50,11 @@ int run_compose(const ComposeCommandOptions& options) {
   const std::string text = compose_yaml(expanded.instances, compose);
   if (options.output == "-") {
     std::cout << text;
+    say_what_compose_assumed(options, context);
     return 0;
   }
   write_file_atomically(options.output, text);
+  say_what_compose_assumed(options, context);
   std::cerr << "shoal: wrote " << expanded.instances.size() << " service(s) to " << options.output.string()
             << " (image " << options.image << ", built from " << (context.source_dir / "deploy" / "Dockerfile").string()
             << "; DDS configs in " << (context.run_dir / "dds").string() << ")" << std::endl;

@@ -398,6 +398,24 @@ TEST_F(LauncherCliTest, LogsArePrefixedAndFollowEndsWithTheRun) {
   EXPECT_EQ(service_only.output, "w-0 | i am w-0\nw-1 | i am w-1\n");
 }
 
+// compose says what it assumed (issue 34, friction 8: the default domain and the absolute build
+// context were silent).
+TEST_F(LauncherCliTest, ComposeSaysWhichDomainAndBuildContextItAssumed) {
+  const auto manifest = dir_.write("m.yaml", "services:\n  - name: physics\n    binary: /bin/sh\n");
+  const auto compose_file = dir_.path() / "docker-compose.yml";
+  auto bare = run_shoal({"compose", "-f", manifest.string(), "--run-dir", run_dir().string(), "-o",
+                         compose_file.string()},
+                        dir_.path());
+  ASSERT_EQ(bare.exit_code, 0) << bare.output;
+  EXPECT_NE(bare.output.find("no --domain: the services run on $SHOAL_DOMAIN_ID"), std::string::npos) << bare.output;
+  EXPECT_NE(bare.output.find("build context is this checkout"), std::string::npos) << bare.output;
+  auto given = run_shoal({"compose", "-f", manifest.string(), "--run-dir", run_dir().string(), "-o",
+                          compose_file.string(), "--domain", "12"},
+                         dir_.path());
+  ASSERT_EQ(given.exit_code, 0) << given.output;
+  EXPECT_EQ(given.output.find("no --domain"), std::string::npos) << given.output;
+}
+
 TEST_F(LauncherCliTest, ComposeHasTheInstancesAndCommandsUpStarted) {
   const auto manifest = dir_.write("m.yaml", R"(services:
   - name: physics
