@@ -225,10 +225,10 @@ TransportCommand VehicleAgent::transport_step(double t_s, double dt_s, const Loc
   for (std::size_t i = 0; i < latched.size(); ++i) {
     const LatchedObstacle& o = latched[i];
     if (i < logged_sides_.size() && logged_sides_[i] == o.side) continue;
-    const char* side = o.side == PassingSide::kStarboard ? "starboard" : "port";
+    const std::string_view side = to_string(o.side);
     if (i >= logged_sides_.size()) {
       logged_sides_.push_back(o.side);
-      const char* own = o.own_side == PassingSide::kStarboard ? "starboard" : "port";
+      const std::string_view own = to_string(o.own_side);
       spdlog::info("{}: t = {:.1f} s: obstacle {} sensed, passing it to {}{}", node_name_, t_s, i, side,
                    o.agreed_with ? fmt::format(" (as v{} announces; its own first sight: {})", *o.agreed_with, own)
                                  : std::string());
